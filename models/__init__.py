@@ -1,0 +1,1 @@
+"""Geometry and problem data: the validated spec, polygons, contacts, wrenches and results."""

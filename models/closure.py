@@ -1,0 +1,89 @@
+"""The closure sign test over a box of torques (paper 000 §3.4; SPEC §3): a cheap LP that decides
+whether four frictionless fingers on given lines can reach force closure (= semiclosure feasibility).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import linprog
+
+
+@dataclass(frozen=True)
+class FingerLine:
+    """A finger whose torque is affine in one fraction: ``tau = tau0 + at * tau1``, ``at`` in [lo, hi]."""
+
+    direction: np.ndarray
+    tau0: float
+    tau1: float
+    lo: float = 0.0
+    hi: float = 1.0
+
+    def torque(self, at: float) -> float:
+        return self.tau0 + at * self.tau1
+
+
+def signed_dets_affine(lines, torque_weight: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """``(A, b)`` with ``(-1)^m det(others_m) = A[m] @ at + b[m]`` for the four fingers ``lines``.
+
+    det(w_a, w_b, w_c) expands along the torque row: ``sum_k lambda * tau_k * cross(d_other, d_other')``
+    with the cyclic sign, which is affine in the fractions.
+    """
+    A = np.zeros((4, 4))
+    b = np.zeros(4)
+    for m in range(4):
+        idx = [k for k in range(4) if k != m]
+        sign = (-1) ** m
+        for pos, k in enumerate(idx):
+            i, j = idx[(pos + 1) % 3], idx[(pos + 2) % 3]
+            di, dj = lines[i].direction, lines[j].direction
+            cof = torque_weight * (di[0] * dj[1] - di[1] * dj[0])  # cofactor of tau_k (cyclic order)
+            A[m, k] += sign * cof * lines[k].tau1
+            b[m] += sign * cof * lines[k].tau0
+    return A, b
+
+
+@dataclass(frozen=True)
+class ClosureTest:
+    """Outcome of the sign test: feasible orientation ``s`` and a witness of fractions (or None)."""
+
+    feasible: bool
+    orientation: int
+    witness: np.ndarray | None
+    margin: float
+
+
+def closure_lp(lines, torque_weight: float = 1.0, tol: float = 1e-9) -> ClosureTest:
+    """Is there ``at`` in the box with ``s * (-1)^m det_m(at) > 0`` for all m, for ``s = +1`` or ``-1``?
+
+    Solves ``max delta`` s.t. ``s * (A at + b) >= delta``, ``delta <= 1`` for each orientation and keeps
+    the better; the witness is the LP's ``at`` (a closure grip, a good NLP start).
+    """
+    A, b = signed_dets_affine(lines, torque_weight)
+    lo = np.array([ln.lo for ln in lines])
+    hi = np.array([ln.hi for ln in lines])
+    best = ClosureTest(False, 1, None, -np.inf)
+    for s in (1, -1):
+        # variables [at (4), delta]; minimise -delta; -s*A at + delta <= s*b
+        A_ub = np.hstack([-s * A, np.ones((4, 1))])
+        res = linprog(np.r_[np.zeros(4), -1.0], A_ub=A_ub, b_ub=s * b,
+                      bounds=list(zip(lo, hi)) + [(None, 1.0)], method="highs")
+        if res.status == 0 and -res.fun > best.margin:
+            best = ClosureTest(bool(-res.fun > tol), s, res.x[:4], float(-res.fun))
+    return best
+
+
+def directions_can_close(directions, tol: float = 1e-12) -> bool:
+    """Necessary test: four force directions positively span the plane (no half-plane holds them all)."""
+    d = np.asarray(directions, dtype=float)
+    ang = np.sort(np.arctan2(d[:, 1], d[:, 0]))
+    gaps = np.diff(np.r_[ang, ang[0] + 2 * np.pi])
+    return bool(gaps.max() < np.pi - tol)
+
+
+def multisets(n_edges: int, size: int = 4, min_distinct: int = 3):
+    """All size-multisets of edge indices with at least ``min_distinct`` distinct edges, sorted."""
+    from itertools import combinations_with_replacement
+
+    return [c for c in combinations_with_replacement(range(n_edges), size) if len(set(c)) >= min_distinct]
+

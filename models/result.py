@@ -1,0 +1,165 @@
+"""Results in the user's terms (SPEC §4 JSON): fingers, objective, cross-check, solver, expectation."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Any, Mapping
+
+import numpy as np
+
+OBJECTIVES = {
+    ("prehension", "total"): ("total_force", "min"),
+    ("prehension", "max"): ("max_force", "min"),
+    ("semiclosure", "total"): ("worst_case_total_force", "min"),
+    ("semiclosure", "max"): ("worst_case_max_force", "min"),
+    ("force-closure", None): ("epsilon", "max"),
+    ("fourth-finger", None): ("epsilon", "max"),
+}
+
+
+def objective_for(kind: str, objective: str | None = None) -> tuple[str, str]:
+    """(name, sense) of the objective of a problem kind."""
+    return OBJECTIVES.get((kind, objective)) or OBJECTIVES[(kind, None)]
+
+
+def _jsonable(value):
+    if isinstance(value, np.ndarray):
+        return [_jsonable(v) for v in value.tolist()]
+    if isinstance(value, (np.floating, float)):
+        v = float(value)
+        return v if math.isfinite(v) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.bool_):
+        return bool(value)
+    if isinstance(value, Mapping):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    return value
+
+
+@dataclass(frozen=True)
+class Finger:
+    """One finger of a grip: where it touches, which way it pushes, and how hard."""
+
+    edge: int | None
+    vertex: int | None
+    at: float | None
+    point: tuple[float, float] | None
+    direction: tuple[float, float] | None
+    torque: float | None
+    force: float | None
+    angle: float | None = None
+    extras: Mapping[str, Any] = field(default_factory=dict)
+
+    def to_json(self) -> dict:
+        out = {"edge": self.edge, "vertex": self.vertex, "at": self.at, "point": self.point,
+               "direction": self.direction, "torque": self.torque, "force": self.force}
+        if self.angle is not None:
+            out["angle"] = self.angle
+        out.update(self.extras)
+        return _jsonable(out)
+
+
+@dataclass(frozen=True)
+class Objective:
+    name: str
+    sense: str
+    value: float | None
+
+
+@dataclass(frozen=True)
+class Check:
+    """An independent cross-check of the NLP's answer."""
+
+    method: str
+    value: float | None
+    agrees: bool
+    details: Mapping[str, Any] = field(default_factory=dict)
+
+    def to_json(self) -> dict:
+        return _jsonable({"method": self.method, "value": self.value, "agrees": self.agrees, **self.details})
+
+
+@dataclass(frozen=True)
+class SolverInfo:
+    name: str
+    status: str
+    iterations: int
+    seconds: float
+    solves: int = 1
+
+    def to_json(self) -> dict:
+        return _jsonable({"name": self.name, "status": self.status, "iterations": self.iterations,
+                          "seconds": self.seconds, "solves": self.solves})
+
+
+@dataclass(frozen=True)
+class Expectation:
+    """Outcome of a problem's ``expect`` block."""
+
+    value: float | None
+    tolerance: float
+    status: str | None
+    met: bool
+    reason: str = ""
+
+    def to_json(self) -> dict:
+        return _jsonable({"value": self.value, "tolerance": self.tolerance, "status": self.status,
+                          "met": self.met, "reason": self.reason})
+
+
+@dataclass(frozen=True)
+class Result:
+    """The answer to one problem, as the JSON of SPEC §4 reports it."""
+
+    name: str
+    problem: str
+    status: str  # optimal | infeasible | failed
+    objective: Objective
+    fingers: tuple[Finger, ...]
+    check: Check
+    solver: SolverInfo
+    extra: Mapping[str, Any] = field(default_factory=dict)
+    expect: Expectation | None = None
+    source: str | None = None
+
+    @property
+    def ok(self) -> bool:
+        """Solved (optimal or proven infeasible), cross-check agreeing, expectation met."""
+        return (self.status in ("optimal", "infeasible") and self.check.agrees
+                and (self.expect is None or self.expect.met))
+
+    @property
+    def exit_code(self) -> int:
+        return 0 if self.ok else 1
+
+    def with_expect(self, expect_spec) -> "Result":
+        """Evaluate an ``expect`` block (``models.spec.ExpectSpec``) against this result."""
+        if expect_spec is None:
+            return self
+        want_status = expect_spec.status or ("optimal" if expect_spec.value is not None else None)
+        reasons = []
+        if want_status is not None and self.status != want_status:
+            reasons.append(f"status {self.status}, expected {want_status}")
+        if expect_spec.value is not None:
+            got = self.objective.value
+            if got is None or not abs(got - expect_spec.value) <= expect_spec.tolerance:
+                reasons.append(f"value {got}, expected {expect_spec.value} ± {expect_spec.tolerance}")
+        exp = Expectation(expect_spec.value, expect_spec.tolerance, want_status, not reasons, "; ".join(reasons))
+        return replace(self, expect=exp)
+
+    def to_json(self) -> dict:
+        out = {"name": self.name, "problem": self.problem, "status": self.status,
+               "objective": {"name": self.objective.name, "sense": self.objective.sense,
+                             "value": self.objective.value if self.status == "optimal" else None},
+               "fingers": [f.to_json() for f in self.fingers],
+               "check": self.check.to_json(),
+               "solver": self.solver.to_json()}
+        out.update(_jsonable(dict(self.extra)))
+        if self.expect is not None:
+            out["expect"] = self.expect.to_json()
+        if self.source is not None:
+            out["file"] = self.source
+        return out

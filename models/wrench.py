@@ -1,0 +1,62 @@
+"""Contacts and the unit wrenches of frictionless finger forces (SPEC §1)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from models.polygon import Polygon
+
+
+def torque(point, direction, center) -> float:
+    """Torque about ``center`` of a unit force along ``direction`` applied at ``point``."""
+    r = np.asarray(point, dtype=float) - np.asarray(center, dtype=float)
+    d = np.asarray(direction, dtype=float)
+    return float(r[0] * d[1] - r[1] * d[0])
+
+
+def unit_wrench(direction, tau: float, torque_weight: float = 1.0) -> np.ndarray:
+    """Wrench ``(d_x, d_y, lambda * tau)`` of a unit force."""
+    return np.array([direction[0], direction[1], torque_weight * tau], dtype=float)
+
+
+def angle_direction(angle: float) -> np.ndarray:
+    """Unit direction of a force at ``angle`` radians (the raw form of paper 001's tables)."""
+    return np.array([np.cos(angle), np.sin(angle)])
+
+
+@dataclass(frozen=True)
+class Contact:
+    """A finger's contact: on an edge at a fraction, or at a vertex, with its force direction."""
+
+    point: np.ndarray
+    direction: np.ndarray
+    edge: int | None = None
+    at: float | None = None
+    vertex: int | None = None
+
+    def torque(self, center) -> float:
+        return torque(self.point, self.direction, center)
+
+    def wrench(self, center, torque_weight: float = 1.0) -> np.ndarray:
+        return unit_wrench(self.direction, self.torque(center), torque_weight)
+
+
+def edge_contact(poly: Polygon, edge: int, at: float) -> Contact:
+    """A frictionless contact on ``edge`` at fraction ``at``, pushing along the inward normal."""
+    return Contact(point=poly.point(edge, at), direction=poly.inward_normal(edge), edge=edge, at=float(at))
+
+
+def vertex_contact(poly: Polygon, vertex: int, direction) -> Contact:
+    """A contact at a (reflex) vertex pushing along ``direction`` (a unit vector in its normal cone)."""
+    d = np.asarray(direction, dtype=float)
+    return Contact(point=poly.vertex(vertex).copy(), direction=d / np.linalg.norm(d), vertex=vertex)
+
+
+def in_normal_cone(poly: Polygon, vertex: int, direction, tol: float = 1e-9) -> bool:
+    """True when ``direction`` lies in the cone spanned by the inward normals at ``vertex``."""
+    a, b = poly.vertex_normal_cone(vertex)
+    d = np.asarray(direction, dtype=float)
+    # d = x a + y b with x, y >= 0 (a, b independent at a reflex vertex)
+    x, y = np.linalg.solve(np.column_stack([a, b]), d)
+    return bool(x >= -tol and y >= -tol)

@@ -1,0 +1,1 @@
+"""What users see: terminal summaries, progress bars, plots and reports."""

@@ -1,0 +1,51 @@
+"""Problem factories shared across the tests."""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+from formulations.backend import available_solvers  # noqa: E402
+from models.spec import parse_problem  # noqa: E402
+
+PROBLEMS_DIR = ROOT / "problems"
+
+L_PLATE = [[0, 0], [4, 0], [4, 1.2], [1.5, 1.2], [1.5, 3], [0, 3]]
+HEXAGON = [[np.cos(a) * 2, np.sin(a) * 1.5] for a in np.linspace(0, 2 * np.pi, 7)[:-1] + 0.2]
+TRIANGLE = [[0, 0], [3, 0], [1, 2]]
+
+
+def make_problem(kind: str, vertices=None, source: str = "test.yaml", **keys):
+    """A validated :class:`~models.spec.Problem` from keyword arguments (YAML keys)."""
+    data = {"problem": kind, **keys}
+    if vertices is not None:
+        data["object"] = {"vertices": [list(map(float, v)) for v in vertices], **data.get("object", {})}
+    return parse_problem(data, source)
+
+
+def regular_polygon(n: int, radius: float = 1.0, phase: float = 0.1, center=(0.0, 0.0)):
+    a = phase + 2 * np.pi * np.arange(n) / n
+    return np.c_[center[0] + radius * np.cos(a), center[1] + radius * np.sin(a)]
+
+
+def random_convex_polygon(rng: np.random.Generator, n: int, scale: float = 1.0):
+    """A random convex n-gon: sorted random angles on a jittered ellipse, counter-clockwise."""
+    while True:
+        ang = np.sort(rng.uniform(0, 2 * np.pi, n))
+        if np.diff(np.r_[ang, ang[0] + 2 * np.pi]).max() < 0.9 * np.pi and np.diff(ang).min() > 0.05:
+            break
+    r = scale * (1 + 0.15 * rng.uniform(-1, 1))
+    ax, ay = r * rng.uniform(0.6, 1.4), r * rng.uniform(0.6, 1.4)
+    return np.c_[ax * np.cos(ang), ay * np.sin(ang)]
+
+
+def solver_params(names=("ipopt", "sqpmethod")):
+    """pytest params over NLP plugins, skipped where a plugin does not load."""
+    have = set(available_solvers())
+    return [pytest.param(n, marks=pytest.mark.skipif(n not in have, reason=f"{n} not available")) for n in names]

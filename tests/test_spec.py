@@ -1,0 +1,287 @@
+"""Bad input: one clear message naming the file, the key and what is allowed; exit 2; no traceback."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+import solve
+from models.errors import InputError
+from models.spec import load_problem, parse_problem
+from tests.conftest import L_PLATE, ROOT, TRIANGLE
+
+SQUARE = [[0, 0], [2, 0], [2, 2], [0, 2]]
+
+
+def _yaml(tmp_path, text: str, name: str = "bad.yaml"):
+    path = tmp_path / name
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+def _error(data: dict) -> InputError:
+    with pytest.raises(InputError) as info:
+        parse_problem(data, "p.yaml")
+    return info.value
+
+
+def _assert_cli_error(path, capsys, *fragments):
+    code = solve.main(["solve", str(path)])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert "Traceback" not in err
+    assert str(path) in err
+    for frag in fragments:
+        assert frag in err, err
+    return err
+
+
+# --- one test per rule ---------------------------------------------------------------------------
+def test_unknown_top_level_key_lists_allowed(tmp_path, capsys):
+    p = _yaml(tmp_path, """
+        problem: prehension
+        object: {vertices: [[0, 0], [3, 0], [1, 2]]}
+        frction: 0.5
+    """)
+    _assert_cli_error(p, capsys, "'frction'", "allowed:", "friction")
+
+
+def test_key_of_another_problem_kind_is_named():
+    err = _error({"problem": "prehension", "object": {"vertices": TRIANGLE}, "edges": [0, 1, 2, 2]})
+    assert err.key == "edges" and "semiclosure" in err.message
+
+
+def test_unknown_nested_key():
+    err = _error({"problem": "prehension", "object": {"vertices": TRIANGLE},
+                  "contacts": [{"edge": 0}, {"edge": 1}, {"egde": 2}]})
+    assert err.key == "contacts[2].egde" and "edge, vertex" in err.message
+
+
+def test_unknown_problem_kind():
+    err = _error({"problem": "grip", "object": {"vertices": TRIANGLE}})
+    assert err.key == "problem" and "prehension, semiclosure, force-closure, fourth-finger" in err.message
+
+
+def test_missing_problem_key():
+    assert _error({"object": {"vertices": TRIANGLE}}).key == "problem"
+
+
+@pytest.mark.parametrize("data, key", [
+    ({"friction": "high"}, "friction"),
+    ({"friction": True}, "friction"),
+    ({"weight": [1]}, "weight"),
+    ({"object": {"vertices": [[0, 0], [1, "x"], [0, 1]]}}, "object.vertices[1][1]"),
+    ({"object": {"vertices": [[0, 0, 0], [1, 0], [0, 1]]}}, "object.vertices[0]"),
+    ({"contacts": [{"edge": 1.0}, {"edge": 0}, {"edge": 2}]}, "contacts[0].edge"),
+    ({"objective": "sum"}, "objective"),
+])
+def test_wrong_types(data, key):
+    base = {"problem": "prehension", "object": {"vertices": TRIANGLE}}
+    err = _error({**base, **data})
+    assert err.key == key, (err.key, err.message)
+    assert str(err).startswith("p.yaml: key")
+
+
+def test_wrong_type_cli(tmp_path, capsys):
+    p = _yaml(tmp_path, """
+        problem: prehension
+        object: {vertices: [[0, 0], [3, 0], [1, 2]]}
+        weight: heavy
+    """)
+    _assert_cli_error(p, capsys, "key 'weight'", "valid number")
+
+
+@pytest.mark.parametrize("data, key", [
+    ({"problem": "prehension", "contacts": [{"edge": 0}, {"edge": 1}, {"edge": 3}]}, "contacts[2].edge"),
+    ({"problem": "prehension", "contacts": [{"edge": 0}, {"edge": 1}, {"vertex": -1}]}, "contacts[2].vertex"),
+    ({"problem": "semiclosure", "edges": [0, 1, 2, 7]}, "edges[3]"),
+    ({"problem": "force-closure", "fingers": [{"edge": 0}, {"edge": 1}, {"edge": 2}, {"edge": 5}]},
+     "fingers[3].edge"),
+])
+def test_index_out_of_range(data, key):
+    err = _error({"object": {"vertices": TRIANGLE}, **data})
+    assert err.key == key and "allowed: 0 … 2" in err.message
+
+
+def test_vertex_contact_on_convex_vertex(tmp_path, capsys):
+    p = _yaml(tmp_path, f"""
+        problem: prehension
+        object: {{vertices: {L_PLATE}}}
+        contacts: [{{edge: 1}}, {{edge: 4}}, {{vertex: 2}}]
+    """)
+    _assert_cli_error(p, capsys, "key 'contacts[2].vertex'", "not reflex", "reflex vertices here: 3")
+
+
+def test_vertex_contact_on_reflex_vertex_is_accepted():
+    prob = parse_problem({"problem": "prehension", "object": {"vertices": L_PLATE},
+                          "contacts": [{"edge": 1}, {"edge": 4}, {"vertex": 3}]}, "ok.yaml")
+    assert prob.polygon.reflex_vertices == (3,)
+
+
+@pytest.mark.parametrize("key, value", [("friction", 0), ("friction", -0.5), ("weight", 0), ("weight", -2)])
+def test_friction_and_weight_must_be_positive(key, value):
+    err = _error({"problem": "prehension", "object": {"vertices": TRIANGLE}, key: value})
+    assert err.key == key and "> 0" in err.message
+
+
+@pytest.mark.parametrize("value", [0, -1.0])
+def test_torque_weight_must_be_positive(value):
+    err = _error({"problem": "force-closure", "object": {"vertices": SQUARE}, "torque_weight": value})
+    assert err.key == "torque_weight" and "> 0" in err.message
+
+
+def test_mu_zero_cli(tmp_path, capsys):
+    p = _yaml(tmp_path, """
+        problem: prehension
+        object: {vertices: [[0, 0], [3, 0], [1, 2]]}
+        friction: 0
+    """)
+    _assert_cli_error(p, capsys, "key 'friction'", "must be > 0")
+
+
+def test_reversed_torque_range(tmp_path, capsys):
+    p = _yaml(tmp_path, """
+        problem: fourth-finger
+        wrenches: [{angle: 0.0, torque: 0.2}, {angle: 2.7744, torque: 1.0}, {angle: 1.5708, torque: 0.4}]
+        free: {angle: 4.1123, torque_range: [-0.1609, -2.4630]}
+    """)
+    _assert_cli_error(p, capsys, "key 'free.torque_range'", "increasing")
+
+
+@pytest.mark.parametrize("data, key, fragment", [
+    ({"problem": "prehension", "contacts": [{"edge": 0}, {"edge": 1}]}, "contacts", "exactly 3"),
+    ({"problem": "semiclosure", "edges": [0, 1, 2]}, "edges", "exactly 4"),
+    ({"problem": "semiclosure", "edges": [0, 0, 1, 1]}, "edges", "at least 3 distinct"),
+    ({"problem": "force-closure", "fingers": [{"edge": 0}, {"edge": 1}, {"edge": 2}]}, "fingers", "exactly 4"),
+    ({"problem": "fourth-finger", "fingers": [{"edge": 0, "at": 0.5}, {"edge": 1}, {"edge": 2}, {"edge": 3}]},
+     "fingers", "exactly 3 fixed"),
+])
+def test_wrong_number_of_fingers_or_edges(data, key, fragment):
+    err = _error({"object": {"vertices": SQUARE}, **data})
+    assert err.key == key and fragment in err.message
+
+
+def test_wrong_number_of_raw_wrenches():
+    err = _error({"problem": "fourth-finger", "wrenches": [{"angle": 0.0, "torque": 0.2}],
+                  "free": {"angle": 1.0, "torque_range": [0.0, 1.0]}})
+    assert err.key == "wrenches" and "exactly 3" in err.message
+
+
+def test_missing_file(tmp_path, capsys):
+    missing = tmp_path / "nope.yaml"
+    _assert_cli_error(missing, capsys, "no such file")
+
+
+def test_malformed_yaml(tmp_path, capsys):
+    p = _yaml(tmp_path, "problem: prehension\nobject: {vertices: [[0, 0], [1, 0]\n")
+    _assert_cli_error(p, capsys, "malformed YAML", "line")
+
+
+def test_duplicate_key_is_refused_not_overwritten(tmp_path, capsys):
+    p = _yaml(tmp_path, """
+        problem: prehension
+        friction: 0.5
+        friction: 0.7
+        object: {vertices: [[0, 0], [3, 0], [1, 2]]}
+    """)
+    _assert_cli_error(p, capsys, "'friction' is given twice")
+
+
+def test_document_must_be_a_mapping(tmp_path, capsys):
+    _assert_cli_error(_yaml(tmp_path, "- 1\n- 2\n"), capsys, "must be a mapping")
+    _assert_cli_error(_yaml(tmp_path, "", "empty.yaml"), capsys, "empty file")
+
+
+@pytest.mark.parametrize("vertices, fragment", [
+    ([[0, 0], [1, 1], [1, 0], [0, 1]], "not simple"),
+    ([[0, 0], [1, 0]], "at least 3 vertices"),
+    ([[0, 0], [1, 0], [1, 0], [0, 1]], "zero-length edge"),
+    ([[0, 0], [2, 0], [1, 1], [2, 2], [0, 2], [1, 1]], "repeated vertex"),
+    ([[0, 0], [1, 0], [0, 1], [0, 0]], "repeats the first"),
+    ([[0, 0], [1, 0], [2, 0]], "not simple"),
+    ([[0, 0], [1, 0], [float("inf"), 1]], "finite"),
+])
+def test_bad_polygons(vertices, fragment):
+    err = _error({"problem": "semiclosure", "object": {"vertices": vertices}})
+    assert err.key.startswith("object.vertices") and fragment in err.message, err.message
+
+
+def test_yaml12_numbers(tmp_path):
+    p = _yaml(tmp_path, """
+        problem: fourth-finger
+        wrenches: [{angle: 0, torque: 2E-1}, {angle: 2.7744, torque: 1e0}, {angle: 1.5708, torque: 4e-1}]
+        free: {angle: 4.1123, torque_range: [-2.4630, -1.609e-1]}
+        expect: {value: 0.1674, tolerance: 1e-4}
+    """)
+    prob = load_problem(p)
+    assert prob.spec.wrenches[0].torque == pytest.approx(0.2)
+    assert prob.spec.free.torque_range[1] == pytest.approx(-0.1609)
+    assert prob.spec.expect.tolerance == pytest.approx(1e-4)
+
+
+def test_json_input_is_accepted(tmp_path):
+    p = tmp_path / "p.json"
+    p.write_text(json.dumps({"problem": "semiclosure", "object": {"vertices": TRIANGLE}}))
+    assert load_problem(p).polygon.n == 3
+
+
+def test_raw_form_and_object_are_exclusive():
+    err = _error({"problem": "fourth-finger", "object": {"vertices": SQUARE},
+                  "wrenches": [{"angle": 0.0, "torque": 0.0}] * 3, "free": {"angle": 1.0, "torque_range": [0, 1]}})
+    assert err.key == "object" and "either object + fingers or wrenches + free" in err.message
+
+
+def test_margin_rules():
+    err = _error({"problem": "prehension", "object": {"vertices": TRIANGLE}, "margin": -0.1})
+    assert err.key == "margin"
+    err = _error({"problem": "semiclosure", "object": {"vertices": SQUARE}, "margin": 1.5, "edges": [0, 1, 2, 3]})
+    assert err.key == "edges[0]" and "no room" in err.message
+
+
+def test_fingers_need_three_distinct_edges():
+    err = _error({"problem": "force-closure", "object": {"vertices": SQUARE},
+                  "fingers": [{"edge": 0}, {"edge": 0}, {"edge": 2}, {"edge": 2}]})
+    assert err.key == "fingers" and "3 distinct" in err.message
+
+
+def test_same_edge_twice_needs_antiparallel_partner():
+    err = _error({"problem": "prehension", "object": {"vertices": TRIANGLE},
+                  "contacts": [{"edge": 0}, {"edge": 0}, {"edge": 1}]})
+    assert err.key == "contacts" and "anti-parallel" in err.message
+    ok = parse_problem({"problem": "prehension", "object": {"vertices": SQUARE},
+                        "contacts": [{"edge": 0}, {"edge": 0}, {"edge": 2}]}, "ok.yaml")
+    assert ok.spec.contacts[1].edge == 0
+
+
+def test_at_out_of_unit_interval():
+    err = _error({"problem": "force-closure", "object": {"vertices": SQUARE},
+                  "fingers": [{"edge": 0, "at": -0.1}, {"edge": 1}, {"edge": 2}, {"edge": 3}]})
+    assert err.key == "fingers[0].at" and "greater than or equal to 0" in err.message
+
+
+def test_unknown_solver_lists_available(tmp_path, capsys):
+    p = _yaml(tmp_path, """
+        problem: semiclosure
+        object: {vertices: [[0, 0], [3, 0], [1, 2]]}
+        solver: {name: cplex-nlp}
+    """)
+    _assert_cli_error(p, capsys, "key 'solver.name'", "available here:", "ipopt")
+
+
+def test_input_is_not_changed():
+    data = {"problem": "prehension", "object": {"vertices": [[0, 0], [3, 0], [1, 2]]}, "friction": 0.3}
+    snapshot = json.loads(json.dumps(data))
+    prob = parse_problem(data, "p.yaml")
+    assert data == snapshot
+    assert prob.spec.friction == 0.3 and prob.spec.object.vertices == ((0, 0), (3, 0), (1, 2))
+    assert prob.name == "p"
+
+
+def test_subprocess_exit_code_two_without_traceback(tmp_path):
+    p = _yaml(tmp_path, "problem: prehension\nobject: {vertices: [[0, 0], [3, 0], [1, 2]]}\nweight: -1\n")
+    out = subprocess.run([sys.executable, str(ROOT / "solve.py"), "solve", str(p)], capture_output=True, text=True)
+    assert out.returncode == 2
+    assert "Traceback" not in out.stderr and "key 'weight'" in out.stderr and str(p) in out.stderr

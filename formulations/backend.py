@@ -28,10 +28,12 @@ PLUGIN_DEFAULTS: dict[str, dict[str, Any]] = {
                           "error_on_fail": False},
     "blocksqp": {"print_time": False, "print_header": False, "print_iteration": False, "qpsol": "qpoases",
                  "error_on_fail": False},
-    "bonmin": {"print_time": False, "bonmin": {"print_level": 0}},
-    "fatrop": {"print_time": False, "structure_detection": "auto", "fatrop": {"print_level": 0}},
+    "bonmin": {"print_time": False, "bonmin": {"print_level": 0, "bb_log_level": 0, "nlp_log_level": 0,
+                                               "sb": "yes"}},
+    # "auto" structure detection needs a per-problem 'equality' option and fails to build without it
+    "fatrop": {"print_time": False, "structure_detection": "none", "fatrop": {"print_level": 0}},
     "sleqp": {"print_time": False},
-    "uno": {"print_time": False},
+    "uno": {"print_time": False, "uno": {"logger": "SILENT"}},
     "alpaqa": {"print_time": False},
     "scpgen": {"print_time": False, "print_header": False, "qpsol": "qrqp"},
 }

@@ -46,10 +46,11 @@ class SlsqpFunction:
             cons.append({"type": "eq", "fun": lambda x: g_val(x)[eq] - lbg[eq], "jac": lambda x: g_jac(x)[eq]})
         if (hi & ~eq).any():
             m = hi & ~eq
-            cons.append({"type": "ineq", "fun": lambda x: ubg[m] - g_val(x)[m], "jac": lambda x: -g_jac(x)[m]})
+            cons.append({"type": "ineq", "fun": lambda x, m=m: ubg[m] - g_val(x)[m],
+                         "jac": lambda x, m=m: -g_jac(x)[m]})  # m bound now: it is reassigned below
         if (lo & ~eq).any():
             m = lo & ~eq
-            cons.append({"type": "ineq", "fun": lambda x: g_val(x)[m] - lbg[m], "jac": lambda x: g_jac(x)[m]})
+            cons.append({"type": "ineq", "fun": lambda x, m=m: g_val(x)[m] - lbg[m], "jac": lambda x, m=m: g_jac(x)[m]})
         lbx = np.asarray(lbx, dtype=float).ravel()
         ubx = np.asarray(ubx, dtype=float).ravel()
         x0 = np.clip(np.asarray(x0, dtype=float).ravel(), lbx, ubx)

@@ -53,17 +53,18 @@ class ClosureTest:
     margin: float
 
 
-def closure_lp(lines, torque_weight: float = 1.0, tol: float = 1e-9) -> ClosureTest:
+def closure_lp(lines, torque_weight: float = 1.0, tol: float = 1e-9, orientations=(1, -1)) -> ClosureTest:
     """Is there ``at`` in the box with ``s * (-1)^m det_m(at) > 0`` for all m, for ``s = +1`` or ``-1``?
 
     Solves ``max delta`` s.t. ``s * (A at + b) >= delta``, ``delta <= 1`` for each orientation and keeps
-    the better; the witness is the LP's ``at`` (a closure grip, a good NLP start).
+    the better; the witness is the LP's ``at`` (a closure grip, a good NLP start).  ``orientations``
+    restricts the test to some of ``s = +1, -1`` (e.g. ``(-1,)`` to test one orientation alone).
     """
     A, b = signed_dets_affine(lines, torque_weight)
     lo = np.array([ln.lo for ln in lines])
     hi = np.array([ln.hi for ln in lines])
-    best = ClosureTest(False, 1, None, -np.inf)
-    for s in (1, -1):
+    best = ClosureTest(False, orientations[0], None, -np.inf)
+    for s in orientations:
         # variables [at (4), delta]; minimise -delta; -s*A at + delta <= s*b
         A_ub = np.hstack([-s * A, np.ones((4, 1))])
         res = linprog(np.r_[np.zeros(4), -1.0], A_ub=A_ub, b_ub=s * b,

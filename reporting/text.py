@@ -1,9 +1,11 @@
 """Readable terminal output: one summary table for many results, a detail block for one."""
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Sequence
 
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from models.result import Result
@@ -38,14 +40,14 @@ def summary_table(results: Sequence[Result], errors: Sequence[tuple[str, str]] =
     """One row per problem: kind, status, objective, check, expectation, time."""
     table = Table(title=title, title_justify="left")
     for col in ("problem", "kind", "status", "objective", "value", "check", "expect", "time [s]", "verdict"):
-        table.add_column(col, justify="right" if col in ("value", "time [s]") else "left")
+        table.add_column(escape(col), justify="right" if col in ("value", "time [s]") else "left")
     for r in results:
         check = f"{r.check.method}: {_num(r.check.value)}" if r.check.value is not None else r.check.method
         expect = "—" if r.expect is None else ("met" if r.expect.met else f"missed ({r.expect.reason})")
         table.add_row(r.name, r.problem, r.status, r.objective.name, _num(r.objective.value), check, expect,
                       f"{r.solver.seconds:.3f}", _verdict(r))
     for source, message in errors:
-        table.add_row(source, "—", "input error", "—", "—", "—", "—", "—", f"[red]{message}[/red]")
+        table.add_row(source, "—", "input error", "—", "—", "—", "—", "—", f"[red]{escape(message)}[/red]")
     return table
 
 
@@ -92,3 +94,25 @@ def print_detail(console: Console, r: Result) -> None:
     if r.expect is not None:
         console.print("expect: " + ("[green]met[/green]" if r.expect.met else f"[red]missed[/red]: {r.expect.reason}"))
     console.print()
+
+
+def check_table(results: Sequence[Result], errors: Sequence[tuple[str, str]] = (), title: str = "optigrip check"
+                ) -> Table:
+    """Regression view: what each file expects, what it got, and whether that is a pass."""
+    table = Table(title=title, title_justify="left")
+    for col in ("file", "kind", "status", "value", "expected", "tol", "check", "verdict"):
+        table.add_column(col, justify="right" if col in ("value", "expected", "tol") else "left")
+    for r in results:
+        e = r.expect
+        expected = "—" if e is None else (_num(e.value) if e.value is not None else (e.status or "—"))
+        if e is None:
+            verdict = "[green]pass[/green] (no expect)" if r.ok else _verdict(r)
+        else:
+            verdict = "[green]pass[/green]" if r.ok else _verdict(r) + (f" {escape(e.reason)}" if e.reason else "")
+        check = "[green]agrees[/green]" if r.check.agrees else "[red]disagrees[/red]"
+        file = Path(r.source).name if r.source else r.name
+        table.add_row(file, r.problem, r.status, _num(r.objective.value), expected,
+                      "—" if e is None else _num(e.tolerance, 3), check, verdict)
+    for source, message in errors:
+        table.add_row(source, "—", "input error", "—", "—", "—", "—", f"[red]{escape(message)}[/red]")
+    return table

@@ -1,0 +1,133 @@
+"""Force-closure / fourth-finger benchmark: ``python benchmarks/bench_force_closure.py [--quick]``.
+
+Rows (medians per instance on random raw-form fourth-finger instances that admit closure):
+the NLP with its solver compiled once, the NLP rebuilding its solver for every instance (and, for
+information, also re-formulating it), Proposition 3's analytic enumeration, and the full 4-free-finger
+search of a convex octagon; the NLP rows for Ipopt (the default) and, where it loads, sqpmethod.  ``rows()`` returns
+the same table as a list of dicts for ``benchmarks/run.py``.
+"""
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+import numpy as np  # noqa: E402
+
+from formulations import Settings, solve_problem  # noqa: E402
+from formulations.backend import available_solvers, build_solver, compiled, run  # noqa: E402
+from formulations.force_closure import grip, search  # noqa: E402
+from formulations.force_closure.nlp import epsilon_nlp  # noqa: E402
+from formulations.force_closure.proposition3 import enumerate_case  # noqa: E402
+from models.closure import FingerLine, directions_can_close  # noqa: E402
+from models.spec import parse_problem  # noqa: E402
+from models.wrench import angle_direction  # noqa: E402
+
+TARGETS_MS = {"nlp": 2.0, "analytic": 0.1, "octagon": 10_000.0}
+SPEEDUP_TARGET = 5.0
+
+
+def instances(count: int, seed: int = 1):
+    """Random raw-form fourth-finger instances with a closure witness: (fingers, witness, prop3 args)."""
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < count:
+        ang = rng.uniform(0, 2 * np.pi, 4)
+        if not directions_can_close(np.c_[np.cos(ang), np.sin(ang)]):
+            continue
+        tau = rng.uniform(-1.5, 1.5, 3)
+        lo = rng.uniform(-3, 2)
+        hi = lo + rng.uniform(0.2, 3)
+        lines = [FingerLine(angle_direction(a), t, 0.0, 0.0, 0.0) for a, t in zip(ang[:3], tau)]
+        lines.append(FingerLine(angle_direction(ang[3]), lo, hi - lo, 0.0, 1.0))
+        fingers = grip.Fingers(tuple(lines), (True, True, True, False), (None,) * 4, 1.0, raw=True)
+        wit = search.closure_witnesses(fingers)
+        if wit:
+            out.append((fingers, wit[0], (ang[:3].tolist(), tau.tolist(), float(ang[3]), (lo, hi))))
+    return out
+
+
+def _per_call(fn, reps: int) -> float:
+    t0 = time.perf_counter()
+    for _ in range(reps):
+        fn()
+    return (time.perf_counter() - t0) / reps
+
+
+def _nlp_rows(data, plugin: str, n_rebuild: int) -> list[dict]:
+    """Compiled-once vs rebuilt solver for one NLP plugin on the same instances."""
+    nlp = epsilon_nlp()
+    fn = compiled(nlp, plugin)
+    insts = [grip.instance(f, w.orientation, w.at) for f, w, _ in data]
+    run(fn, nlp, insts[0], plugin)  # warm
+    t_nlp = [_per_call(lambda i=i: run(fn, nlp, i, plugin), 1) for i in insts]
+    t_reb = [_per_call(lambda i=i: run(build_solver(nlp, plugin), nlp, i, plugin), 1) for i in insts[:n_rebuild]]
+    # what code without a structure cache does: formulate the symbolic NLP, build nlpsol, solve
+    t_naive = [_per_call(lambda i=i: run(build_solver(epsilon_nlp.__wrapped__(), plugin), nlp, i, plugin), 1)
+               for i in insts[:n_rebuild]]
+    med_nlp, med_reb, med_naive = (1e3 * statistics.median(v) for v in (t_nlp, t_reb, t_naive))
+    speedup = med_reb / med_nlp
+    return [
+        {"case": f"fourth-finger NLP ({plugin}), compiled once", "instances": len(t_nlp), "median_ms": med_nlp,
+         "target": f"≤ {TARGETS_MS['nlp']} ms", "met": med_nlp <= TARGETS_MS["nlp"]},
+        {"case": f"fourth-finger NLP ({plugin}), build_solver per instance", "instances": len(t_reb),
+         "median_ms": med_reb, "target": f"≥ {SPEEDUP_TARGET:g}× compiled (got {speedup:.1f}×)",
+         "met": speedup >= SPEEDUP_TARGET},
+        {"case": f"fourth-finger NLP ({plugin}), formulate + build + solve per instance", "instances": len(t_naive),
+         "median_ms": med_naive, "target": f"(info: {med_naive / med_nlp:.1f}× compiled)", "met": None},
+    ]
+
+
+def rows(quick: bool = False) -> list[dict]:
+    """The benchmark table as dicts (``case, instances, median_ms, target, met``)."""
+    n_inst, n_rebuild = (60, 8) if quick else (300, 30)
+    data = instances(n_inst)
+    out = _nlp_rows(data, "ipopt", n_rebuild)
+    t_ana = [_per_call(lambda a=a: enumerate_case(*a), 20) for _, _, a in data]
+    med_ana = 1e3 * statistics.median(t_ana)
+    out.append({"case": "Proposition 3 enumeration", "instances": len(t_ana), "median_ms": med_ana,
+                "target": f"≤ {TARGETS_MS['analytic']} ms", "met": med_ana <= TARGETS_MS["analytic"]})
+    oct_vertices = [[float(np.cos(a)), float(1.2 * np.sin(a))] for a in 0.1 + 2 * np.pi * np.arange(8) / 8]
+    octagon = parse_problem({"problem": "force-closure", "object": {"vertices": oct_vertices}}, "octagon.yaml")
+    t0 = time.perf_counter()
+    res = solve_problem(octagon, Settings(progress=False))
+    t_oct = time.perf_counter() - t0
+    out.append({"case": f"octagon search ({res.extra['search']['candidates']} multisets, {res.solver.solves} NLP "
+                        f"solves + certificate, ε={res.objective.value:.6f}, check "
+                        f"{'agrees' if res.check.agrees else 'DISAGREES'})",
+                "instances": 1, "median_ms": 1e3 * t_oct, "target": f"≤ {TARGETS_MS['octagon'] / 1e3:g} s",
+                "met": t_oct * 1e3 <= TARGETS_MS["octagon"] and res.check.agrees})
+    if "sqpmethod" in available_solvers():
+        out += _nlp_rows(data, "sqpmethod", n_rebuild)
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="fewer instances")
+    args = ap.parse_args(argv)
+    table = rows(quick=args.quick)
+    try:
+        from rich.console import Console
+        from rich.table import Table
+        t = Table(title="force closure / fourth finger")
+        for col in ("case", "instances", "median_ms", "target", "met"):
+            t.add_column(col, justify="left" if col == "case" else "right")
+        for r in table:
+            met = "—" if r["met"] is None else ("yes" if r["met"] else "NO")
+            t.add_row(r["case"], str(r["instances"]), f"{r['median_ms']:.4g}", r["target"], met)
+        Console(width=130).print(t)
+    except ImportError:  # plain text
+        for r in table:
+            print(f"{r['case']:<70} {r['instances']:>5} {r['median_ms']:>10.4g} ms  {r['target']:<24} {r['met']}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

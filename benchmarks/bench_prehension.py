@@ -1,0 +1,193 @@
+"""Prehension benchmarks (issue 3): edge-triple NLP per instance after compiling, the closed form,
+whole-polygon searches, and the same triangle NLP with SciPy SLSQP from the same starting points.
+
+``python benchmarks/bench_prehension.py`` prints the table; :func:`rows` returns it for the suite runner.
+"""
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import minimize
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+from formulations import Settings, backend, solve_problem  # noqa: E402
+from formulations.prehension import analytic, sampling  # noqa: E402
+from formulations.prehension.geometry import all_features, frame_for  # noqa: E402
+from formulations.prehension.grips import Candidate, grip_at, solve_nlp, structure, triple_instance  # noqa: E402
+from formulations.prehension.search import nlp_options  # noqa: E402
+from models.polygon import Polygon  # noqa: E402
+from models.spec import parse_problem  # noqa: E402
+
+N_TRIANGLES = 200
+
+
+def _triangles(rng, count):
+    out = []
+    while len(out) < count:
+        V = rng.uniform(-1, 1, (3, 2))
+        if abs(float(np.linalg.det(np.c_[V[1] - V[0], V[2] - V[0]]))) < 0.2:
+            continue
+        w = rng.dirichlet([2, 2, 2]) * 0.8 + 0.2 / 3
+        poly = Polygon.from_vertices(V)
+        edges, _ = all_features(poly, frame_for(poly, w @ V))
+        out.append(Candidate("triple", tuple(edges)))
+    return out
+
+
+def _nlp_runs(cands, solver, options):
+    """One solve per triangle from its best lattice sample, through the package's own solve path
+    (for sqpmethod: Ipopt re-solves when SQP stalls).  Returns (median ms, success rate); success means
+    the solver reported success and the grip, re-evaluated, reaches the enumeration's optimum."""
+    nlp = structure(cands[0], "total")
+    backend.compiled(nlp, solver, options)   # compile outside the timing
+    if solver == "sqpmethod":
+        backend.compiled(nlp, "ipopt", nlp_options("ipopt", {}))
+    times, ok = [], 0
+    for cand in cands:
+        H0 = sampling.seeds(cand.features, "total", m=8)[0][1]
+        g = solve_nlp(cand, "total", triple_instance(cand, H0), solver, options)
+        sol = g.solution if g is not None else None
+        times.append(sol.seconds * 1e3 if sol is not None else np.nan)
+        ref = analytic.edge_triple(cand.features).Q
+        ok += bool(sol is not None and sol.ok and abs(g.Q - ref) <= 1e-5 * ref)
+    return float(np.nanmedian(times)), ok / len(cands)
+
+
+def _user_slsqp(p, x0, lbx, ubx):
+    """The same edge-triple NLP as a Python user writes it for SciPy: numpy callbacks, finite-difference
+    derivatives (no CasADi).  ``p`` is the NLP's parameter vector (3 x edge block, G, o, sA)."""
+    edges = [p[8 * k:8 * k + 8] for k in range(3)]
+    G, o, sA = p[24:26], p[26], p[27]
+
+    def cross(a, b):
+        return a[0] * b[1] - a[1] * b[0]
+
+    def area(a, b, c):
+        return cross(b - a, c - a)
+
+    dirs = [q[4:6] for q in edges]
+    S = [o * cross(dirs[(i + 1) % 3], dirs[(i + 2) % 3]) for i in range(3)]
+    total = sum(S)
+
+    def cons(x):
+        H, t = x[:2], x[2]
+        fr = [q[2:4] @ (H - q[0:2]) / (q[2:4] @ q[2:4]) for q in edges]
+        pts = [q[0:2] + f * q[2:4] for q, f in zip(edges, fr)]
+        A = area(*pts)
+        Ai = (area(G, pts[1], pts[2]), area(pts[0], G, pts[2]), area(pts[0], pts[1], G))
+        rows = [S[i] * sA * A - sg * t * Ai[i] * total for i in range(3) for sg in (1, -1)]
+        return np.array(rows + [f - q[6] for f, q in zip(fr, edges)] + [q[7] - f for f, q in zip(fr, edges)])
+
+    return minimize(lambda x: -x[2], x0, method="SLSQP", bounds=list(zip(lbx, ubx)),
+                    constraints=[{"type": "ineq", "fun": cons}], options={"maxiter": 200, "ftol": 1e-10})
+
+
+def _user_slsqp_runs(cands):
+    """Median ms and success of :func:`_user_slsqp` from the same starts as :func:`_nlp_runs`."""
+    times, ok = [], 0
+    for cand in cands:
+        H0 = sampling.seeds(cand.features, "total", m=8)[0][1]
+        inst = triple_instance(cand, H0)
+        t0 = time.perf_counter()
+        res = _user_slsqp(inst.p, inst.x0, inst.lbx, inst.ubx)
+        times.append(1e3 * (time.perf_counter() - t0))
+        g = grip_at(cand, H=res.x[:2], tol=1e-9)
+        ref = analytic.edge_triple(cand.features).Q
+        ok += bool(res.success and g is not None and abs(g.Q - ref) <= 1e-5 * ref)
+    return float(np.median(times)), ok / len(cands)
+
+
+def _closed_form_us(cands, repeat=20):
+    t0 = time.perf_counter()
+    for _ in range(repeat):
+        for cand in cands:
+            analytic.edge_closed_form(cand.features)
+    return (time.perf_counter() - t0) / (repeat * len(cands)) * 1e6
+
+
+def _random_convex(rng, n):
+    while True:
+        ang = np.sort(rng.uniform(0, 2 * np.pi, n))
+        if np.diff(np.r_[ang, ang[0] + 2 * np.pi]).max() < 0.9 * np.pi and np.diff(ang).min() > 0.05:
+            break
+    return np.c_[1.2 * np.cos(ang), 0.8 * np.sin(ang)]
+
+
+def _concave12(rng):
+    a = np.linspace(0, 2 * np.pi, 13)[:-1]
+    r = np.where(np.arange(12) % 3 == 0, 0.55, 1.0) * (1 + 0.1 * rng.uniform(-1, 1, 12))
+    return np.c_[r * np.cos(a), r * np.sin(a)]
+
+
+def _search_seconds(vertices, repeat=3):
+    pb = parse_problem({"problem": "prehension", "object": {"vertices": vertices.tolist()}}, "bench.yaml")
+    solve_problem(pb, Settings(progress=False))  # compile the structures once
+    times, res = [], None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        res = solve_problem(pb, Settings(progress=False))
+        times.append(time.perf_counter() - t0)
+    assert res.status == "optimal" and res.check.agrees, res.check
+    return min(times), pb
+
+
+def rows() -> list[dict]:
+    rng = np.random.default_rng(2024)
+    cands = _triangles(rng, N_TRIANGLES)
+    ipopt_ms, ipopt_ok = _nlp_runs(cands, "ipopt", nlp_options("ipopt", {}))
+    sqp_ms, sqp_ok = _nlp_runs(cands, "sqpmethod", nlp_options("sqpmethod", {}))
+    slsqp_ms, slsqp_ok = _nlp_runs(cands, "slsqp", {})
+    user_ms, user_ok = _user_slsqp_runs(cands)
+    cf_us = _closed_form_us(cands)
+    s20, _ = _search_seconds(_random_convex(rng, 20))
+    s12, pb12 = _search_seconds(_concave12(rng))
+    n = f"of {N_TRIANGLES} triangles, one start each"
+    return [
+        {"benchmark": "edge-triple NLP, ipopt: median per instance", "value": ipopt_ms, "unit": "ms",
+         "target": "<= 2", "ok": ipopt_ms <= 2.0, "note": f"success {ipopt_ok:.1%} {n}"},
+        {"benchmark": "edge-triple NLP, sqpmethod (+ipopt if it stalls)", "value": sqp_ms, "unit": "ms",
+         "target": "<= 2", "ok": sqp_ms <= 2.0, "note": f"success {sqp_ok:.1%} {n}"},
+        {"benchmark": "edge-triple NLP, scipy SLSQP, same starts", "value": slsqp_ms, "unit": "ms",
+         "target": "baseline", "ok": True, "note": f"success {slsqp_ok:.1%} {n}"},
+        {"benchmark": "edge-triple NLP, scipy SLSQP as a user writes it (numpy, FD)", "value": user_ms,
+         "unit": "ms", "target": "baseline", "ok": True, "note": f"success {user_ok:.1%} {n}"},
+        {"benchmark": "speed-up vs SLSQP (CasADi derivatives): ipopt", "value": slsqp_ms / ipopt_ms, "unit": "x",
+         "target": "info", "ok": True, "note": "Ipopt's per-solve overhead dominates 3-variable NLPs"},
+        {"benchmark": "speed-up vs user SLSQP (numpy, FD): ipopt", "value": user_ms / ipopt_ms, "unit": "x",
+         "target": ">= 5", "ok": user_ms / ipopt_ms >= 5 and ipopt_ok >= user_ok, "note": "and at least the same success"},
+        {"benchmark": "speed-up vs SLSQP: optigrip (sqpmethod +ipopt)", "value": slsqp_ms / sqp_ms, "unit": "x",
+         "target": ">= 5", "ok": slsqp_ms / sqp_ms >= 5 and sqp_ok >= slsqp_ok,
+         "note": "and at least the same success"},
+        {"benchmark": "closed form H* (edge triple)", "value": cf_us, "unit": "us", "target": "<= 20",
+         "ok": cf_us <= 20},
+        {"benchmark": "search: random convex 20-gon", "value": s20, "unit": "s", "target": "<= 1",
+         "ok": s20 <= 1.0,
+         "note": "C(20,3) = 1140 triples"},
+        {"benchmark": "search: 12-vertex concave polygon", "value": s12, "unit": "s", "target": "<= 5",
+         "ok": s12 <= 5.0, "note": f"{len(pb12.polygon.reflex_vertices)} reflex vertices"},
+    ]
+
+
+def main() -> int:
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title="prehension benchmarks", title_justify="left")
+    for col in ("benchmark", "value", "unit", "target", "ok", "note"):
+        table.add_column(col, justify="right" if col == "value" else "left")
+    out = rows()
+    for r in out:
+        table.add_row(r["benchmark"], f"{r['value']:.4g}", r["unit"], r["target"], "yes" if r["ok"] else "NO",
+                      r.get("note", ""))
+    Console().print(table)
+    return 0 if all(r["ok"] for r in out) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,178 @@
+"""Force closure and fourth-finger placement (SPEC §3, §3.1; paper 001): four frictionless fingers on
+edges, any subset free, maximising the Ferrari–Canny L1 ε through one compiled epigraph NLP.
+
+Pipeline: fingers → closure sign test per orientation (LP witness = start) → NLP → cross-checks:
+Proposition 3 for one free finger, the bisection certificate for two or more, qhull always.
+"""
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from formulations.backend import Instance
+from formulations.epigraph import SymbolicNLP
+from formulations.force_closure import grip, search
+from formulations.force_closure.certificate import certify
+from formulations.force_closure.nlp import epsilon_nlp
+from formulations.force_closure.proposition3 import enumerate_case
+from formulations.force_closure.verify import agree, epsilon_qhull
+from models.closure import directions_can_close, multisets
+from models.result import Check, Finger, Objective, Result, SolverInfo, objective_for
+from models.spec import Problem
+
+TOL = 1e-5
+
+
+def _prop3(fingers: grip.Fingers):
+    """Proposition 3 for the single free finger, fixed fingers in the user's order."""
+    (free,) = fingers.free
+    fixed = [k for k in range(4) if k != free]
+    ang = fingers.angles
+    tau = fingers.torques([fingers.lines[k].lo for k in range(4)])
+    return enumerate_case(ang[fixed], tau[fixed], ang[free], fingers.torque_range(free), fingers.torque_weight,
+                          names=tuple(k + 1 for k in fixed) + (free + 1,))
+
+
+def cross_check(fingers: grip.Fingers, a: search.Assignment) -> tuple[Check, dict]:
+    """Independent checks of an assignment's answer; returns the Check and plot/report extras."""
+    value = a.value
+    qh = epsilon_qhull(fingers.wrenches(a.at)) if a.at is not None else None
+    details = {"qhull": qh}
+    extra: dict = {}
+    free = fingers.free
+    if len(free) == 1:
+        e = _prop3(fingers)
+        ref = e.Q if e.feasible and e.Q > search.CLOSURE_TOL else None
+        details.update(e.details())
+        details["candidates"] = [{"equation": q, "tau": t, "Q": v, "accepted": ok} for q, t, v, ok in e.candidates]
+        extra = {"free_finger": free[0], "torque_range": list(e.R_4),
+                 "R_fc": None if e.R_fc is None else [None if not np.isfinite(x) else x for x in e.R_fc],
+                 "tau_opt": e.tau_opt}
+        method = "proposition3+qhull"
+    elif len(free) >= 2:
+        c = certify(fingers.lines, fingers.torque_weight)
+        ref = c.lower
+        details.update(c.details())
+        method = "bisection-certificate+qhull"
+        if ref is not None and value is not None and not (c.lower - TOL * (1 + c.lower) <= value
+                                                          <= c.upper + TOL * (1 + c.upper)):
+            ref = c.upper  # outside the bracket: make the disagreement visible below
+    else:
+        ref = qh if qh is not None and qh > search.CLOSURE_TOL else None
+        method = "qhull"
+    agrees = agree(value, ref, TOL) and (value is None or agree(value, qh, TOL))
+    if a.status == "failed":
+        agrees = False
+    return Check(method, ref, agrees, details), extra
+
+
+def _fingers_out(fingers: grip.Fingers, at) -> tuple[Finger, ...]:
+    w = fingers.wrenches(at)
+    beta = grip.equilibrium_forces(w)
+    tau = fingers.torques(at)
+    angles = fingers.angles
+    out = []
+    for k, ln in enumerate(fingers.lines):
+        extras = {"fixed": fingers.fixed[k]}
+        if fingers.raw:
+            out.append(Finger(None, None, None, None, None, float(tau[k]), float(beta[k]),
+                              angle=float(angles[k]), extras=extras))
+        else:
+            edge = fingers.edges[k]
+            out.append(Finger(edge, None, float(at[k]), None, tuple(float(x) for x in ln.direction),
+                              float(tau[k]), float(beta[k]), extras=extras))
+    return tuple(out)
+
+
+def _with_points(problem: Problem, fingers: tuple[Finger, ...]) -> tuple[Finger, ...]:
+    if problem.polygon is None:
+        return fingers
+    return tuple(replace(f, point=tuple(float(x) for x in problem.polygon.point(f.edge, f.at))) for f in fingers)
+
+
+def _result(problem: Problem, a: search.Assignment, check: Check, info: SolverInfo, extra: dict) -> Result:
+    name, sense = objective_for(problem.kind)
+    if a.status == "optimal":
+        fingers = _with_points(problem, _fingers_out(a.fingers, a.at))
+        extra = {**extra, "orientation": a.orientation, "wrenches": a.fingers.wrenches(a.at)}
+    else:
+        fingers = ()
+    return Result(name=problem.name, problem=problem.kind, status=a.status,
+                  objective=Objective(name, sense, a.value if a.status == "optimal" else None),
+                  fingers=fingers, check=check, solver=info, extra=extra)
+
+
+def _info(settings, chosen, solves) -> SolverInfo:
+    raw = chosen.raw_status if chosen is not None else ("not solved: no closure" if not solves else
+                                                        solves[0].raw_status)
+    return SolverInfo(settings.solver, raw, sum(s.iterations for s in solves), sum(s.seconds for s in solves),
+                      len(solves))
+
+
+def _certify_unsolved(out: search.SearchOutcome, best: search.Assignment, check: Check) -> Check:
+    """Assignments whose NLP failed (in any orientation) are bounded by the certificate instead: one
+    that certifiably beats the reported best makes the search's answer wrong, and says so."""
+    unsure = [a for a in out.ranked if a is not best and any(not s.ok for s in a.solves)]
+    if not unsure:
+        return check
+    rows, beaten = [], False
+    for a in unsure:
+        c = certify(a.fingers.lines, a.fingers.torque_weight)
+        rows.append({"edges": list(a.fingers.edges), "nlp": a.value, "certified_lower": c.lower,
+                     "certified_upper": c.upper})
+        beaten |= c.lower is not None and c.lower > best.value + TOL * (1 + best.value)
+    return replace(check, agrees=check.agrees and not beaten,
+                   details={**check.details, "failed_nlp_certified": rows})
+
+
+def _solve_search(problem: Problem, settings) -> Result:
+    spec = problem.spec
+    out = search.search_edges(problem.polygon, problem.center, spec.margin, spec.torque_weight,
+                              settings.solver, settings.options, settings.progress)
+    solves = [s for a in out.ranked for s in a.solves]
+    best = out.best
+    summary = {"candidates": out.candidates, "pruned_by_directions": out.pruned_directions,
+               "pruned_by_closure_lp": out.pruned_closure, "solved": len(out.ranked), "failed": out.failed}
+    ranking = [{"rank": r + 1, "edges": list(a.fingers.edges), "at": None if a.at is None else a.at.tolist(),
+                "value": a.value, "status": a.status}
+               for r, a in enumerate(out.ranked[:max(settings.top, 1)])]
+    if best is None:
+        a = search.Assignment(None, "infeasible", None, None, 1, None)
+        check = Check("closure-lp", None, True, {"reason": "no 4-multiset of edges admits force closure"})
+        return _result(problem, a, check, _info(settings, None, solves), {"search": summary, "ranking": []})
+    check, extra = cross_check(best.fingers, best)
+    check = _certify_unsolved(out, best, check)
+    extra.update({"edges": list(best.fingers.edges), "search": summary, "ranking": ranking})
+    return _result(problem, best, check, _info(settings, best.solution, solves), extra)
+
+
+def solve(problem: Problem, settings) -> Result:
+    """Solve a force-closure or fourth-finger problem and cross-check it (the family contract)."""
+    if problem.kind == "force-closure" and problem.spec.fingers is None:
+        return _solve_search(problem, settings)
+    fingers = grip.from_problem(problem)
+    a = search.solve_assignment(fingers, settings.solver, settings.options)
+    check, extra = cross_check(fingers, a)
+    if len(fingers.free) == 1 and a.status == "optimal":
+        extra["tau_nlp"] = float(fingers.torques(a.at)[fingers.free[0]])
+    return _result(problem, a, check, _info(settings, a.solution, list(a.solves)), extra)
+
+
+def nlps(problem: Problem) -> list[tuple[SymbolicNLP, Instance]]:
+    """The one compiled structure of this family and a representative instance of the problem."""
+    if problem.kind == "force-closure" and problem.spec.fingers is None:
+        poly, spec = problem.polygon, problem.spec
+        fingers = None
+        for edges in multisets(poly.n, 4, 3):
+            if directions_can_close([poly.inward_normal(e) for e in edges]):
+                fingers = grip.on_edges(poly, problem.center, edges, spec.margin, spec.torque_weight)
+                if fingers is not None and search.closure_witnesses(fingers):
+                    break
+        if fingers is None:
+            fingers = grip.on_edges(poly, problem.center, (0, 1, 2, 2), 0.0, spec.torque_weight)
+    else:
+        fingers = grip.from_problem(problem)
+    wit = search.closure_witnesses(fingers)
+    s, at0 = (wit[0].orientation, wit[0].at) if wit else (1, 0.5 * np.add(*fingers.box()))
+    return [(epsilon_nlp(), grip.instance(fingers, s, at0))]

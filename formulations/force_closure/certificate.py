@@ -1,0 +1,107 @@
+"""The bisection certificate of SPEC §3 for ε with fixed edges and any number of free fingers.
+
+Every face normal ``n_m`` and signed determinant ``D_m`` is affine in the fractions, so for a trial
+``t`` the set ``{at in box : t·‖n_m(at)‖ ≤ s·D_m(at), m = 0..3}`` is convex (second-order cones).  Its
+emptiness is monotone in ``t``: bisection on ``t`` over conic feasibility problems (cvxpy + Clarabel)
+brackets the global maximum of ε.  The affine maps are taken numerically (numpy ``cross``/``det`` at
+the box origin and the unit fractions), independently of the NLP's symbolic faces.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cvxpy as cp
+import numpy as np
+
+from formulations.force_closure.verify import epsilon_qhull
+
+
+@dataclass(frozen=True)
+class Certificate:
+    """``lower ≤ max ε ≤ upper`` (None: no closure anywhere in the box); witness attains ≥ lower."""
+
+    lower: float | None
+    upper: float | None
+    orientation: int | None
+    witness: np.ndarray | None
+    witness_epsilon: float | None
+    steps: int
+
+    def details(self) -> dict:
+        return {"lower": self.lower, "upper": self.upper, "orientation": self.orientation,
+                "witness_epsilon": self.witness_epsilon, "bisection_steps": self.steps}
+
+
+def _wrenches(dirs, tau0, tau1, lam, at) -> np.ndarray:
+    return np.column_stack([dirs, lam * (tau0 + at * tau1)])
+
+
+def _faces(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Face normals (4x3) and ``(−1)^m det(others)`` (4,) of four wrenches (rows of ``w``)."""
+    normals, dets = np.empty((4, 3)), np.empty(4)
+    for m in range(4):
+        a, b, c = w[[k for k in range(4) if k != m]]
+        normals[m] = np.cross(b - a, c - a)
+        dets[m] = (-1) ** m * np.linalg.det(np.array([a, b, c]))
+    return normals, dets
+
+
+def affine_faces(dirs, tau0, tau1, lam):
+    """``(N0, N1, D0, D1)`` with ``n_m(at) = N0[m] + N1[m] @ at`` and ``D_m(at) = D0[m] + D1[m] @ at``."""
+    zero = np.zeros(4)
+    N0, D0 = _faces(_wrenches(dirs, tau0, tau1, lam, zero))
+    N1, D1 = np.empty((4, 3, 4)), np.empty((4, 4))
+    for q in range(4):
+        e = np.eye(4)[q]
+        Nq, Dq = _faces(_wrenches(dirs, tau0, tau1, lam, e))
+        N1[:, :, q], D1[:, q] = Nq - N0, Dq - D0
+    return N0, N1, D0, D1
+
+
+def certify(lines, torque_weight: float = 1.0, tol: float = 1e-8, t_max: float = 1.0) -> Certificate:
+    """Bracket ``max ε`` over the fraction boxes of ``lines`` (four :class:`FingerLine`) by bisection.
+
+    ``t_max = 1`` is safe: ε ≤ Q_f ≤ 1 for unit forces (paper 001, Lemma 1).
+    """
+    dirs = np.array([ln.direction for ln in lines], dtype=float)
+    tau0 = np.array([ln.tau0 for ln in lines], dtype=float)
+    tau1 = np.array([ln.tau1 for ln in lines], dtype=float)
+    lo = np.array([ln.lo for ln in lines], dtype=float)
+    hi = np.array([ln.hi for ln in lines], dtype=float)
+    N0, N1, D0, D1 = affine_faces(dirs, tau0, tau1, float(torque_weight))
+    best = Certificate(None, None, None, None, None, 0)
+    steps = 0
+    for s in (1, -1):
+        at, delta, t = cp.Variable(4), cp.Variable(), cp.Parameter(nonneg=True)
+        cons = [at >= lo, at <= hi, delta <= 1.0]
+        cons += [t * cp.norm(N0[m] + N1[m] @ at) + delta <= s * (D0[m] + D1[m] @ at) for m in range(4)]
+        prob = cp.Problem(cp.Maximize(delta), cons)
+
+        def feasible(value: float):
+            t.value = value
+            try:
+                prob.solve(solver=cp.CLARABEL)
+            except cp.error.SolverError:
+                return None
+            if prob.status in ("optimal", "optimal_inaccurate") and delta.value is not None \
+                    and delta.value >= (1e-9 if value == 0.0 else 0.0):
+                return np.clip(np.asarray(at.value, dtype=float), lo, hi)
+            return None
+
+        wit = feasible(0.0)
+        steps += 1
+        if wit is None:
+            continue  # no closure with this orientation
+        a, b = 0.0, t_max
+        while b - a > tol:
+            mid = 0.5 * (a + b)
+            x = feasible(mid)
+            steps += 1
+            if x is None:
+                b = mid
+            else:
+                a, wit = mid, x
+        if best.lower is None or a > best.lower:
+            eps = epsilon_qhull(_wrenches(dirs, tau0, tau1, float(torque_weight), wit))
+            best = Certificate(a, b, s, wit, eps, 0)
+    return Certificate(best.lower, best.upper, best.orientation, best.witness, best.witness_epsilon, steps)

@@ -1,0 +1,150 @@
+"""Three-finger prehension (SPEC §2, paper 000 Section 2): the optimum grip of a polygon whose weight
+is carried by friction at three fingertips.
+
+``contacts`` fixes the features (three edges or reflex vertices, or an anti-parallel pair with one edge
+given twice); without it every feature triple and anti-parallel pair is searched (:mod:`search`).
+Every grip is solved by the epigraph NLP (:mod:`nlp`) and checked independently (:mod:`analytic`,
+:mod:`sampling`).  Results speak the user's terms: world points, edge fractions, force magnitudes for
+the given W and mu, the user's finger order.
+
+Per finger, ``vertical_load`` is the share ``w_i = W lambda_i`` of the weight it carries by friction
+and ``friction_share = |w_i| / (mu F_i)`` the fraction of its friction capacity that uses (1 for the
+finger that limits the grip).  Vertex fingers report ``side``: ``"ahead"`` (H - V in the vertex's
+normal cone, as paper 000 requires) or ``"behind"`` (SPEC's Departure); ``extra["far_side_used"]``
+says whether any finger uses the far side.
+"""
+from __future__ import annotations
+
+import time
+
+from formulations.prehension.geometry import all_features, canonical, edge_feature, frame_for, vertex_feature
+from formulations.prehension.grips import (Candidate, pair_instance, pair_start, structure, triple_instance)
+from formulations.prehension.sampling import seeds
+from formulations.prehension.search import Ctx, Solved, candidates, nlp_options, search, solve_candidate
+from models.result import Check, Finger, Objective, Result, SolverInfo, objective_for
+
+__all__ = ["solve", "nlps"]
+
+
+def _from_contacts(problem, frame) -> Candidate:
+    poly, spec = problem.polygon, problem.spec
+    feats = [edge_feature(poly, c.edge, frame, spec.margin) if c.edge is not None
+             else vertex_feature(poly, c.vertex, frame) for c in spec.contacts]
+    edges = [c.edge for c in spec.contacts]
+    repeated = [e for e in set(edges) if e is not None and edges.count(e) == 2]
+    if repeated:
+        e2 = repeated[0]
+        single = next(k for k, e in enumerate(edges) if e != e2)
+        twice = [k for k, e in enumerate(edges) if e == e2]
+        return Candidate("pair", (feats[single], feats[twice[0]]), (single, *twice))
+    ordered, order = canonical(feats)
+    return Candidate("triple", ordered, order)
+
+
+def _ctx(problem, settings) -> Ctx:
+    spec = problem.spec
+    return Ctx(spec.objective, spec.weight, spec.friction, settings.solver,
+               nlp_options(settings.solver, settings.options))
+
+
+def _cross(a, b) -> float:
+    return float(a[0] * b[1] - a[1] * b[0])
+
+
+def _fingers(s: Solved, ctx: Ctx, frame, center) -> tuple[Finger, ...]:
+    g = s.grip
+    total, _ = g.forces(ctx.weight, ctx.mu)
+    out = [None] * 3
+    for k, f in enumerate(s.candidate.finger_features):
+        point = frame.to_world(g.points[k])
+        d = g.directions[k]
+        force = total * float(g.sigma[k])
+        load = ctx.weight * float(g.lam[k])
+        extras = {"vertical_load": load, "friction_share": abs(load) / (ctx.mu * force) if force > 0 else None}
+        if f.kind == "V":
+            extras["side"] = "ahead" if g.sides[k] > 0 else "behind"
+        out[s.candidate.order[k]] = Finger(edge=f.index if f.kind == "E" else None,
+                                           vertex=f.index if f.kind == "V" else None, at=g.fractions[k],
+                                           point=tuple(map(float, point)), direction=tuple(map(float, d)),
+                                           torque=_cross(point - center, d), force=force, extras=extras)
+    return tuple(out)
+
+
+def _row(rank: int, s: Solved, ctx: Ctx) -> dict:
+    g = s.grip
+    total, largest = g.forces(ctx.weight, ctx.mu) if g is not None else (None, None)
+    return {"rank": rank, "contacts": s.candidate.label, "total_force": total, "max_force": largest,
+            "check": s.check.method, "check_value": s.check.value, "agrees": s.check.agrees,
+            "clearance": g.clearance() if g is not None else None}
+
+
+def solve(problem, settings) -> Result:
+    """Solve a prehension problem: fixed contacts or the whole-polygon search; cross-checked."""
+    t0 = time.perf_counter()
+    poly, spec = problem.polygon, problem.spec
+    frame = frame_for(poly, problem.center)
+    ctx = _ctx(problem, settings)
+    name, sense = objective_for("prehension", spec.objective)
+    stats = {}
+    if spec.contacts is not None:
+        ranking = (solve_candidate(_from_contacts(problem, frame), ctx),)
+    else:
+        edges, vertices = all_features(poly, frame, spec.margin)
+        cands = candidates(edges, vertices, poly.anti_parallel_pairs)
+        outcome = search(cands, ctx, settings.top, settings.progress)
+        ranking, stats = outcome.ranking, outcome.stats
+    sols = [sol for s in ranking for sol in s.solutions] + (list(outcome.other_solutions)
+                                                           if spec.contacts is None else [])
+    best = ranking[0] if ranking else None
+    extra = {"bound_W_over_mu": spec.weight / spec.friction}
+    if best is None or best.grip is None:
+        proven = best is None or (best.check.agrees and best.reference.Q <= 0)
+        status, fingers, value = ("infeasible" if proven else "failed"), (), None
+        check = best.check if best is not None else None
+    else:
+        status = "optimal"
+        fingers = _fingers(best, ctx, frame, problem.center)
+        value = ctx.value(best.grip)
+        check = best.check
+        g = best.grip
+        total, largest = g.forces(spec.weight, spec.friction)
+        extra.update({"H": None if g.H is None else list(map(float, frame.to_world(g.H))),
+                      "grip": "antiparallel" if best.candidate.kind == "pair" else "triple",
+                      "contacts": best.candidate.label, "total_force": total, "max_force": largest,
+                      "far_side_used": any(sd is not None and sd < 0 for sd in g.sides)})
+    if check is None:
+        check = Check("none", None, True, {"reason": "no feature triple or anti-parallel pair"})
+    if spec.contacts is None:
+        extra["ranking"] = [_row(k + 1, s, ctx) for k, s in enumerate(ranking)]
+        extra["search"] = stats
+    chosen = best.grip.solution if best is not None and best.grip is not None else None
+    info = SolverInfo(settings.solver, chosen.raw_status if chosen is not None else "not run",
+                      sum(s.iterations for s in sols), time.perf_counter() - t0, len(sols))
+    return Result(name=problem.name, problem="prehension", status=status, objective=Objective(name, sense, value),
+                  fingers=fingers, check=check, solver=info, extra=extra)
+
+
+def nlps(problem):
+    """The compiled structures this problem uses, each with one representative instance."""
+    poly, spec = problem.polygon, problem.spec
+    frame = frame_for(poly, problem.center)
+    if spec.contacts is not None:
+        cands = [_from_contacts(problem, frame)]
+    else:
+        edges, vertices = all_features(poly, frame, spec.margin)
+        cands = candidates(edges, vertices, poly.anti_parallel_pairs)
+    out = {}
+    for cand in cands:
+        key = structure(cand, spec.objective).key
+        if key in out:
+            continue
+        if cand.kind == "pair":
+            x0 = pair_start(cand)
+            inst = None if x0 is None else pair_instance(cand, x0, spec.objective)
+        else:
+            found = seeds(cand.features, spec.objective)
+            inst = triple_instance(cand, found[0][1], spec.objective) if found else None
+        if inst is not None:
+            out[key] = (structure(cand, spec.objective), inst)
+    return list(out.values())
+

@@ -1,0 +1,90 @@
+"""Numeric descriptions of the features a prehension finger can touch, in a normalised frame.
+
+A :class:`Frame` moves G to the origin and divides lengths by the polygon's diameter, so every NLP
+and every analytic pass sees the same well-scaled numbers whatever the user's units; results are
+mapped back with :meth:`Frame.to_world`.  Forces are scale-free (they depend on barycentric
+coordinates and sines only), so nothing else needs mapping.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from models.polygon import Polygon
+
+
+@dataclass(frozen=True)
+class Frame:
+    """``local = (world - origin) / scale``."""
+
+    origin: np.ndarray
+    scale: float
+
+    def to_local(self, pt) -> np.ndarray:
+        return (np.asarray(pt, dtype=float) - self.origin) / self.scale
+
+    def to_world(self, pt) -> np.ndarray:
+        return self.origin + self.scale * np.asarray(pt, dtype=float)
+
+
+@dataclass(frozen=True, eq=False)
+class Feature:
+    """An edge (kind ``"E"``) or a reflex vertex (kind ``"V"``), with local-frame geometry.
+
+    Edge: start ``a``, vector ``e``, inward normal ``n``, admissible fractions ``[lo, hi]``.
+    Vertex: position ``a``; ``na``, ``nb`` the inward normals spanning its normal cone, ordered so that
+    ``cross(na, nb) > 0``.
+    """
+
+    kind: str
+    index: int
+    a: np.ndarray
+    e: np.ndarray | None = None
+    n: np.ndarray | None = None
+    lo: float = 0.0
+    hi: float = 1.0
+    na: np.ndarray | None = None
+    nb: np.ndarray | None = None
+    length: float = 0.0  # world length of the edge (for clearances)
+
+    @property
+    def label(self) -> str:
+        return f"{'edge' if self.kind == 'E' else 'vertex'} {self.index}"
+
+
+def frame_for(poly: Polygon, center) -> Frame:
+    return Frame(np.asarray(center, dtype=float).copy(), float(poly.diameter))
+
+
+def edge_feature(poly: Polygon, i: int, frame: Frame, margin: float = 0.0) -> Feature | None:
+    """Edge ``i`` as a feature, or None when the margin leaves no room on it."""
+    interval = poly.fraction_interval(i, margin)
+    if interval is None:
+        return None
+    return Feature("E", i, frame.to_local(poly.edge_start(i)), e=poly.edge_vector(i) / frame.scale,
+                   n=np.array(poly.inward_normal(i), dtype=float), lo=interval[0], hi=interval[1],
+                   length=poly.edge_length(i))
+
+
+def vertex_feature(poly: Polygon, j: int, frame: Frame) -> Feature:
+    na, nb = (np.array(v, dtype=float) for v in poly.vertex_normal_cone(j))
+    if na[0] * nb[1] - na[1] * nb[0] < 0:
+        na, nb = nb, na
+    return Feature("V", j, frame.to_local(poly.vertex(j)), na=na, nb=nb)
+
+
+def all_features(poly: Polygon, frame: Frame, margin: float = 0.0) -> tuple[list[Feature], list[Feature]]:
+    """(edges with room for a finger, reflex vertices) of the polygon."""
+    edges = [f for f in (edge_feature(poly, i, frame, margin) for i in range(poly.n)) if f is not None]
+    return edges, [vertex_feature(poly, j, frame) for j in poly.reflex_vertices]
+
+
+def canonical(features) -> tuple[tuple[Feature, ...], tuple[int, ...]]:
+    """Features sorted edges first (the NLP's structure order) and the permutation used."""
+    order = tuple(sorted(range(len(features)), key=lambda k: (features[k].kind, k)))
+    return tuple(features[k] for k in order), order
+
+
+def kinds(features) -> str:
+    return "".join(f.kind for f in features)

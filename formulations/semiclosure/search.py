@@ -1,0 +1,178 @@
+"""Numeric passes of semiclosure: the finger lines of an edge quadruple, the closure sign-test pruning,
+one NLP solve per feasible closure orientation, and the search over every edge 4-multiset."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from formulations.backend import Solution, compiled, run
+from formulations.semiclosure import nlp as formulation
+from models.closure import (ClosureTest, FingerLine, closure_lp, directions_can_close, multisets,
+                            signed_dets_affine)
+from models.polygon import Polygon
+from reporting.progress import track
+
+#: Starting points: witness + mix * (box centre - witness), tried in turn until one converges.
+START_MIXES = (0.0, 0.5)
+MAX_ITER = 300
+
+
+@dataclass(frozen=True)
+class Quadruple:
+    """Four fingers on ``edges``: unit inward normals and torque lines in units of ``scale``."""
+
+    edges: tuple[int, ...]
+    lines: tuple[FingerLine, ...]
+    scale: float
+
+    @property
+    def directions(self) -> list[np.ndarray]:
+        return [ln.direction for ln in self.lines]
+
+    def torques(self, at) -> np.ndarray:
+        """Torques in the user's units at fractions ``at``."""
+        return self.scale * np.array([ln.torque(a) for ln, a in zip(self.lines, at)])
+
+    @property
+    def torque_box(self) -> tuple[np.ndarray, np.ndarray]:
+        """Torques (user's units) at the low and high fraction ends of each finger."""
+        return self.torques([ln.lo for ln in self.lines]), self.torques([ln.hi for ln in self.lines])
+
+
+def quadruple(polygon: Polygon, center, edges, margin: float = 0.0) -> Quadruple:
+    """The finger lines of ``edges``; torques normalised by the polygon's diameter (F is scale-free)."""
+    scale = polygon.diameter
+    lines = []
+    for e in edges:
+        tau0, tau1 = polygon.torque_line(e, center)
+        lo, hi = polygon.fraction_interval(e, margin)
+        lines.append(FingerLine(polygon.inward_normal(e), tau0 / scale, tau1 / scale, lo, hi))
+    return Quadruple(tuple(int(e) for e in edges), tuple(lines), scale)
+
+
+@dataclass(frozen=True)
+class Grip:
+    """The NLP's best grip on one quadruple in one closure orientation."""
+
+    edges: tuple[int, ...]
+    orientation: int
+    at: np.ndarray
+    value: float
+    solution: Solution
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """Everything done for one quadruple: the sign tests, the NLP solves and the best grip (if any)."""
+
+    quad: Quadruple
+    tests: tuple[ClosureTest, ...]
+    solutions: tuple[Solution, ...] = ()
+    grip: Grip | None = None
+
+    @property
+    def feasible(self) -> bool:
+        return any(t.feasible for t in self.tests)
+
+    @property
+    def failed(self) -> bool:
+        return self.feasible and self.grip is None
+
+
+def solve_quadruple(quad: Quadruple, objective: str, solver: str, options) -> Outcome:
+    """Sign-test each closure orientation (LP) and solve the NLP where it passes.
+
+    The start is the LP's witness (a strict closure grip); only if the solver does not converge, the
+    next option set (:func:`_options`), then a point between the witness and the box centre that is
+    still in closure.  The value of a grip is re-evaluated at the fractions the solution maps back to.
+    """
+    nlp = formulation.build(objective)
+    fns = [compiled(nlp, solver, opts) for opts in _options(solver, options)]
+    lo = np.array([ln.lo for ln in quad.lines])
+    hi = np.array([ln.hi for ln in quad.lines])
+    tau_a, tau_b = quad.torques(lo) / quad.scale, quad.torques(hi) / quad.scale
+    tau0 = np.array([ln.tau0 for ln in quad.lines])
+    tau1 = np.array([ln.tau1 for ln in quad.lines])
+    A, b = signed_dets_affine(quad.lines)
+    tests, solutions, best = [], [], None
+    for s in (1, -1):
+        test = closure_lp(quad.lines, orientations=(s,))
+        tests.append(test)
+        if not test.feasible:
+            continue
+        p = formulation.parameters(quad.directions, np.minimum(tau_a, tau_b), np.maximum(tau_a, tau_b), s)
+        starts = [(1 - mix) * test.witness + mix * 0.5 * (lo + hi) for mix in START_MIXES]
+        for at0, fn in ((a, f) for a in starts if np.all(s * (A @ a + b) > 0) for f in fns):
+            sol = run(fn, nlp, formulation.instance(objective, p, tau0 + at0 * tau1), solver)
+            solutions.append(sol)
+            if not np.all(np.isfinite(sol.x)):
+                continue
+            at = np.clip((formulation.torques(sol.x) - tau0) / tau1, lo, hi)
+            value = formulation.value(objective, tau0 + at * tau1, p)
+            if np.isfinite(value) and (best is None or value < best.value):
+                best = Grip(quad.edges, s, at, value, sol)
+            if sol.ok:
+                break
+    return Outcome(quad, tuple(tests), tuple(solutions), best)
+
+
+@dataclass(frozen=True)
+class Search:
+    """All outcomes, ranked: solved grips by value first, then failures, then infeasible quadruples."""
+
+    outcomes: tuple[Outcome, ...]
+    skipped: tuple[tuple[int, ...], ...] = field(default=())  # directions cannot positively span
+
+    @property
+    def ranked(self) -> list[Outcome]:
+        return sorted((o for o in self.outcomes if o.grip is not None), key=lambda o: o.grip.value)
+
+    @property
+    def failures(self) -> list[Outcome]:
+        return [o for o in self.outcomes if o.failed]
+
+
+#: Ipopt settings tried in turn on each start: the exact Hessian with the adaptive (probing) barrier
+#: update, which copes with the flat, degenerate optima that sit where torques vanish; then a
+#: quasi-Newton Hessian, slower but steadier on the few that still do not converge.  Rows whose
+#: denominator is small (a nearly flat face) need a tight constraint tolerance for a 1e-5 relative value.
+IPOPT_PASSES = ({"mu_strategy": "adaptive", "mu_oracle": "probing", "constr_viol_tol": 1e-10},
+                {"hessian_approximation": "limited-memory", "constr_viol_tol": 1e-10})
+
+
+def _options(solver: str, options) -> tuple[dict, ...]:
+    """The option sets to try in turn (each compiled once).  Ipopt gets an iteration cap and the
+    passes above; the user's options override them; other plugins get the user's options alone."""
+    opts = dict(options or {})
+    if solver != "ipopt":
+        return (opts,)
+    user = dict(opts.get("ipopt", {}))
+    return tuple({**opts, "ipopt": {"max_iter": MAX_ITER, **extra, **user}} for extra in IPOPT_PASSES)
+
+
+def edge_sets(polygon: Polygon, edges=None) -> list[tuple[int, ...]]:
+    """The fixed assignment, or every 4-multiset of edges with at least 3 distinct edges."""
+    return [tuple(edges)] if edges is not None else multisets(polygon.n, 4, 3)
+
+
+def search(polygon: Polygon, center, objective: str, solver: str, options=None, edges=None, margin: float = 0.0,
+           progress: bool | None = None) -> Search:
+    """Solve every candidate quadruple.  Quadruples whose directions cannot positively span the plane
+    are skipped (no closure possible); a fixed assignment is always sign-tested."""
+    sets = edge_sets(polygon, edges)
+    outcomes, skipped = [], []
+    for es in track(sets, len(sets), "semiclosure: edge quadruples", enabled=progress):
+        quad = quadruple(polygon, center, es, margin)
+        if edges is None and not directions_can_close(quad.directions):
+            skipped.append(es)
+            continue
+        outcomes.append(solve_quadruple(quad, objective, solver, options))
+    return Search(tuple(outcomes), tuple(skipped))
+
+
+def prove_infeasible(polygon: Polygon, center, quads, margin: float = 0.0) -> tuple[bool, float]:
+    """Re-run the sign-test LP on ``quads`` (both orientations): ``(all infeasible, best margin)``."""
+    margins = [closure_lp(quadruple(polygon, center, es, margin).lines).margin for es in quads]
+    best = max(margins, default=-np.inf)
+    return all(m <= 1e-9 for m in margins), float(best)

@@ -1,0 +1,105 @@
+"""Solving many problem files: serially or over a process pool, with a progress bar on a terminal.
+
+Each worker process compiles its own solvers (CasADi functions do not cross processes); results come
+back in the order of the files.  Plugin chatter on stdout is kept away (:mod:`reporting.quiet`).
+"""
+from __future__ import annotations
+
+import multiprocessing as mp
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from typing import Sequence
+
+from models.errors import InputError
+from models.result import Result
+from reporting.quiet import solver_output
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """One file's outcome: a result, or the input error that stopped it."""
+
+    path: str
+    result: Result | None = None
+    error: str | None = None
+
+
+def solve_one(path: str, solver: str | None = None, top: int = 5, progress: bool | None = None) -> Outcome:
+    """Load, solve and cross-check one file; never raises for bad input or a crashing solve."""
+    from formulations import Settings, failed_result, solve_problem
+    from formulations.backend import check_solver
+    from models.spec import load_problem
+
+    try:
+        problem = load_problem(path)
+        settings = Settings.for_problem(problem, solver, top=top, progress=progress)
+        check_solver(settings.solver)
+    except InputError as err:
+        key = err.key if not (solver and err.key == "solver.name") else "--solver"
+        return Outcome(path, error=str(err.located(file=path, key=key)))
+    try:
+        with solver_output():
+            return Outcome(path, result=solve_problem(problem, settings))
+    except InputError as err:
+        return Outcome(path, error=str(err.located(file=path)))
+    except Exception as exc:  # reported as a failed solve, never a traceback
+        return Outcome(path, result=failed_result(problem, f"{type(exc).__name__}: {exc}", settings.solver))
+
+
+def preload(kinds=None) -> None:
+    """Import the family modules now, so forked workers inherit them instead of importing each time."""
+    import importlib
+
+    from formulations import PROBLEM_MODULES
+
+    for kind, module in PROBLEM_MODULES.items():
+        if kinds is None or kind in kinds:
+            try:
+                importlib.import_module(module)
+            except Exception:  # a family that does not import is reported when a problem needs it
+                pass
+
+
+def _pool_context():
+    # fork: workers start with the modules already imported (spawn would re-import casadi per worker)
+    return mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
+
+
+def _show_bar(n: int, progress: bool | None) -> bool:
+    return sys.stderr.isatty() and n > 1 if progress is None else bool(progress) and n > 1
+
+
+def solve_many(paths: Sequence[str], solver: str | None = None, top: int = 5, workers: int = 1,
+               progress: bool | None = None) -> list[Outcome]:
+    """Outcomes of all ``paths`` in order; ``workers > 1`` solves them in a process pool.
+
+    A bar over the files is drawn on stderr when it is a terminal (``progress=None``); the searches
+    inside then run without their own bars (rich allows one live display at a time).
+    """
+    from reporting.progress import track
+
+    bar = _show_bar(len(paths), progress)
+    inner = False if (bar or workers > 1) else progress
+    if workers <= 1 or len(paths) <= 1:
+        items = track(paths, len(paths), "solving", enabled=bar)
+        return [solve_one(p, solver, top, inner) for p in items]
+    preload()
+    with ProcessPoolExecutor(max_workers=workers, mp_context=_pool_context()) as pool:
+        futures = [pool.submit(solve_one, p, solver, top, inner) for p in paths]
+        for future in track(iter(futures), len(futures), f"solving ({workers} workers)", enabled=bar):
+            future.exception()  # wait in submission order so the bar advances as files finish
+        return [_collect(f, p, solver) for f, p in zip(futures, paths)]
+
+
+def _collect(future, path: str, solver: str | None) -> Outcome:
+    """A worker's outcome; a worker that died (crashing plugin) becomes a failed result."""
+    exc = future.exception()
+    if exc is None:
+        return future.result()
+    from formulations import failed_result
+    from models.spec import load_problem
+
+    problem = load_problem(path)
+    return Outcome(path, result=failed_result(problem, f"worker died: {type(exc).__name__}: {exc}",
+                                              solver or problem.spec.solver.name))

@@ -1,0 +1,204 @@
+"""Solver comparison: every problem through every NLP plugin, against the analytic/certified reference.
+
+Each (problem, solver) cell runs in a forked worker process with a timeout, so a plugin that crashes
+(segfault), raises or hangs becomes a row saying so instead of ending the report.  Inside a cell the
+problem is solved ``repeat`` times through :func:`formulations.solve_problem`; the first solve compiles,
+the later ones reuse the compiled solver, and times are medians over the repeats.
+"""
+from __future__ import annotations
+
+import json
+import multiprocessing as mp
+import pickle
+import statistics
+import time
+from dataclasses import asdict, dataclass, field, replace
+from typing import Any, Sequence
+
+from models.errors import InputError
+from models.result import Result, _jsonable
+
+#: success needs |objective − reference| <= GAP_TOL · max(1, |reference|) on top of the family's own check
+GAP_TOL = 1e-4
+
+
+@dataclass(frozen=True)
+class Row:
+    """One line of the comparison table."""
+
+    problem: str
+    kind: str
+    solver: str
+    status: str
+    objective: float | None
+    reference: float | None
+    gap: float | None
+    iterations: int | None
+    time: float | None  # median seconds inside the NLP solves
+    wall: float | None  # median seconds of the whole solve_problem call (search + checks)
+    success: bool
+    raw_status: str = ""
+    note: str = ""
+
+    def to_json(self) -> dict:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class ProblemReport:
+    """All rows of one problem, plus a representative result (for its figure)."""
+
+    name: str
+    kind: str
+    source: str
+    reference_method: str | None
+    reference: float | None
+    rows: tuple[Row, ...]
+    result: Result | None = field(default=None, compare=False)
+
+
+def _median(values: Sequence[float]) -> float | None:
+    return statistics.median(values) if values else None
+
+
+def _cell(path: str, solver: str, repeat: int, quiet_stderr: bool = False) -> dict:
+    """Solve one file with one solver ``repeat`` times; plain data back (never raises)."""
+    from formulations import Settings, solve_problem
+    from models.spec import load_problem
+    from reporting.quiet import solver_output
+
+    try:
+        problem = load_problem(path)
+        settings = Settings.for_problem(problem, solver, top=1, progress=False)
+        runs = []
+        with solver_output(stderr=quiet_stderr):
+            for _ in range(max(1, repeat)):
+                t0 = time.perf_counter()
+                result = solve_problem(problem, settings)
+                runs.append((result, time.perf_counter() - t0))
+        return {"runs": runs}
+    except InputError as exc:
+        status = "unavailable" if exc.key == "solver.name" else "input error"
+        return {"error": str(exc), "status": status}
+    except Exception as exc:  # a plugin raising is a row, not an aborted report
+        return {"error": f"{type(exc).__name__}: {exc}".splitlines()[0][:300]}
+
+
+def _portable(out: dict) -> dict:
+    """``out`` made picklable: a result whose ``extra`` holds foreign objects keeps it as JSON data."""
+    try:
+        pickle.dumps(out)
+        return out
+    except Exception:
+        runs = [(replace(r, extra=json.loads(json.dumps(_jsonable(dict(r.extra)), default=str))), wall)
+                for r, wall in out.get("runs", [])]
+        return {**out, "runs": runs}
+
+
+def _child(conn, path, solver, repeat):  # pragma: no cover - runs in the forked worker
+    conn.send(_portable(_cell(path, solver, repeat, quiet_stderr=True)))
+    conn.close()
+
+
+def run_cell(path: str, solver: str, repeat: int, timeout: float | None) -> dict:
+    """:func:`_cell` in a forked process killed after ``timeout`` s; in-process when timeout is falsy."""
+    if not timeout or "fork" not in mp.get_all_start_methods():
+        return _cell(path, solver, repeat)
+    ctx = mp.get_context("fork")
+    parent, child = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=_child, args=(child, path, solver, repeat), daemon=True)
+    proc.start()
+    child.close()
+    try:
+        if parent.poll(timeout):
+            try:
+                return parent.recv()
+            except EOFError:
+                pass
+        else:
+            proc.kill()
+            proc.join()
+            return {"error": f"timeout after {timeout:g} s", "status": "timeout"}
+    finally:
+        parent.close()
+    proc.join(5)
+    code = proc.exitcode
+    return {"error": f"worker crashed (exit code {code})", "status": "crashed"}
+
+
+def _row(name: str, kind: str, solver: str, cell: dict, reference: float | None) -> Row:
+    if "error" in cell:
+        return Row(name, kind, solver, cell.get("status", "error"), None, reference, None, None, None, None,
+                   False, note=cell["error"])
+    runs = cell["runs"]
+    r: Result = runs[0][0]
+    obj = r.objective.value if r.status == "optimal" else None
+    gap = None if obj is None or reference is None else obj - reference
+    close = gap is None or abs(gap) <= GAP_TOL * max(1.0, abs(reference))
+    status_ok = r.status in ("optimal", "infeasible")
+    if r.status == "failed":  # the plugin's own words; the cross-check has nothing to compare then
+        note = str((r.check.details or {}).get("error", r.solver.status))[:200]
+    else:
+        note = "" if r.check.agrees else f"check disagrees ({r.check.method})"
+    return Row(name, kind, solver, r.status, obj, reference, gap, r.solver.iterations,
+               _median([x.solver.seconds for x, _ in runs]), _median([w for _, w in runs]),
+               bool(r.ok and status_ok and close), r.solver.status, note)
+
+
+def _reference(cells: dict[str, dict]) -> tuple[str | None, float | None, str | None, Result | None]:
+    """The certified value (Result.check.value) from the first cell that has one, and that result."""
+    fallback = (None, None, None, None)
+    for cell in cells.values():
+        for r, _ in cell.get("runs", [])[:1]:
+            if r.check.value is not None:
+                return r.check.method, float(r.check.value), r.status, r
+            if fallback[3] is None:
+                fallback = (r.check.method, None, r.status, r)
+    return fallback
+
+
+def compare_problem(path: str, solvers: Sequence[str], repeat: int = 3, timeout: float | None = 120.0,
+                    on_cell=None) -> ProblemReport:
+    """Rows for one problem file: the reference first, then one per solver (in the order given)."""
+    from models.spec import load_problem
+
+    from reporting.batch import preload
+
+    problem = load_problem(path)
+    preload([problem.kind])  # the forked cells inherit the family instead of importing it (and cvxpy) each
+    cells = {}
+    for solver in solvers:
+        cells[solver] = run_cell(path, solver, repeat, timeout)
+        if on_cell is not None:
+            on_cell(solver)
+    method, ref, ref_status, rep = _reference(cells)
+    rows = [Row(problem.name, problem.kind, f"reference: {method or 'none'}", ref_status or "—", ref, ref, 0.0 if
+                ref is not None else None, None, None, None, ref is not None or ref_status == "infeasible",
+                note="the family's independent cross-check")]
+    rows += [_row(problem.name, problem.kind, s, cells[s], ref) for s in solvers]
+    best = next((r for s in solvers for r, _ in cells[s].get("runs", [])[:1] if r.ok), rep)
+    return ProblemReport(problem.name, problem.kind, path, method, ref, tuple(rows), best)
+
+
+def compare(paths: Sequence[str], solvers: Sequence[str], repeat: int = 3, timeout: float | None = 120.0,
+            progress: bool | None = None) -> list[ProblemReport]:
+    """Comparison reports for all files (a bar on stderr over the cells when it is a terminal)."""
+    import sys
+
+    total = len(paths) * len(solvers)
+    show = (sys.stderr.isatty() if progress is None else progress) and total > 1
+    if not show:
+        return [compare_problem(p, solvers, repeat, timeout) for p in paths]
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    bar = Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                   console=Console(stderr=True), transient=True)
+    with bar:
+        task = bar.add_task("comparing", total=total)
+        return [compare_problem(p, solvers, repeat, timeout, on_cell=lambda s: bar.advance(task)) for p in paths]
+
+
+def summary(reports: Sequence[ProblemReport]) -> list[dict[str, Any]]:
+    """All rows of all reports as flat dicts (CSV/JSON)."""
+    return [row.to_json() for rep in reports for row in rep.rows]

@@ -1,0 +1,99 @@
+"""Plots: real image files, paper 001's ε(τ4) curve recomputed right, file naming for batches.
+
+The face distances the curve draws are checked against paper 001's printed numbers (Case 3:
+D1 = 0.3686, D2 = D3 = 0.1674 at τ4 = −0.9386) and against scipy's qhull facets.
+"""
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from scipy.spatial import ConvexHull
+
+from formulations import Settings, solve_problem
+from models.spec import load_problem
+from reporting import plot
+from tests.conftest import PROBLEMS_DIR, ROOT
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+def _paper_wrenches(tau4: float) -> np.ndarray:
+    """Paper 001's Case 3 table: angles α_i and torques τ_i, wrench (cos α, sin α, τ)."""
+    alpha = [0.0, 2.7744, 1.5708, 4.1123]
+    tau = [0.2, 1.0, 0.4, tau4]
+    return np.array([[np.cos(a), np.sin(a), t] for a, t in zip(alpha, tau)])
+
+
+def test_face_distances_match_paper_001_case3():
+    d = plot.face_distances(_paper_wrenches(-0.9386))
+    # faces opposite wrench m; paper's D1 is the face of the fixed fingers 2, 3, 4 opposite finger 1, etc.
+    assert d[0] == pytest.approx(0.3686, abs=2e-4)
+    assert d[1] == pytest.approx(0.1674, abs=2e-4)
+    assert d[2] == pytest.approx(0.1674, abs=2e-4)
+    assert plot.closes(_paper_wrenches(-0.9386))
+    assert not plot.closes(_paper_wrenches(0.5))  # outside R_fc = [−2.8409, −0.4430]
+
+
+@pytest.mark.parametrize("tau4", [-2.5, -1.5, -0.9386, -0.6])
+def test_epsilon_curve_is_qhull_inradius_inside_rfc(tau4):
+    w = _paper_wrenches(tau4)
+    hull = ConvexHull(w)
+    inradius = float(np.min(-hull.equations[:, 3]))  # unit normals, origin inside: offsets are -distances
+    _, eps = plot.epsilon_curve(w, 3, np.array([tau4]))
+    assert eps[0] == pytest.approx(inradius, abs=1e-9)
+
+
+def test_epsilon_curve_zero_outside_rfc():
+    _, eps = plot.epsilon_curve(_paper_wrenches(0.0), 3, np.array([-3.0, 0.0, 1.0]))
+    assert np.all(eps == 0.0)  # paper: R_fc = [−2.8409, −0.4430]
+
+
+def _solved(name):
+    problem = load_problem(PROBLEMS_DIR / name)
+    return problem, solve_problem(problem, Settings(progress=False))
+
+
+@pytest.mark.parametrize("name", ["fourth-finger-case3.yaml", "fourth-finger-hexagon.yaml",
+                                  "force-closure-l-plate.yaml", "prehension-l-plate.yaml",
+                                  "semiclosure-equilateral.yaml", "semiclosure-square-infeasible.yaml"])
+def test_png_is_a_real_image(tmp_path, name):
+    problem, result = _solved(name)
+    path = plot.save(problem, result, tmp_path / "grip.png")
+    data = path.read_bytes()
+    assert data[:8] == PNG_MAGIC and len(data) > 1000
+
+
+def test_svg_and_fourth_finger_has_curve_and_polygon(tmp_path):
+    problem, result = _solved("fourth-finger-hexagon.yaml")
+    assert plot.has_curve(result)
+    fig = plot.figure_for(problem, result)
+    assert len(fig.axes) == 2  # the grip and the ε(τ4) curve side by side
+    text = plot.save(problem, result, tmp_path / "grip.svg").read_text()
+    assert "<svg" in text
+
+
+def test_cli_plot_names_one_file_per_problem(tmp_path):
+    files = [PROBLEMS_DIR / "fourth-finger-case1.yaml", PROBLEMS_DIR / "fourth-finger-case3.yaml"]
+    proc = subprocess.run([sys.executable, str(ROOT / "solve.py"), "solve", *map(str, files),
+                           "--plot", str(tmp_path / "out.png")], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    for stem in ("fourth-finger-case1", "fourth-finger-case3"):
+        data = (tmp_path / f"out-{stem}.png").read_bytes()
+        assert data[:8] == PNG_MAGIC and len(data) > 1000
+    assert not (tmp_path / "out.png").exists()
+
+
+def test_prehension_figure_marks_h_and_scales_arrows(tmp_path):
+    problem, result = _solved("prehension-l-plate.yaml")
+    h = result.extra["H"]
+    (ax,) = plot.figure_for(problem, result).axes
+    xs = [(tuple(line.get_xdata()), tuple(line.get_ydata())) for line in ax.get_lines()]
+    assert ((h[0],), (h[1],)) in xs  # H drawn as a marker where the family reports it
+    arrows = [a for a in ax.texts if getattr(a, "arrow_patch", None) is not None]
+    lengths = [np.hypot(*np.subtract(a.xy, a.xyann)) for a in arrows]
+    forces = [f.force for f in result.fingers]
+    assert len(arrows) == 3
+    assert np.allclose(np.array(lengths) / max(lengths), np.array(forces) / max(forces))  # arrow ∝ force

@@ -15,8 +15,8 @@ import importlib
 import statistics
 import sys
 import time
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Callable, Sequence
 
 ROOT = Path(__file__).resolve().parents[1]
 for entry in (ROOT, ROOT / "benchmarks"):

@@ -7,8 +7,9 @@ through :mod:`formulations.backend`, with its independent cross-checks beside it
 from __future__ import annotations
 
 import importlib
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
-from typing import Any, Mapping
+from typing import Any
 
 from formulations.backend import DEFAULT_SOLVER, check_solver
 from models.result import Check, Objective, Result, SolverInfo, objective_for
@@ -33,7 +34,7 @@ class Settings:
     progress: bool | None = None  # None: only on a terminal
 
     @classmethod
-    def for_problem(cls, problem: Problem, solver: str | None = None, **kw) -> "Settings":
+    def for_problem(cls, problem: Problem, solver: str | None = None, **kw) -> Settings:
         """Settings from the problem's ``solver`` block, a CLI ``--solver`` overriding its name."""
         name = solver or problem.spec.solver.name
         options = problem.spec.solver.options if solver in (None, problem.spec.solver.name) else {}

@@ -7,8 +7,9 @@ that nothing divides by zero.  The epigraph variable ``t`` is appended as the la
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Literal, Sequence
+from typing import Literal
 
 import casadi as ca
 import numpy as np

@@ -14,7 +14,7 @@ class InputError(Exception):
         self.file = file
         self.key = key
 
-    def located(self, file: str | None = None, key: str | None = None) -> "InputError":
+    def located(self, file: str | None = None, key: str | None = None) -> InputError:
         """Return a copy with the file and/or key filled in where still missing."""
         return InputError(self.message, file=self.file or file, key=self.key or key)
 

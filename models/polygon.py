@@ -30,7 +30,7 @@ class Polygon:
     vertices: np.ndarray
 
     @classmethod
-    def from_vertices(cls, vertices) -> "Polygon":
+    def from_vertices(cls, vertices) -> Polygon:
         """Validate and build; raises :class:`InputError` (key ``object.vertices``) when not simple."""
         v = np.array(vertices, dtype=float)
         key = "object.vertices"

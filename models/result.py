@@ -2,8 +2,9 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -135,7 +136,7 @@ class Result:
     def exit_code(self) -> int:
         return 0 if self.ok else 1
 
-    def with_expect(self, expect_spec) -> "Result":
+    def with_expect(self, expect_spec) -> Result:
         """Evaluate an ``expect`` block (``models.spec.ExpectSpec``) against this result."""
         if expect_spec is None:
             return self

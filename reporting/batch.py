@@ -7,9 +7,9 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import sys
+from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
-from typing import Sequence
 
 from models.errors import InputError
 from models.result import Result

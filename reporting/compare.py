@@ -12,8 +12,9 @@ import multiprocessing as mp
 import pickle
 import statistics
 import time
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field, replace
-from typing import Any, Sequence
+from typing import Any
 
 from models.errors import InputError
 from models.result import Result, _jsonable
@@ -161,7 +162,6 @@ def compare_problem(path: str, solvers: Sequence[str], repeat: int = 3, timeout:
                     on_cell=None) -> ProblemReport:
     """Rows for one problem file: the reference first, then one per solver (in the order given)."""
     from models.spec import load_problem
-
     from reporting.batch import preload
 
     problem = load_problem(path)

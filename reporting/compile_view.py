@@ -3,8 +3,8 @@ request, the compiled NLP saved as serialized CasADi Functions or generated C so
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 import casadi as ca
 import numpy as np

@@ -9,8 +9,8 @@ import base64
 import csv
 import html
 import json
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 from rich.markup import escape

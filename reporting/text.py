@@ -1,8 +1,8 @@
 """Readable terminal output: one summary table for many results, a detail block for one."""
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 from rich.console import Console
 from rich.markup import escape

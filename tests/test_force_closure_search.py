@@ -14,8 +14,15 @@ from formulations.force_closure import cross_check, grip, nlps, search
 from formulations.force_closure.certificate import certify
 from models.closure import multisets
 from models.polygon import Polygon
-from tests.conftest import HEXAGON, L_PLATE, PROBLEMS_DIR, make_problem, random_convex_polygon, regular_polygon, \
-    solver_params
+from tests.conftest import (
+    HEXAGON,
+    L_PLATE,
+    PROBLEMS_DIR,
+    make_problem,
+    random_convex_polygon,
+    regular_polygon,
+    solver_params,
+)
 
 
 def eps_dense(W: np.ndarray) -> np.ndarray:

@@ -4,13 +4,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tests.conftest import make_problem, random_convex_polygon
-from formulations import Settings, solve_problem
-from formulations import backend
-from formulations.semiclosure import certificate, primal
+from formulations import Settings, backend, solve_problem
+from formulations.semiclosure import _flat_values, certificate, primal
 from formulations.semiclosure.search import quadruple, solve_quadruple
 from models.closure import directions_can_close
 from models.polygon import Polygon
+from tests.conftest import make_problem, random_convex_polygon, regular_polygon
 
 SETTINGS = Settings(top=3, progress=False)
 TRIANGLES = {
@@ -89,7 +88,7 @@ def test_random_polygons_nlp_certificate_primal(objective):
     quads = _instances()
     solve_quadruple(quads[0], objective, "ipopt", {})  # compile once
     builds = backend.CACHE.builds
-    agree, compared = 0, 0
+    agree, compared, flats = 0, 0, 0
     for q in quads:
         out = solve_quadruple(q, objective, "ipopt", {})
         lo, hi = q.torque_box
@@ -104,10 +103,52 @@ def test_random_polygons_nlp_certificate_primal(objective):
         game = primal.game(q.directions, cert.torques, objective)
         assert game.value == pytest.approx(cert.upper, rel=1e-6)
         compared += 1
-        assert out.grip is not None, f"the NLP found no grip on {q.edges}, certified {cert.upper}"
-        # the NLP never beats the global lower bound
-        assert out.grip.value >= cert.lower * (1 - 1e-6)
-        agree += abs(out.grip.value - cert.upper) <= 1e-5 * cert.upper
+        # flat grips (fingers through G) lie outside the bisection's domain: the primal game prices them
+        flat = min(_flat_values(q, objective), default=np.inf)
+        upper, lower = min(cert.upper, flat), min(cert.lower, flat)
+        flats += flat < cert.lower
+        assert out.grip is not None, f"no grip found on {q.edges}, certified {upper}"
+        # nothing beats the global lower bound
+        assert out.grip.value >= lower * (1 - 1e-6)
+        agree += abs(out.grip.value - upper) <= 1e-5 * upper
     assert backend.CACHE.builds == builds  # one compiled solver for every instance
     assert compared >= 90
-    assert agree == compared, f"NLP reached the certified optimum on {agree}/{compared}"
+    assert agree == compared, f"the search reached the certified optimum on {agree}/{compared}"
+    assert 0 < flats < compared  # both kinds of optimum occur
+
+
+@pytest.mark.parametrize("objective", ["total", "max"])
+def test_three_fingers_through_G_closed_form_against_primal_game(objective):
+    """Three zero-torque fingers: the dual-polygon vertex value equals the primal game (LPs)."""
+    from formulations.semiclosure import through_g
+
+    rng = np.random.default_rng(21)
+    checked = 0
+    while checked < 15:
+        ang = rng.uniform(0, 2 * np.pi, 4)
+        d = np.c_[np.cos(ang), np.sin(ang)]
+        if not directions_can_close(d[:3]):
+            continue
+        torques = np.r_[0.0, 0.0, 0.0, rng.uniform(-1, 1)]  # the fourth finger's torque is irrelevant
+        game = primal.game(list(d), torques, objective)
+        assert through_g.value(list(d[:3]), objective) == pytest.approx(game.value, rel=1e-6)
+        checked += 1
+
+
+@pytest.mark.parametrize("objective", ["total", "max"])
+def test_regular_octagon_optimum_is_four_fingers_through_G(objective):
+    """A regular octagon: four fingers at the midpoints of every other edge (normals 90° apart, all
+    through G) form a flat grip the tetrahedron formulas cannot price.  Its value in closed form: the
+    dual polygon is the square {|p_x|, |p_y| <= 1} (total: farthest vertex sqrt 2) and, for the largest
+    force, {sum (d_k . p)+ <= 1} (farthest point 1, along a normal).  For the total force sqrt 2 is also the
+    global optimum: any four unit normals leave a gap >= 90° between neighbours, and the w = 0 polygon
+    then has a vertex at distance >= 1 / cos(45°)."""
+    r = solve_problem(make_problem("semiclosure", regular_polygon(8), objective=objective), SETTINGS)
+    assert r.status == "optimal" and r.check.agrees, r.check.details
+    ref = {"total": np.sqrt(2.0), "max": 1.0}[objective]
+    assert r.objective.value == pytest.approx(ref, rel=1e-9)
+    assert r.check.details["primal_game"] == pytest.approx(ref, rel=1e-6)
+    if objective == "total":
+        assert r.extra["grip_source"] == "through-G"
+        assert sorted(r.extra["edges"]) in ([0, 2, 4, 6], [1, 3, 5, 7])
+        assert all(abs(f.torque) < 1e-12 for f in r.fingers)

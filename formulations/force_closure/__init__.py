@@ -141,6 +141,10 @@ def _solve_search(problem: Problem, settings) -> Result:
         a = search.Assignment(None, "infeasible", None, None, 1, None)
         check = Check("closure-lp", None, True, {"reason": "no 4-multiset of edges admits force closure"})
         return _result(problem, a, check, _info(settings, None, solves), {"search": summary, "ranking": []})
+    if best.value is None:  # every NLP failed: a failed search, reported as such
+        check = Check("none", None, False, {"reason": f"the NLP failed on all {len(out.ranked)} candidates"})
+        return _result(problem, best, check, _info(settings, best.solution, solves),
+                       {"search": summary, "ranking": ranking})
     check, extra = cross_check(best.fingers, best)
     check = _certify_unsolved(out, best, check)
     extra.update({"edges": list(best.fingers.edges), "search": summary, "ranking": ranking})

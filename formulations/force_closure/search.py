@@ -6,7 +6,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from formulations.backend import Solution, solve as nlp_solve
+from formulations.backend import Solution
+from formulations.backend import solve as nlp_solve
 from formulations.force_closure import grip
 from formulations.force_closure.nlp import epsilon_nlp
 from models.closure import closure_lp, directions_can_close, multisets

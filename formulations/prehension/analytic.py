@@ -100,7 +100,8 @@ def triple_quality(features, H, G=(0.0, 0.0), tol: float = 1e-9, sides=None):
                   for i in range(3)], axis=1)
     ok &= (c > tol).all(axis=1) | (c < -tol).all(axis=1)
     s = np.abs(c)
-    sigma = s / s.sum(axis=1, keepdims=True)
+    with np.errstate(divide="ignore", invalid="ignore"):  # rows with no spanning directions are not ok anyway
+        sigma = s / s.sum(axis=1, keepdims=True)
     lam, _ = barycentric(P, G)
     Q = np.where(ok, quality(sigma, lam), 0.0)
     return Q, side_k, sigma, lam, P, D

@@ -20,7 +20,7 @@ every sign pattern.  Structure keys depend only on feature kinds and the objecti
 """
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 import casadi as ca
 import numpy as np
@@ -57,7 +57,7 @@ def _pieces(points, shares, G, sA, objective: str) -> list[Ratio]:
     return pieces
 
 
-@lru_cache(maxsize=None)
+@cache
 def triple_nlp(kinds: str, objective: str = "total") -> SymbolicNLP:
     """The NLP over ``H`` for three features of the given kinds (edges first, e.g. ``"EEV"``)."""
     if sorted(kinds) != list(kinds) or len(kinds) != 3 or set(kinds) - {"E", "V"}:
@@ -102,7 +102,7 @@ def triple_nlp(kinds: str, objective: str = "total") -> SymbolicNLP:
                 extra_names=names)
 
 
-@lru_cache(maxsize=None)
+@cache
 def antiparallel_nlp(objective: str = "total") -> SymbolicNLP:
     """The NLP over the fractions ``(x1, x2, x3)``: finger 1 on edge a, fingers 2 and 3 on edge b."""
     x = ca.SX.sym("x", 3)

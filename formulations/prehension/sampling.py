@@ -103,7 +103,7 @@ def dense_sampling(features, objective: str = "total", m: int = 40, refine_best:
     if not found:
         return Analytic(0.0, "dense-sampling", details={"lattice": m})
     best = found[0]
-    for s0, H0 in found[:refine_best]:
+    for _s0, H0 in found[:refine_best]:
         s1, H1 = refine(features, H0, objective, G)
         if s1 > best[0]:
             best = (s1, H1)

@@ -8,17 +8,24 @@ empty H-region, the closed form (an edge triple whose ``H*`` projects onto its e
 """
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cmp_to_key
 from itertools import combinations, product
-from typing import Mapping
 
 import numpy as np
 
 from formulations.backend import Solution
 from formulations.prehension import analytic, sampling
-from formulations.prehension.grips import (Candidate, Grip, grip_at, pair_instance, pair_start, solve_nlp,
-                                           triple_instance)
+from formulations.prehension.grips import (
+    Candidate,
+    Grip,
+    grip_at,
+    pair_instance,
+    pair_start,
+    solve_nlp,
+    triple_instance,
+)
 from models.result import Check
 from reporting.progress import track
 

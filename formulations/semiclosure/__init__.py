@@ -9,11 +9,13 @@ closed form (``closed_form``).
 from __future__ import annotations
 
 import time
+from itertools import combinations
 
 import numpy as np
 
 from formulations.backend import Instance
-from formulations.semiclosure import certificate, closed_form, nlp as formulation, primal
+from formulations.semiclosure import certificate, closed_form, primal
+from formulations.semiclosure import nlp as formulation
 from formulations.semiclosure.search import Outcome, edge_sets, prove_infeasible, quadruple, search
 from models.closure import closure_lp
 from models.result import Check, Finger, Objective, Result, SolverInfo, objective_for
@@ -38,12 +40,32 @@ def nlps(problem):
     return [(formulation.build(objective), inst)]
 
 
+def _flat_values(quad, objective: str) -> list[float]:
+    """The primal game (LPs) at the flat grips, three or four fingers at G's projections: the grips
+    the bisection cannot see (its normalisation ``sum D = 1`` excludes flat tetrahedra)."""
+    lo, hi = (np.minimum(*quad.torque_box), np.maximum(*quad.torque_box))
+    out = []
+    for fingers in [c for r in (3, 4) for c in combinations(range(4), r)]:
+        if all(lo[k] <= 0.0 <= hi[k] for k in fingers):
+            tau = np.where(np.isin(np.arange(4), fingers), 0.0, 0.5 * (lo + hi))
+            out.append(primal.game(quad.directions, tau, objective).value)
+    return out
+
+
 def _certify(outcome: Outcome, objective: str) -> certificate.Certificate | None:
+    """Global bracket for one quadruple: the bisection over both closure orientations, and the flat grips."""
     q = outcome.quad
     lo, hi = q.torque_box
     certs = [certificate.certify(q.directions, lo, hi, s, objective)
              for s, test in zip((1, -1), outcome.tests) if test.feasible]
-    return min(certs, key=lambda c: c.upper, default=None)
+    best = min(certs, key=lambda c: c.upper, default=None)
+    flat = min(_flat_values(q, objective), default=np.inf)
+    if best is not None and flat >= best.lower:
+        return best
+    if not np.isfinite(flat):
+        return best
+    return certificate.Certificate(lower=flat, upper=flat, torques=None, steps=0 if best is None else best.steps,
+                                   status="converged")
 
 
 def _close(a: float, b: float, rtol: float = RTOL) -> bool:
@@ -52,7 +74,7 @@ def _close(a: float, b: float, rtol: float = RTOL) -> bool:
 
 def _solver_info(outcomes, solver: str, best: Outcome | None) -> SolverInfo:
     sols = [s for o in outcomes for s in o.solutions]
-    raw = best.grip.solution.raw_status if best is not None and best.grip is not None else "none"
+    raw = best.grip.raw_status if best is not None and best.grip is not None else "none"
     return SolverInfo(solver, raw, sum(s.iterations for s in sols), sum(s.seconds for s in sols), len(sols))
 
 
@@ -97,7 +119,7 @@ def solve(problem, settings) -> Result:
         cert = _certify(o, objective)
         row = {"rank": rank, "edges": list(o.quad.edges), "value": o.grip.value, "orientation": o.grip.orientation,
                "at": [float(a) for a in o.grip.at], "certificate": None if cert is None else cert.upper,
-               "solver_status": o.grip.solution.raw_status}
+               "source": o.grip.source, "solver_status": o.grip.raw_status}
         ranking.append(row)
         if cert is not None and cert.upper < best.grip.value * (1 - RTOL):
             agrees = False  # some quadruple does better than the reported optimum
@@ -122,7 +144,7 @@ def solve(problem, settings) -> Result:
                force=None if game.forces is None else float(f))
         for e, a, d, t, f in zip(quad.edges, grip.at, quad.directions, torques,
                                  game.forces if game.forces is not None else [None] * 4))
-    extra = {"edges": list(quad.edges), "orientation": grip.orientation,
+    extra = {"edges": list(quad.edges), "orientation": grip.orientation, "grip_source": grip.source,
              "worst_direction": [float(c) for c in game.direction],
              "ranking": ranking[: settings.top], "quadruples": counts,
              "seconds_total": time.perf_counter() - t_start}

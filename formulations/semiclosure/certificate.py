@@ -12,7 +12,7 @@ The linear maps are computed here with numpy, independently of the CasADi NLP.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 from itertools import combinations
 
 import cvxpy as cp
@@ -81,7 +81,7 @@ class _Program:
     r: cp.Variable
 
 
-@lru_cache(maxsize=None)
+@cache
 def program(objective: str) -> _Program:
     """The DPP-parametrised SOCP of one objective, built once (cvxpy caches its canonicalisation)."""
     k = 4 if objective == "total" else 12

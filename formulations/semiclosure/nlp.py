@@ -22,7 +22,7 @@ structure per objective, whatever the polygon or the edges.
 """
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 from itertools import combinations
 
 import casadi as ca
@@ -63,7 +63,7 @@ def _symbols():
     return x, p, y, sigma, s, w
 
 
-@lru_cache(maxsize=None)
+@cache
 def build(objective: str = "total") -> SymbolicNLP:
     """The epigraph NLP of one objective (built once; the key depends on nothing but the objective)."""
     if objective not in OBJECTIVES:
@@ -81,7 +81,7 @@ def build(objective: str = "total") -> SymbolicNLP:
                 + ["normalise"])
 
 
-@lru_cache(maxsize=None)
+@cache
 def value_function(objective: str = "total") -> ca.Function:
     """``(torques, p) -> (numerators, denominators)`` of the NLP's own pieces (for starts, not checks)."""
     x, p, y, sigma, s, w = _symbols()

@@ -8,8 +8,8 @@ import numpy as np
 
 from formulations.backend import Solution, compiled, run
 from formulations.semiclosure import nlp as formulation
-from models.closure import (ClosureTest, FingerLine, closure_lp, directions_can_close, multisets,
-                            signed_dets_affine)
+from formulations.semiclosure import through_g
+from models.closure import ClosureTest, FingerLine, closure_lp, directions_can_close, multisets, signed_dets_affine
 from models.polygon import Polygon
 from reporting.progress import track
 
@@ -53,13 +53,19 @@ def quadruple(polygon: Polygon, center, edges, margin: float = 0.0) -> Quadruple
 
 @dataclass(frozen=True)
 class Grip:
-    """The NLP's best grip on one quadruple in one closure orientation."""
+    """The best grip found on one quadruple: by the NLP in one closure orientation, or three fingers
+    or four through G (``source="through-G"``, orientation 0, no NLP solution)."""
 
     edges: tuple[int, ...]
     orientation: int
     at: np.ndarray
     value: float
-    solution: Solution
+    solution: Solution | None
+    source: str = "nlp"
+
+    @property
+    def raw_status(self) -> str:
+        return self.solution.raw_status if self.solution is not None else "closed form (fingers through G)"
 
 
 @dataclass(frozen=True)
@@ -91,18 +97,23 @@ def solve_quadruple(quad: Quadruple, objective: str, solver: str, options) -> Ou
     fns = [compiled(nlp, solver, opts) for opts in _options(solver, options)]
     lo = np.array([ln.lo for ln in quad.lines])
     hi = np.array([ln.hi for ln in quad.lines])
-    tau_a, tau_b = quad.torques(lo) / quad.scale, quad.torques(hi) / quad.scale
     tau0 = np.array([ln.tau0 for ln in quad.lines])
     tau1 = np.array([ln.tau1 for ln in quad.lines])
+    tau_a, tau_b = tau0 + lo * tau1, tau0 + hi * tau1
     A, b = signed_dets_affine(quad.lines)
-    tests, solutions, best = [], [], None
+    tests, solutions = [], []
+    best = _through_g(quad, objective, np.minimum(tau_a, tau_b), np.maximum(tau_a, tau_b), lo, hi)
+    if best is not None:  # the NLP only has to show it can do better: one pass, one start
+        fns, starts_mixes = fns[:1], START_MIXES[:1]
+    else:
+        starts_mixes = START_MIXES
     for s in (1, -1):
         test = closure_lp(quad.lines, orientations=(s,))
         tests.append(test)
         if not test.feasible:
             continue
         p = formulation.parameters(quad.directions, np.minimum(tau_a, tau_b), np.maximum(tau_a, tau_b), s)
-        starts = [(1 - mix) * test.witness + mix * 0.5 * (lo + hi) for mix in START_MIXES]
+        starts = [(1 - mix) * test.witness + mix * 0.5 * (lo + hi) for mix in starts_mixes]
         for at0, fn in ((a, f) for a in starts if np.all(s * (A @ a + b) > 0) for f in fns):
             sol = run(fn, nlp, formulation.instance(objective, p, tau0 + at0 * tau1), solver)
             solutions.append(sol)
@@ -115,6 +126,19 @@ def solve_quadruple(quad: Quadruple, objective: str, solver: str, options) -> Ou
             if sol.ok:
                 break
     return Outcome(quad, tuple(tests), tuple(solutions), best)
+
+
+def _through_g(quad: Quadruple, objective: str, tau_lo, tau_hi, lo, hi) -> Grip | None:
+    """The best flat grip, three or four fingers at G's projections (see :mod:`.through_g`), if any."""
+    found = through_g.candidates(quad.directions, tau_lo, tau_hi, objective)
+    if not found:
+        return None
+    value, fingers = found[0]
+    at = 0.5 * (lo + hi)  # a finger not through G may sit anywhere: the middle of its edge
+    for k in fingers:
+        ln = quad.lines[k]
+        at[k] = np.clip(-ln.tau0 / ln.tau1, lo[k], hi[k])
+    return Grip(quad.edges, 0, at, value, None, source="through-G")
 
 
 @dataclass(frozen=True)

@@ -161,8 +161,8 @@ class Search:
 #: update, which copes with the flat, degenerate optima that sit where torques vanish; then a
 #: quasi-Newton Hessian, slower but steadier on the few that still do not converge.  Rows whose
 #: denominator is small (a nearly flat face) need a tight constraint tolerance for a 1e-5 relative value.
-IPOPT_PASSES = ({"mu_strategy": "adaptive", "mu_oracle": "probing", "constr_viol_tol": 1e-10},
-                {"hessian_approximation": "limited-memory", "constr_viol_tol": 1e-10})
+IPOPT_PASSES = ({"mu_strategy": "adaptive", "mu_oracle": "probing", "constr_viol_tol": 1e-10, "tol": 1e-6},
+                {"hessian_approximation": "limited-memory", "constr_viol_tol": 1e-10, "tol": 1e-6})
 
 
 def _options(solver: str, options) -> tuple[dict, ...]:

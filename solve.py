@@ -47,7 +47,11 @@ def solve_files(paths: Sequence[str], solver: str | None = None, top: int = 5, p
     """Load, solve and cross-check each file; returns (results, input errors as (file, message))."""
     from reporting.batch import solve_many
 
-    outcomes = solve_many(paths, solver, top, workers=workers, progress=progress)
+    return _split(solve_many(paths, solver, top, workers=workers, progress=progress))
+
+
+def _split(outcomes):
+    """(results, input errors as (file, message)) from batch outcomes, in file order."""
     return ([o.result for o in outcomes if o.result is not None],
             [(o.path, o.error) for o in outcomes if o.error is not None])
 
@@ -107,8 +111,7 @@ def cmd_solve(args) -> int:
     from reporting.batch import solve_many
 
     outcomes = solve_many(paths, args.solver, args.top, workers=args.workers)
-    results = [o.result for o in outcomes if o.result is not None]
-    errors = [(o.path, o.error) for o in outcomes if o.error is not None]
+    results, errors = _split(outcomes)
     for _, message in errors:
         _err(message)
     if args.json:
@@ -232,7 +235,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("files", nargs="+", help="problem files, or directories of them")
     p.add_argument("--json", action="store_true", help="print one JSON array on stdout and nothing else there")
     p.add_argument("--solver", help="NLP plugin (overrides the files' solver.name), e.g. ipopt, sqpmethod")
-    p.add_argument("--top", type=int, default=5, help="runners-up to rank in a search (default 5)")
+    p.add_argument("--top", type=_positive, default=5, help="runners-up to rank in a search (default 5)")
     p.add_argument("--plot", metavar="PATH", help="draw the grip to PATH (.png or .svg); with several files "
                    "each goes to PATH's stem + '-' + problem name + suffix, e.g. out-l-plate.png")
     p.add_argument("--workers", type=_positive, default=1, help="solve files in N processes (default 1)")

@@ -63,6 +63,11 @@ def _symbols():
     return x, p, y, sigma, s, w
 
 
+def _det_sum(w, s):
+    """``sum_m s D_m``: positive in closure, and the scale the rays are normalised by."""
+    return s * sum(f.signed_det for f in faces(w))
+
+
 @cache
 def build(objective: str = "total") -> SymbolicNLP:
     """The epigraph NLP of one objective (built once; the key depends on nothing but the objective)."""
@@ -72,7 +77,7 @@ def build(objective: str = "total") -> SymbolicNLP:
     lo = [p[4 * i + 2] for i in range(4)]
     hi = [p[4 * i + 3] for i in range(4)]
     box = [sigma * y[i] - lo[i] for i in range(4)] + [hi[i] - sigma * y[i] for i in range(4)]
-    normalise = s * sum(f.signed_det for f in faces(w)) - 1
+    normalise = _det_sum(w, s) - 1
     p_names = tuple(f"{name}[{i}]" for i in range(4) for name in P_PER_FINGER) + ("s",)
     return lift(f"semiclosure/{objective}", x, p, pieces(w, s, objective), sense="min",
                 x_names=tuple(f"y[{i}]" for i in range(4)) + ("sigma",), p_names=p_names,
@@ -83,17 +88,23 @@ def build(objective: str = "total") -> SymbolicNLP:
 
 @cache
 def value_function(objective: str = "total") -> ca.Function:
-    """``(torques, p) -> (numerators, denominators)`` of the NLP's own pieces (for starts, not checks)."""
+    """``(torques, p) -> (numerators, denominators, sum_m s D_m)`` of the NLP's own pieces (for starts
+    and for re-evaluating a mapped-back grip, not for checks)."""
     x, p, y, sigma, s, w = _symbols()
     ps = pieces(w, s, objective)
     return ca.Function(f"semiclosure_value_{objective}", [y, p],
-                       [ca.vertcat(*(r.num for r in ps)), ca.vertcat(*(r.den for r in ps))])
+                       [ca.vertcat(*(r.num for r in ps)), ca.vertcat(*(r.den for r in ps)), _det_sum(w, s)])
+
+
+def _evaluate(objective: str, torques, p) -> tuple[float, float]:
+    """(game value, ``sum_m s D_m``) at ``torques``; the value is ``inf`` outside closure."""
+    num, den, total = (np.asarray(v, dtype=float).ravel() for v in value_function(objective)(torques, p))
+    return (float(np.max(num / den)) if np.all(den > 0) else np.inf), float(total[0])
 
 
 def value(objective: str, torques, p) -> float:
     """The game value at ``torques`` by the NLP's pieces; ``inf`` outside closure."""
-    num, den = (np.asarray(v, dtype=float).ravel() for v in value_function(objective)(torques, p))
-    return float(np.max(num / den)) if np.all(den > 0) else np.inf
+    return _evaluate(objective, torques, p)[0]
 
 
 def parameters(directions, tau_lo, tau_hi, orientation: int) -> np.ndarray:
@@ -105,25 +116,12 @@ def parameters(directions, tau_lo, tau_hi, orientation: int) -> np.ndarray:
 def instance(objective: str, p: np.ndarray, torques0) -> Instance:
     """One solve started at the (closure) grip ``torques0``, scaled onto the normalisation."""
     tau = np.asarray(torques0, dtype=float)
-    num, den = (np.asarray(v, dtype=float).ravel() for v in value_function(objective)(tau, p))
-    total = float(p[16]) * _det_sum(p, tau)
+    t0, total = _evaluate(objective, tau, p)
     sigma0 = total if total > 0 else 1.0  # not a closure grip: an infeasible start, Ipopt copes
-    t0 = max(float(np.max(num / den)), T_LOWER[objective]) if total > 0 else 10.0
+    t0 = max(t0, T_LOWER[objective]) if total > 0 and np.isfinite(t0) else 10.0
     return Instance(p=p, x0=np.r_[tau / sigma0, sigma0, t0],
                     lbx=np.r_[np.full(4, -np.inf), 0.0, T_LOWER[objective]],
                     ubx=np.r_[np.full(4, np.inf), np.inf, np.inf])
-
-
-def _det_sum(p, tau) -> float:
-    return float(_DET_SUM(tau, p))
-
-
-def _det_sum_function() -> ca.Function:
-    x, p, y, sigma, s, w = _symbols()
-    return ca.Function("semiclosure_det_sum", [y, p], [sum(f.signed_det for f in faces(w))])
-
-
-_DET_SUM = _det_sum_function()
 
 
 def torques(x) -> np.ndarray:

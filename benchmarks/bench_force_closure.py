@@ -20,14 +20,14 @@ if str(ROOT) not in sys.path:
 
 import numpy as np  # noqa: E402
 
-from formulations import Settings, solve_problem  # noqa: E402
-from formulations.backend import available_solvers, build_solver, compiled, run  # noqa: E402
-from formulations.force_closure import grip, search  # noqa: E402
-from formulations.force_closure.nlp import epsilon_nlp  # noqa: E402
-from formulations.force_closure.proposition3 import enumerate_case  # noqa: E402
-from models.closure import FingerLine, directions_can_close  # noqa: E402
-from models.spec import parse_problem  # noqa: E402
-from models.wrench import angle_direction  # noqa: E402
+from optigrip.formulations import Settings, solve_problem  # noqa: E402
+from optigrip.formulations.backend import available_solvers, build_solver, compiled, run  # noqa: E402
+from optigrip.formulations.force_closure import grip, search  # noqa: E402
+from optigrip.formulations.force_closure.nlp import epsilon_nlp  # noqa: E402
+from optigrip.formulations.force_closure.proposition3 import enumerate_case  # noqa: E402
+from optigrip.models.closure import FingerLine, directions_can_close  # noqa: E402
+from optigrip.models.spec import parse_problem  # noqa: E402
+from optigrip.models.wrench import angle_direction  # noqa: E402
 
 TARGETS_MS = {"nlp": 2.0, "analytic": 0.1, "octagon": 10_000.0}
 SPEEDUP_TARGET = 5.0

@@ -16,13 +16,13 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from formulations import Settings, backend, solve_problem  # noqa: E402
-from formulations.prehension import analytic, sampling  # noqa: E402
-from formulations.prehension.geometry import all_features, frame_for  # noqa: E402
-from formulations.prehension.grips import Candidate, grip_at, solve_nlp, structure, triple_instance  # noqa: E402
-from formulations.prehension.search import nlp_options  # noqa: E402
-from models.polygon import Polygon  # noqa: E402
-from models.spec import parse_problem  # noqa: E402
+from optigrip.formulations import Settings, backend, solve_problem  # noqa: E402
+from optigrip.formulations.prehension import analytic, sampling  # noqa: E402
+from optigrip.formulations.prehension.geometry import all_features, frame_for  # noqa: E402
+from optigrip.formulations.prehension.grips import Candidate, grip_at, solve_nlp, structure, triple_instance  # noqa: E402
+from optigrip.formulations.prehension.search import nlp_options  # noqa: E402
+from optigrip.models.polygon import Polygon  # noqa: E402
+from optigrip.models.spec import parse_problem  # noqa: E402
 
 N_TRIANGLES = 200
 

@@ -14,12 +14,12 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from formulations import Settings, solve_problem  # noqa: E402
-from formulations.semiclosure import certificate  # noqa: E402
-from formulations.semiclosure.search import quadruple, solve_quadruple  # noqa: E402
-from models.closure import directions_can_close, multisets  # noqa: E402
-from models.polygon import Polygon  # noqa: E402
-from models.spec import parse_problem  # noqa: E402
+from optigrip.formulations import Settings, solve_problem  # noqa: E402
+from optigrip.formulations.semiclosure import certificate  # noqa: E402
+from optigrip.formulations.semiclosure.search import quadruple, solve_quadruple  # noqa: E402
+from optigrip.models.closure import directions_can_close, multisets  # noqa: E402
+from optigrip.models.polygon import Polygon  # noqa: E402
+from optigrip.models.spec import parse_problem  # noqa: E402
 
 OCTAGON = [[np.cos(a) * 2.0, np.sin(a) * 1.3] for a in 2 * np.pi * np.arange(8) / 8 + 0.1]
 

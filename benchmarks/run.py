@@ -57,7 +57,7 @@ def ms(seconds: float | None) -> float | None:
 
 
 def kinds_available() -> list[str]:
-    from formulations import PROBLEM_MODULES
+    from optigrip.formulations import PROBLEM_MODULES
     out = []
     for kind, module in PROBLEM_MODULES.items():
         try:
@@ -92,8 +92,8 @@ def family_rows(quick: bool) -> str:
 
 # --- 2. NLP vs analytic per bundled problem -----------------------------------------------------
 def bundled(repeat: int, kinds: Sequence[str]) -> str:
-    from formulations import Settings, solve_problem
-    from models.spec import load_problem
+    from optigrip.formulations import Settings, solve_problem
+    from optigrip.models.spec import load_problem
 
     rows = []
     for path in sorted((ROOT / "problems").glob("*.yaml")):
@@ -113,8 +113,8 @@ def bundled(repeat: int, kinds: Sequence[str]) -> str:
 # --- 3. + 4. per structure: compile once vs rebuild; plugins vs SLSQP ------------------------------
 def representatives(kinds: Sequence[str]):
     """(label, nlp, instance) per kind from the first bundled problem of that kind."""
-    from formulations import PROBLEM_MODULES
-    from models.spec import load_problem
+    from optigrip.formulations import PROBLEM_MODULES
+    from optigrip.models.spec import load_problem
 
     seen, out = set(), []
     for path in sorted((ROOT / "problems").glob("*.yaml")):
@@ -128,8 +128,8 @@ def representatives(kinds: Sequence[str]):
 
 
 def compile_vs_rebuild(reps, repeat: int) -> str:
-    from formulations.backend import build_solver, run
-    from reporting.quiet import solver_output
+    from optigrip.formulations.backend import build_solver, run
+    from optigrip.reporting.quiet import solver_output
 
     rows = []
     with solver_output():
@@ -144,8 +144,8 @@ def compile_vs_rebuild(reps, repeat: int) -> str:
 
 
 def solvers_vs_slsqp(reps, solvers: Sequence[str], repeat: int) -> str:
-    from formulations.backend import compiled, run
-    from reporting.quiet import solver_output
+    from optigrip.formulations.backend import compiled, run
+    from optigrip.reporting.quiet import solver_output
 
     rows = []
     with solver_output():
@@ -192,9 +192,9 @@ def timed_search(fn: Callable[[], object], repeat: int, single: float = 5.0) -> 
 
 def growth(kinds: Sequence[str], sizes: Sequence[int], repeat: int, budget: float) -> str:
     """Median search time per n; a kind stops growing once one search takes longer than ``budget`` s."""
-    from formulations import Settings, solve_problem
-    from models.spec import parse_problem
-    from reporting.quiet import solver_output
+    from optigrip.formulations import Settings, solve_problem
+    from optigrip.models.spec import parse_problem
+    from optigrip.reporting.quiet import solver_output
 
     rows = []
     for kind in [k for k in SEARCHES if k in kinds]:
@@ -229,7 +229,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--solvers", default="ipopt,sqpmethod,slsqp", help="plugins for section 4")
     parser.add_argument("--out", help="also write the Markdown to this file")
     args = parser.parse_args(argv)
-    from formulations.backend import available_solvers
+    from optigrip.formulations.backend import available_solvers
 
     kinds = kinds_available()
     repeat = 1 if args.quick else 5

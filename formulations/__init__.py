@@ -11,16 +11,16 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-from formulations.backend import DEFAULT_SOLVER, check_solver
-from models.result import Check, Objective, Result, SolverInfo, objective_for
-from models.spec import Problem
+from optigrip.formulations.backend import DEFAULT_SOLVER, check_solver
+from optigrip.models.result import Check, Objective, Result, SolverInfo, objective_for
+from optigrip.models.spec import Problem
 
 #: problem kind -> module exposing ``solve(problem, settings) -> Result``
 PROBLEM_MODULES = {
-    "force-closure": "formulations.force_closure",
-    "fourth-finger": "formulations.force_closure",
-    "prehension": "formulations.prehension",
-    "semiclosure": "formulations.semiclosure",
+    "force-closure": "optigrip.formulations.force_closure",
+    "fourth-finger": "optigrip.formulations.force_closure",
+    "prehension": "optigrip.formulations.prehension",
+    "semiclosure": "optigrip.formulations.semiclosure",
 }
 
 
@@ -32,6 +32,7 @@ class Settings:
     options: Mapping[str, Any] = field(default_factory=dict)
     top: int = 5
     progress: bool | None = None  # None: only on a terminal
+    exhaustive: bool = False  # searches: solve every candidate instead of pruning by bounds
 
     @classmethod
     def for_problem(cls, problem: Problem, solver: str | None = None, **kw) -> Settings:

@@ -12,8 +12,8 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from formulations.epigraph import SymbolicNLP
-from models.errors import InputError
+from optigrip.formulations.epigraph import SymbolicNLP
+from optigrip.models.errors import InputError
 
 _QUIET_QP = {"printLevel": "none"}
 
@@ -146,7 +146,7 @@ def build_solver(nlp: SymbolicNLP, solver: str = DEFAULT_SOLVER, options: Mappin
     """Compile ``nlp`` with ``solver`` (no caching: the benchmark's rebuild baseline uses this)."""
     check_solver(solver)
     if solver == "slsqp":
-        from formulations.scipy_backend import SlsqpFunction
+        from optigrip.formulations.scipy_backend import SlsqpFunction
         return SlsqpFunction(nlp, options or {})
     opts = _merge(PLUGIN_DEFAULTS.get(solver, {"print_time": False}), options or {})
     opts.setdefault("expand", True)

@@ -13,7 +13,7 @@ import casadi as ca
 import numpy as np
 from scipy.optimize import Bounds, minimize
 
-from formulations.epigraph import SymbolicNLP
+from optigrip.formulations.epigraph import SymbolicNLP
 
 
 class SlsqpFunction:

@@ -9,7 +9,7 @@ import shapely
 from shapely.geometry import LinearRing
 from shapely.geometry import Polygon as ShapelyPolygon
 
-from models.errors import InputError
+from optigrip.models.errors import InputError
 
 #: Relative tolerance for parallelism and collinearity tests.
 ANGLE_TOL = 1e-9

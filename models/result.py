@@ -97,6 +97,27 @@ class SolverInfo:
 
 
 @dataclass(frozen=True)
+class SearchStats:
+    """What a search did and why its answer is the best: every candidate is solved, pruned by a bound
+    that is itself a certificate, or reported as failed (never silently dropped)."""
+
+    candidates: int
+    pruned_by_bound: int
+    solved: int
+    failed: int = 0
+    seconds: float = 0.0
+    bound_gap: float | None = None  # best remaining bound minus incumbent at the stop (<= 0: proven)
+    exhaustive: bool = False
+    failed_candidates: tuple[str, ...] = ()
+
+    def to_json(self) -> dict:
+        return _jsonable({"candidates": self.candidates, "pruned_by_bound": self.pruned_by_bound,
+                          "solved": self.solved, "failed": self.failed, "seconds": self.seconds,
+                          "bound_gap": self.bound_gap, "exhaustive": self.exhaustive,
+                          "failed_candidates": list(self.failed_candidates)})
+
+
+@dataclass(frozen=True)
 class Expectation:
     """Outcome of a problem's ``expect`` block."""
 
@@ -125,6 +146,7 @@ class Result:
     extra: Mapping[str, Any] = field(default_factory=dict)
     expect: Expectation | None = None
     source: str | None = None
+    search: SearchStats | None = None
 
     @property
     def ok(self) -> bool:
@@ -159,6 +181,8 @@ class Result:
                "check": self.check.to_json(),
                "solver": self.solver.to_json()}
         out.update(_jsonable(dict(self.extra)))
+        if self.search is not None:
+            out["search"] = self.search.to_json()
         if self.expect is not None:
             out["expect"] = self.expect.to_json()
         if self.source is not None:

@@ -13,9 +13,9 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError
 
-from models.errors import InputError
-from models.polygon import Polygon
-from models.yamlio import load_yaml_file
+from optigrip.models.errors import InputError
+from optigrip.models.polygon import Polygon
+from optigrip.models.yamlio import load_yaml_file
 
 PROBLEM_KINDS = ("prehension", "semiclosure", "force-closure", "fourth-finger")
 

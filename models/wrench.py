@@ -5,7 +5,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from models.polygon import Polygon
+from optigrip.models.polygon import Polygon
 
 
 def torque(point, direction, center) -> float:

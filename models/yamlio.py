@@ -6,7 +6,7 @@ from pathlib import Path
 
 import yaml
 
-from models.errors import InputError
+from optigrip.models.errors import InputError
 
 
 class _Loader(yaml.SafeLoader):

@@ -11,9 +11,9 @@ from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
-from models.errors import InputError
-from models.result import Result
-from reporting.quiet import solver_output
+from optigrip.models.errors import InputError
+from optigrip.models.result import Result
+from optigrip.reporting.quiet import solver_output
 
 
 @dataclass(frozen=True)
@@ -25,15 +25,16 @@ class Outcome:
     error: str | None = None
 
 
-def solve_one(path: str, solver: str | None = None, top: int = 5, progress: bool | None = None) -> Outcome:
+def solve_one(path: str, solver: str | None = None, top: int = 5, progress: bool | None = None,
+              exhaustive: bool = False) -> Outcome:
     """Load, solve and cross-check one file; never raises for bad input or a crashing solve."""
-    from formulations import Settings, failed_result, solve_problem
-    from formulations.backend import check_solver
-    from models.spec import load_problem
+    from optigrip.formulations import Settings, failed_result, solve_problem
+    from optigrip.formulations.backend import check_solver
+    from optigrip.models.spec import load_problem
 
     try:
         problem = load_problem(path)
-        settings = Settings.for_problem(problem, solver, top=top, progress=progress)
+        settings = Settings.for_problem(problem, solver, top=top, progress=progress, exhaustive=exhaustive)
         check_solver(settings.solver)
     except InputError as err:
         key = err.key if not (solver and err.key == "solver.name") else "--solver"
@@ -51,7 +52,7 @@ def preload(kinds=None) -> None:
     """Import the family modules now, so forked workers inherit them instead of importing each time."""
     import importlib
 
-    from formulations import PROBLEM_MODULES
+    from optigrip.formulations import PROBLEM_MODULES
 
     for kind, module in PROBLEM_MODULES.items():
         if kinds is None or kind in kinds:
@@ -71,22 +72,22 @@ def _show_bar(n: int, progress: bool | None) -> bool:
 
 
 def solve_many(paths: Sequence[str], solver: str | None = None, top: int = 5, workers: int = 1,
-               progress: bool | None = None) -> list[Outcome]:
+               progress: bool | None = None, exhaustive: bool = False) -> list[Outcome]:
     """Outcomes of all ``paths`` in order; ``workers > 1`` solves them in a process pool.
 
     A bar over the files is drawn on stderr when it is a terminal (``progress=None``); the searches
     inside then run without their own bars (rich allows one live display at a time).
     """
-    from reporting.progress import track
+    from optigrip.reporting.progress import track
 
     bar = _show_bar(len(paths), progress)
     inner = False if (bar or workers > 1) else progress
     if workers <= 1 or len(paths) <= 1:
         items = track(paths, len(paths), "solving", enabled=bar)
-        return [solve_one(p, solver, top, inner) for p in items]
+        return [solve_one(p, solver, top, inner, exhaustive) for p in items]
     preload()
     with ProcessPoolExecutor(max_workers=workers, mp_context=_pool_context()) as pool:
-        futures = [pool.submit(solve_one, p, solver, top, inner) for p in paths]
+        futures = [pool.submit(solve_one, p, solver, top, inner, exhaustive) for p in paths]
         for future in track(iter(futures), len(futures), f"solving ({workers} workers)", enabled=bar):
             future.exception()  # wait in submission order so the bar advances as files finish
         return [_collect(f, p, solver) for f, p in zip(futures, paths)]
@@ -97,8 +98,8 @@ def _collect(future, path: str, solver: str | None) -> Outcome:
     exc = future.exception()
     if exc is None:
         return future.result()
-    from formulations import failed_result
-    from models.spec import load_problem
+    from optigrip.formulations import failed_result
+    from optigrip.models.spec import load_problem
 
     problem = load_problem(path)
     return Outcome(path, result=failed_result(problem, f"worker died: {type(exc).__name__}: {exc}",

@@ -16,8 +16,8 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
-from models.errors import InputError
-from models.result import Result, _jsonable
+from optigrip.models.errors import InputError
+from optigrip.models.result import Result, _jsonable
 
 #: success needs |objective − reference| <= GAP_TOL · max(1, |reference|) on top of the family's own check
 GAP_TOL = 1e-4
@@ -64,9 +64,9 @@ def _median(values: Sequence[float]) -> float | None:
 
 def _cell(path: str, solver: str, repeat: int, quiet_stderr: bool = False) -> dict:
     """Solve one file with one solver ``repeat`` times; plain data back (never raises)."""
-    from formulations import Settings, solve_problem
-    from models.spec import load_problem
-    from reporting.quiet import solver_output
+    from optigrip.formulations import Settings, solve_problem
+    from optigrip.models.spec import load_problem
+    from optigrip.reporting.quiet import solver_output
 
     try:
         problem = load_problem(path)
@@ -161,8 +161,8 @@ def _reference(cells: dict[str, dict]) -> tuple[str | None, float | None, str | 
 def compare_problem(path: str, solvers: Sequence[str], repeat: int = 3, timeout: float | None = 120.0,
                     on_cell=None) -> ProblemReport:
     """Rows for one problem file: the reference first, then one per solver (in the order given)."""
-    from models.spec import load_problem
-    from reporting.batch import preload
+    from optigrip.models.spec import load_problem
+    from optigrip.reporting.batch import preload
 
     problem = load_problem(path)
     preload([problem.kind])  # the forked cells inherit the family instead of importing it (and cvxpy) each

@@ -11,8 +11,8 @@ import numpy as np
 from rich.console import Console
 from rich.table import Table
 
-from formulations.backend import Instance
-from formulations.epigraph import SymbolicNLP
+from optigrip.formulations.backend import Instance
+from optigrip.formulations.epigraph import SymbolicNLP
 
 #: Patterns larger than this are summarised instead of drawn.
 MAX_SPY = 60
@@ -97,7 +97,7 @@ def emit(nlps: Sequence[tuple[SymbolicNLP, Instance]], kind: str, out: str | Pat
          ) -> list[Path]:
     """Save each structure: ``casadi`` = the nlpsol and the NLP functions via ``Function.save``;
     ``c`` = generated C source (and header) of the NLP functions via ``CodeGenerator``."""
-    from formulations.backend import _function_name, build_solver
+    from optigrip.formulations.backend import _function_name, build_solver
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

@@ -19,15 +19,15 @@ matplotlib.use("Agg")  # headless: never open a window, whatever the environment
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from models.result import Result  # noqa: E402
-from models.spec import Problem  # noqa: E402
+from optigrip.models.result import Result  # noqa: E402
+from optigrip.models.spec import Problem  # noqa: E402
 
 FORMATS = {".png": "png", ".svg": "svg"}
 
 
 def plot_format(path: str | Path) -> str:
     """``png`` or ``svg`` from a file name; anything else is an input error."""
-    from models.errors import InputError
+    from optigrip.models.errors import InputError
 
     fmt = FORMATS.get(Path(path).suffix.lower())
     if fmt is None:

@@ -16,7 +16,7 @@ import numpy as np
 from rich.markup import escape
 from rich.table import Table
 
-from reporting.compare import ProblemReport, Row
+from optigrip.reporting.compare import ProblemReport, Row
 
 COLUMNS = ("solver", "status", "objective", "gap", "iter", "time [s]", "wall [s]", "success", "note")
 
@@ -88,8 +88,8 @@ def _figures(rep: ProblemReport) -> list[tuple[str, bytes]]:
     """(caption, PNG bytes) for one problem: its grip and the solvers' times."""
     from matplotlib.figure import Figure
 
-    from models.spec import load_problem
-    from reporting import plot
+    from optigrip.models.spec import load_problem
+    from optigrip.reporting import plot
 
     out = []
     if rep.result is not None:

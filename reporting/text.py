@@ -8,7 +8,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from models.result import Result
+from optigrip.models.result import Result
 
 
 def _num(value, digits: int = 6) -> str:

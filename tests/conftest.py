@@ -11,8 +11,8 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from formulations.backend import available_solvers  # noqa: E402
-from models.spec import parse_problem  # noqa: E402
+from optigrip.formulations.backend import available_solvers  # noqa: E402
+from optigrip.models.spec import parse_problem  # noqa: E402
 
 PROBLEMS_DIR = ROOT / "problems"
 

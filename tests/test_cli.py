@@ -111,11 +111,11 @@ def test_check_input_error_exits_2(tmp_path):
 
 def test_demo_summary_on_a_small_demo_dir(tmp_path, monkeypatch, capsys):
     """`python solve.py` with no arguments: the summary over the demo directory (here two quick files)."""
-    import solve
+    from optigrip import cli as solve
 
     for src in (CASE1, CASE3):
         (tmp_path / src.name).write_text(src.read_text())
-    monkeypatch.setattr(solve, "DEMO_DIR", tmp_path)
+    monkeypatch.setattr(solve, "demo_dir", lambda: tmp_path)
     assert solve.main([]) == 0
     out = capsys.readouterr().out
     assert "fourth-finger-case1" in out and "fourth-finger-case3" in out and "0.0383" in out

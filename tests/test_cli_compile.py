@@ -14,8 +14,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from formulations.force_closure import nlps
-from models.spec import load_problem
+from optigrip.formulations.force_closure import nlps
+from optigrip.models.spec import load_problem
 from tests.conftest import PROBLEMS_DIR, ROOT
 
 CASE3 = PROBLEMS_DIR / "fourth-finger-case3.yaml"
@@ -83,8 +83,8 @@ def test_emit_needs_out():
 def test_every_kind_shows_its_structures(name, capsys):
     import importlib
 
-    import solve
-    from formulations import PROBLEM_MODULES
+    from optigrip import cli as solve
+    from optigrip.formulations import PROBLEM_MODULES
 
     problem = load_problem(PROBLEMS_DIR / name)
     structures = importlib.import_module(PROBLEM_MODULES[problem.kind]).nlps(problem)

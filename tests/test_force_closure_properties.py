@@ -5,10 +5,10 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from formulations import Settings, solve_problem
-from formulations.force_closure import grip, search
-from models.closure import multisets
-from models.polygon import Polygon
+from optigrip.formulations import Settings, solve_problem
+from optigrip.formulations.force_closure import grip, search
+from optigrip.models.closure import multisets
+from optigrip.models.polygon import Polygon
 from tests.conftest import make_problem, random_convex_polygon
 
 SETTINGS = Settings(progress=False)

@@ -8,12 +8,12 @@ from itertools import product
 import numpy as np
 import pytest
 
-from formulations import Settings, solve_problem
-from formulations.backend import CACHE
-from formulations.force_closure import cross_check, grip, nlps, search
-from formulations.force_closure.certificate import certify
-from models.closure import multisets
-from models.polygon import Polygon
+from optigrip.formulations import Settings, solve_problem
+from optigrip.formulations.backend import CACHE
+from optigrip.formulations.force_closure import cross_check, grip, nlps, search
+from optigrip.formulations.force_closure.certificate import certify
+from optigrip.models.closure import multisets
+from optigrip.models.polygon import Polygon
 from tests.conftest import (
     HEXAGON,
     L_PLATE,
@@ -156,7 +156,7 @@ def test_fourth_finger_out_of_range_is_infeasible():
 def test_one_structure_for_every_instance():
     keys = set()
     for path in sorted(PROBLEMS_DIR.glob("f*-*.yaml")):
-        from models.spec import load_problem
+        from optigrip.models.spec import load_problem
         problem = load_problem(path)
         ((nlp, inst),) = nlps(problem)
         keys.add(nlp.key)

@@ -7,8 +7,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.geometry import Polygon as ShapelyPolygon
 
-from models.polygon import Polygon
-from models.wrench import edge_contact, in_normal_cone, torque, unit_wrench
+from optigrip.models.polygon import Polygon
+from optigrip.models.wrench import edge_contact, in_normal_cone, torque, unit_wrench
 from tests.conftest import L_PLATE, random_convex_polygon
 
 

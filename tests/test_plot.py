@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 from scipy.spatial import ConvexHull
 
-from formulations import Settings, solve_problem
-from models.spec import load_problem
-from reporting import plot
+from optigrip.formulations import Settings, solve_problem
+from optigrip.models.spec import load_problem
+from optigrip.reporting import plot
 from tests.conftest import PROBLEMS_DIR, ROOT
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"

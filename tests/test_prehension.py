@@ -8,12 +8,12 @@ import sys
 import numpy as np
 import pytest
 
-from formulations import Settings, backend, solve_problem
-from formulations.prehension import analytic, sampling
-from formulations.prehension.geometry import all_features, frame_for
-from formulations.prehension.grips import Candidate
-from formulations.prehension.search import Ctx, nlp_options, solve_candidate
-from models.errors import InputError
+from optigrip.formulations import Settings, backend, solve_problem
+from optigrip.formulations.prehension import analytic, sampling
+from optigrip.formulations.prehension.geometry import all_features, frame_for
+from optigrip.formulations.prehension.grips import Candidate
+from optigrip.formulations.prehension.search import Ctx, nlp_options, solve_candidate
+from optigrip.models.errors import InputError
 from tests.conftest import L_PLATE, PROBLEMS_DIR, ROOT, make_problem
 
 pytestmark = pytest.mark.filterwarnings("ignore::RuntimeWarning")
@@ -269,7 +269,7 @@ def test_directions_that_cannot_span_are_proven_infeasible():
 
 @pytest.mark.parametrize("path", sorted(PROBLEMS_DIR.glob("prehension-*.yaml")), ids=lambda p: p.stem)
 def test_bundled_prehension_problems_meet_expectations(path):
-    from models.spec import load_problem
+    from optigrip.models.spec import load_problem
 
     res = solve_problem(load_problem(path))
     assert res.ok, (res.status, res.check, res.expect)

@@ -10,9 +10,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import formulations.prehension as prehension
-from formulations import Settings, backend, solve_problem
-from formulations.prehension.geometry import all_features, frame_for
+import optigrip.formulations.prehension as prehension
+from optigrip.formulations import Settings, backend, solve_problem
+from optigrip.formulations.prehension.geometry import all_features, frame_for
 from tests.conftest import TRIANGLE, make_problem
 from tests.test_prehension import NOTCH, _brute_pair, _cross2
 

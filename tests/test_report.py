@@ -8,8 +8,8 @@ import sys
 
 import pytest
 
-from formulations.backend import available_solvers
-from reporting.compare import run_cell
+from optigrip.formulations.backend import available_solvers
+from optigrip.reporting.compare import run_cell
 from tests.conftest import PROBLEMS_DIR, ROOT
 
 CASE3 = PROBLEMS_DIR / "fourth-finger-case3.yaml"

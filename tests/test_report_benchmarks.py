@@ -22,7 +22,7 @@ def test_markdown_table_shape():
 
 def test_kinds_have_the_family_contract():
     for kind in bench.kinds_available():
-        from formulations import PROBLEM_MODULES
+        from optigrip.formulations import PROBLEM_MODULES
         mod = __import__(PROBLEM_MODULES[kind], fromlist=["solve"])
         assert callable(mod.solve) and callable(mod.nlps)
 

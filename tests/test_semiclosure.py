@@ -4,11 +4,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from formulations import Settings, backend, solve_problem
-from formulations.semiclosure import _flat_values, certificate, primal
-from formulations.semiclosure.search import quadruple, solve_quadruple
-from models.closure import directions_can_close
-from models.polygon import Polygon
+from optigrip.formulations import Settings, backend, solve_problem
+from optigrip.formulations.semiclosure import _flat_values, certificate, primal
+from optigrip.formulations.semiclosure.search import quadruple, solve_quadruple
+from optigrip.models.closure import directions_can_close
+from optigrip.models.polygon import Polygon
 from tests.conftest import make_problem, random_convex_polygon, regular_polygon
 
 SETTINGS = Settings(top=3, progress=False)
@@ -120,7 +120,7 @@ def test_random_polygons_nlp_certificate_primal(objective):
 @pytest.mark.parametrize("objective", ["total", "max"])
 def test_three_fingers_through_G_closed_form_against_primal_game(objective):
     """Three zero-torque fingers: the dual-polygon vertex value equals the primal game (LPs)."""
-    from formulations.semiclosure import through_g
+    from optigrip.formulations.semiclosure import through_g
 
     rng = np.random.default_rng(21)
     checked = 0

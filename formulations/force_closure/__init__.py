@@ -10,16 +10,16 @@ from dataclasses import replace
 
 import numpy as np
 
-from formulations.backend import Instance
-from formulations.epigraph import SymbolicNLP
-from formulations.force_closure import grip, search
-from formulations.force_closure.certificate import certify
-from formulations.force_closure.nlp import epsilon_nlp
-from formulations.force_closure.proposition3 import enumerate_case
-from formulations.force_closure.verify import agree, epsilon_qhull
-from models.closure import directions_can_close, multisets
-from models.result import Check, Finger, Objective, Result, SolverInfo, objective_for
-from models.spec import Problem
+from optigrip.formulations.backend import Instance
+from optigrip.formulations.epigraph import SymbolicNLP
+from optigrip.formulations.force_closure import grip, search
+from optigrip.formulations.force_closure.certificate import certify
+from optigrip.formulations.force_closure.nlp import epsilon_nlp
+from optigrip.formulations.force_closure.proposition3 import enumerate_case
+from optigrip.formulations.force_closure.verify import agree, epsilon_qhull
+from optigrip.models.closure import directions_can_close, multisets
+from optigrip.models.result import Check, Finger, Objective, Result, SolverInfo, objective_for
+from optigrip.models.spec import Problem
 
 TOL = 1e-5
 

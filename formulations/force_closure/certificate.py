@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import cvxpy as cp
 import numpy as np
 
-from formulations.force_closure.verify import epsilon_qhull
+from optigrip.formulations.force_closure.verify import epsilon_qhull
 
 
 @dataclass(frozen=True)

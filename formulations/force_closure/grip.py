@@ -8,12 +8,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from formulations.backend import Instance
-from formulations.force_closure.nlp import N_FINGERS, N_PARAMS
-from models.closure import FingerLine
-from models.polygon import Polygon
-from models.spec import Problem
-from models.wrench import angle_direction, unit_wrench
+from optigrip.formulations.backend import Instance
+from optigrip.formulations.force_closure.nlp import N_FINGERS, N_PARAMS
+from optigrip.models.closure import FingerLine
+from optigrip.models.polygon import Polygon
+from optigrip.models.spec import Problem
+from optigrip.models.wrench import angle_direction, unit_wrench
 
 
 @dataclass(frozen=True)

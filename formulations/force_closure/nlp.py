@@ -13,8 +13,8 @@ from functools import lru_cache
 
 import casadi as ca
 
-from formulations.epigraph import Ratio, SymbolicNLP, lift
-from formulations.tetrahedron import faces, wrench
+from optigrip.formulations.epigraph import Ratio, SymbolicNLP, lift
+from optigrip.formulations.tetrahedron import faces, wrench
 
 KEY = "force-closure/4-edge-fingers"
 N_FINGERS = 4

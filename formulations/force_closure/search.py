@@ -6,12 +6,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from formulations.backend import Solution
-from formulations.backend import solve as nlp_solve
-from formulations.force_closure import grip
-from formulations.force_closure.nlp import epsilon_nlp
-from models.closure import closure_lp, directions_can_close, multisets
-from reporting.progress import track
+from optigrip.formulations.backend import Solution
+from optigrip.formulations.backend import solve as nlp_solve
+from optigrip.formulations.force_closure import grip
+from optigrip.formulations.force_closure.nlp import epsilon_nlp
+from optigrip.models.closure import closure_lp, directions_can_close, multisets
+from optigrip.reporting.progress import track
 
 #: A sign-test margin below this is no closure (the LP's dets are O(1) for unit wrenches).
 CLOSURE_TOL = 1e-9

@@ -17,11 +17,11 @@ from __future__ import annotations
 
 import time
 
-from formulations.prehension.geometry import all_features, canonical, edge_feature, frame_for, vertex_feature
-from formulations.prehension.grips import Candidate, pair_instance, pair_start, structure, triple_instance
-from formulations.prehension.sampling import seeds
-from formulations.prehension.search import Ctx, Solved, candidates, nlp_options, search, solve_candidate
-from models.result import Check, Finger, Objective, Result, SolverInfo, objective_for
+from optigrip.formulations.prehension.geometry import all_features, canonical, edge_feature, frame_for, vertex_feature
+from optigrip.formulations.prehension.grips import Candidate, pair_instance, pair_start, structure, triple_instance
+from optigrip.formulations.prehension.sampling import seeds
+from optigrip.formulations.prehension.search import Ctx, Solved, candidates, nlp_options, search, solve_candidate
+from optigrip.models.result import Check, Finger, Objective, Result, SolverInfo, objective_for
 
 __all__ = ["solve", "nlps"]
 

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from models.polygon import Polygon
+from optigrip.models.polygon import Polygon
 
 
 @dataclass(frozen=True)

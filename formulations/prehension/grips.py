@@ -10,9 +10,9 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from formulations import backend
-from formulations.prehension import analytic, nlp
-from formulations.prehension.geometry import Feature, kinds
+from optigrip.formulations import backend
+from optigrip.formulations.prehension import analytic, nlp
+from optigrip.formulations.prehension.geometry import Feature, kinds
 
 
 @dataclass(frozen=True, eq=False)
@@ -130,7 +130,7 @@ def solve_nlp(cand: Candidate, objective: str, inst: backend.Instance, solver: s
     nlp = structure(cand, objective)
     sol = backend.solve(nlp, inst, solver, options)
     if solver == "sqpmethod" and not sol.ok:  # the fast path stalled: Ipopt from the same start
-        from formulations.prehension.search import nlp_options
+        from optigrip.formulations.prehension.search import nlp_options
 
         again = backend.solve(nlp, inst, "ipopt", nlp_options("ipopt", {}))
         sol = replace(again, raw_status=f"{sol.raw_status} -> ipopt: {again.raw_status}",

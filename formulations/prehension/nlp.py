@@ -25,8 +25,8 @@ from functools import cache
 import casadi as ca
 import numpy as np
 
-from formulations.backend import Instance
-from formulations.epigraph import Ratio, SymbolicNLP, lift
+from optigrip.formulations.backend import Instance
+from optigrip.formulations.epigraph import Ratio, SymbolicNLP, lift
 
 EDGE_P = ("ax", "ay", "ex", "ey", "nx", "ny", "lo", "hi")
 VERTEX_P = ("vx", "vy", "nax", "nay", "nbx", "nby", "side", "delta")

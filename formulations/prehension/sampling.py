@@ -13,7 +13,7 @@ from itertools import product
 import numpy as np
 from scipy.optimize import minimize
 
-from formulations.prehension.analytic import Analytic, region, triple_quality
+from optigrip.formulations.prehension.analytic import Analytic, region, triple_quality
 
 
 def lattice(m: int) -> np.ndarray:

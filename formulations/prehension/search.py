@@ -15,9 +15,9 @@ from itertools import combinations, product
 
 import numpy as np
 
-from formulations.backend import Solution
-from formulations.prehension import analytic, sampling
-from formulations.prehension.grips import (
+from optigrip.formulations.backend import Solution
+from optigrip.formulations.prehension import analytic, sampling
+from optigrip.formulations.prehension.grips import (
     Candidate,
     Grip,
     grip_at,
@@ -26,8 +26,8 @@ from formulations.prehension.grips import (
     solve_nlp,
     triple_instance,
 )
-from models.result import Check
-from reporting.progress import track
+from optigrip.models.result import Check
+from optigrip.reporting.progress import track
 
 #: Relative tolerance for "same objective value" (ties) and for NLP/check agreement.
 TIE_TOL = 1e-7

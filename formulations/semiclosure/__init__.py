@@ -13,12 +13,12 @@ from itertools import combinations
 
 import numpy as np
 
-from formulations.backend import Instance
-from formulations.semiclosure import certificate, closed_form, primal
-from formulations.semiclosure import nlp as formulation
-from formulations.semiclosure.search import Outcome, edge_sets, prove_infeasible, quadruple, search
-from models.closure import closure_lp
-from models.result import Check, Finger, Objective, Result, SolverInfo, objective_for
+from optigrip.formulations.backend import Instance
+from optigrip.formulations.semiclosure import certificate, closed_form, primal
+from optigrip.formulations.semiclosure import nlp as formulation
+from optigrip.formulations.semiclosure.search import Outcome, edge_sets, prove_infeasible, quadruple, search
+from optigrip.models.closure import closure_lp
+from optigrip.models.result import Check, Finger, Objective, Result, SolverInfo, objective_for
 
 #: Relative agreement demanded between the NLP, the certificate, the primal game and the closed form.
 RTOL = 1e-5

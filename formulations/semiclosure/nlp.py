@@ -28,9 +28,9 @@ from itertools import combinations
 import casadi as ca
 import numpy as np
 
-from formulations.backend import Instance
-from formulations.epigraph import Ratio, SymbolicNLP, lift
-from formulations.tetrahedron import faces, wrench
+from optigrip.formulations.backend import Instance
+from optigrip.formulations.epigraph import Ratio, SymbolicNLP, lift
+from optigrip.formulations.tetrahedron import faces, wrench
 
 OBJECTIVES = ("total", "max")
 P_PER_FINGER = ("dx", "dy", "tau_lo", "tau_hi")

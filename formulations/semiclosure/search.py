@@ -6,12 +6,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from formulations.backend import Solution, compiled, run
-from formulations.semiclosure import nlp as formulation
-from formulations.semiclosure import through_g
-from models.closure import ClosureTest, FingerLine, closure_lp, directions_can_close, multisets, signed_dets_affine
-from models.polygon import Polygon
-from reporting.progress import track
+from optigrip.formulations.backend import Solution, compiled, run
+from optigrip.formulations.semiclosure import nlp as formulation
+from optigrip.formulations.semiclosure import through_g
+from optigrip.models.closure import ClosureTest, FingerLine, closure_lp, directions_can_close, multisets, signed_dets_affine
+from optigrip.models.polygon import Polygon
+from optigrip.reporting.progress import track
 
 #: Starting points: witness + mix * (box centre - witness), tried in turn until one converges.
 START_MIXES = (0.0, 0.5)

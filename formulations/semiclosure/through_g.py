@@ -19,7 +19,7 @@ from itertools import combinations
 
 import numpy as np
 
-from models.closure import directions_can_close
+from optigrip.models.closure import directions_can_close
 
 
 def _lines(directions, objective: str) -> list[tuple[np.ndarray, float]]:

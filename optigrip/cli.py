@@ -1,0 +1,286 @@
+"""optigrip command line (``optigrip`` and ``python solve.py`` run this).
+
+``optigrip``                      solve the bundled demo problems and print a summary
+``optigrip solve FILE…``          solve (files or directories; --json, --plot, --workers)
+``optigrip compare FILE…``        solver comparison report (--solvers, --repeat, --out)
+``optigrip check DIR…``           regression run over YAML files with ``expect`` blocks
+``optigrip compile FILE``         show the compiled NLP (--emit casadi|c --out DIR)
+
+Exit codes: 0 all solved (proven infeasible counts as solved); 2 input error; 1 solver failure,
+failed cross-check or missed expectation.  ``compare`` exits 0 once its report is out (a failing
+solver is a row of the report) and 2 on input errors.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from rich.console import Console
+
+from optigrip.models.errors import InputError
+
+
+def demo_dir() -> Path:
+    """The bundled demo problems: package data, wherever optigrip is installed."""
+    from importlib.util import find_spec
+
+    return Path(find_spec("optigrip.problems").submodule_search_locations[0])
+
+YAML_SUFFIXES = (".yaml", ".yml", ".json")
+
+
+def expand_paths(paths: Sequence[str]) -> list[str]:
+    """Files as given; a directory stands for the YAML files in it (sorted)."""
+    out = []
+    for p in paths:
+        path = Path(p)
+        if path.is_dir():
+            out.extend(str(f) for f in sorted(path.iterdir()) if f.suffix in YAML_SUFFIXES)
+        else:
+            out.append(p)
+    return out
+
+
+def solve_files(paths: Sequence[str], solver: str | None = None, top: int = 5, progress: bool | None = None,
+                workers: int = 1, exhaustive: bool = False):
+    """Load, solve and cross-check each file; returns (results, input errors as (file, message))."""
+    from optigrip.reporting.batch import solve_many
+
+    return _split(solve_many(paths, solver, top, workers=workers, progress=progress, exhaustive=exhaustive))
+
+
+def _split(outcomes):
+    """(results, input errors as (file, message)) from batch outcomes, in file order."""
+    return ([o.result for o in outcomes if o.result is not None],
+            [(o.path, o.error) for o in outcomes if o.error is not None])
+
+
+def exit_code(results, errors) -> int:
+    if errors:
+        return 2
+    return max((r.exit_code for r in results), default=0)
+
+
+def console(stderr: bool = False) -> Console:
+    """A rich console; piped or captured output gets a wide page so table rows stay on one line."""
+    c = Console(stderr=stderr)
+    return c if c.is_terminal else Console(stderr=stderr, width=160)
+
+
+def _err(message: str) -> None:
+    """One input error on stderr, unwrapped (file paths and keys stay whole for grep and tests)."""
+    from rich.markup import escape
+
+    Console(stderr=True, soft_wrap=True).print(f"[red]input error[/red]: {escape(message)}", highlight=False)
+
+
+def _files(args) -> list[str] | None:
+    paths = expand_paths(args.files)
+    if not paths:
+        print("optigrip: no problem files given (a directory held no .yaml/.yml/.json)", file=sys.stderr)
+    return paths or None
+
+
+def write_plots(pattern: str, results) -> list[Path]:
+    """One figure per result: ``pattern`` itself for one result, ``stem-NAME.suffix`` for several."""
+    from optigrip.models.spec import load_problem
+    from optigrip.reporting import plot
+
+    written, seen = [], set()
+    for r in results:
+        path = plot.path_for(pattern, r.name, many=len(results) > 1)
+        if path in seen:  # two files with one name: keep both figures
+            path = path.with_name(f"{path.stem}-{len(seen)}{path.suffix}")
+        seen.add(path)
+        written.append(plot.save(load_problem(r.source), r, path))
+    return written
+
+
+def cmd_solve(args) -> int:
+    paths = _files(args)
+    if paths is None:
+        return 2
+    if args.plot:
+        from optigrip.reporting.plot import plot_format
+        try:
+            plot_format(args.plot)
+        except InputError as err:
+            _err(str(err))
+            return 2
+    from optigrip.reporting.batch import solve_many
+
+    outcomes = solve_many(paths, args.solver, args.top, workers=args.workers, exhaustive=args.exhaustive)
+    results, errors = _split(outcomes)
+    for _, message in errors:
+        _err(message)
+    if args.json:
+        out = [o.result.to_json() if o.result is not None else
+               {"file": o.path, "name": Path(o.path).stem, "status": "error", "error": o.error} for o in outcomes]
+        sys.stdout.write(json.dumps(out, indent=2) + "\n")
+    else:
+        from optigrip.reporting.text import print_detail, summary_table
+        out = console()
+        for r in results:
+            print_detail(out, r)
+        if len(outcomes) > 1:
+            out.print(summary_table(results, errors))
+    if args.plot and results:
+        written = write_plots(args.plot, results)
+        Console(stderr=True).print("plots: " + ", ".join(str(p) for p in written), highlight=False)
+    return exit_code(results, errors)
+
+
+def cmd_check(args) -> int:
+    paths = _files(args)
+    if paths is None:
+        return 2
+    from optigrip.reporting.text import check_table
+
+    results, errors = solve_files(paths, args.solver, workers=args.workers, exhaustive=args.exhaustive)
+    missing = sum(r.expect is None for r in results)
+    code = exit_code(results, errors)
+    if args.json:
+        sys.stdout.write(json.dumps([r.to_json() for r in results], indent=2) + "\n")
+    else:
+        out = console()
+        out.print(check_table(results, errors, title=f"optigrip check: {len(paths)} file(s)"))
+        passed = sum(r.ok for r in results)
+        out.print(f"{passed} passed, {len(results) - passed} failed, {len(errors)} input error(s)"
+                      + (f"; {missing} without an expect block" if missing else ""))
+    return code
+
+
+def cmd_compare(args) -> int:
+    paths = _files(args)
+    if paths is None:
+        return 2
+    from optigrip.formulations.backend import available_solvers
+    from optigrip.models.spec import load_problem
+    from optigrip.reporting.compare import compare
+    from optigrip.reporting.report import rich_tables, write_reports
+
+    bad = []
+    for p in paths:  # input errors stop before any solve
+        try:
+            load_problem(p)
+        except InputError as err:
+            bad.append(str(err.located(file=p)))
+    for message in bad:
+        _err(message)
+    if bad:
+        return 2
+    solvers = [s.strip() for s in args.solvers.split(",") if s.strip()] if args.solvers else list(available_solvers())
+    reports = compare(paths, solvers, repeat=args.repeat, timeout=args.timeout or None)
+    out = console(stderr=args.json)
+    for table in rich_tables(reports):
+        out.print(table)
+    if args.json:
+        from optigrip.reporting.report import flat_rows
+        sys.stdout.write(json.dumps(flat_rows(reports), indent=2) + "\n")
+    if args.out:
+        written = write_reports(reports, args.out, args.repeat)
+        Console(stderr=True).print("report: " + ", ".join(str(p) for p in written.values()), highlight=False)
+    return 0
+
+
+def cmd_compile(args) -> int:
+    import importlib
+
+    from optigrip.formulations import PROBLEM_MODULES
+    from optigrip.models.spec import load_problem
+    from optigrip.reporting.compile_view import emit, print_structure
+
+    try:
+        problem = load_problem(args.file)
+    except InputError as err:
+        _err(str(err.located(file=args.file)))
+        return 2
+    if args.emit and not args.out:
+        _err("--emit needs --out DIR")
+        return 2
+    nlps = importlib.import_module(PROBLEM_MODULES[problem.kind]).nlps(problem)
+    out = console()
+    out.print(f"[bold]{problem.name}[/bold] ({problem.kind}): {len(nlps)} compiled structure(s)")
+    for i, (nlp, inst) in enumerate(nlps):
+        print_structure(out, nlp, inst, i)
+    if args.emit:
+        from optigrip.reporting.quiet import solver_output
+        with solver_output():
+            written = emit(nlps, args.emit, args.out, args.solver)
+        out.print("wrote: " + ", ".join(str(p) for p in written), highlight=False)
+    return 0
+
+
+def cmd_demo(args) -> int:
+    from optigrip.reporting.text import summary_table
+
+    paths = expand_paths([str(demo_dir())])
+    results, errors = solve_files(paths)
+    console().print(summary_table(results, errors, title="optigrip: the bundled demo problems"))
+    return exit_code(results, errors)
+
+
+def _positive(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError("must be >= 1")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="optigrip", description="Optimal finger placements on planar polygons.")
+    sub = parser.add_subparsers(dest="command")
+    p = sub.add_parser("solve", help="solve problem files (YAML) and cross-check the answers")
+    p.add_argument("files", nargs="+", help="problem files, or directories of them")
+    p.add_argument("--json", action="store_true", help="print one JSON array on stdout and nothing else there")
+    p.add_argument("--solver", help="NLP plugin (overrides the files' solver.name), e.g. ipopt, sqpmethod")
+    p.add_argument("--top", type=_positive, default=5, help="runners-up to rank in a search (default 5)")
+    p.add_argument("--plot", metavar="PATH", help="draw the grip to PATH (.png or .svg); with several files "
+                   "each goes to PATH's stem + '-' + problem name + suffix, e.g. out-l-plate.png")
+    p.add_argument("--workers", type=_positive, default=1, help="solve files in N processes (default 1)")
+    p.add_argument("--exhaustive", action="store_true", help="searches: solve every candidate, no bound pruning")
+    p.set_defaults(func=cmd_solve)
+
+    p = sub.add_parser("compare", help="solver comparison report: every solver against the reference")
+    p.add_argument("files", nargs="+", help="problem files, or directories of them")
+    p.add_argument("--solvers", help="comma-separated plugins (default: every plugin that loads here, + slsqp)")
+    p.add_argument("--repeat", type=_positive, default=3, help="solves per solver; times are medians (default 3)")
+    p.add_argument("--out", metavar="DIR", help="write report.md, report.html, results.csv, results.json to DIR")
+    p.add_argument("--timeout", type=float, default=60.0,
+                   help="seconds per (problem, solver) in a worker process; 0 = in-process, no timeout")
+    p.add_argument("--json", action="store_true", help="rows as JSON on stdout (tables go to stderr)")
+    p.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser("check", help="regression run: solve files and compare with their expect blocks")
+    p.add_argument("files", nargs="+", metavar="DIR", help="directories (or files) of YAML problems")
+    p.add_argument("--solver", help="NLP plugin (overrides the files' solver.name)")
+    p.add_argument("--workers", type=_positive, default=1, help="solve files in N processes (default 1)")
+    p.add_argument("--json", action="store_true", help="print the results as one JSON array")
+    p.add_argument("--exhaustive", action="store_true", help="searches: solve every candidate, no bound pruning")
+    p.set_defaults(func=cmd_check)
+
+    p = sub.add_parser("compile", help="show the compiled NLP(s) of a problem; optionally save them")
+    p.add_argument("file", help="a problem file")
+    p.add_argument("--emit", choices=("casadi", "c"), help="casadi: Function.save files; c: generated C source")
+    p.add_argument("--out", metavar="DIR", help="directory for --emit")
+    p.add_argument("--solver", default="ipopt", help="plugin of the saved nlpsol with --emit casadi (default ipopt)")
+    p.set_defaults(func=cmd_compile)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser()
+    if not argv:
+        return cmd_demo(None)
+    args = parser.parse_args(argv)
+    if args.command is None:
+        return cmd_demo(args)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

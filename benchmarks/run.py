@@ -26,8 +26,13 @@ for entry in (ROOT, ROOT / "benchmarks"):
 import numpy as np  # noqa: E402
 
 FAMILY_BENCHES = ("bench_force_closure", "bench_prehension", "bench_semiclosure")
-#: search kinds: YAML keys of a search problem on a polygon (no contacts / fingers / edges given)
-SEARCHES = {"prehension": {"friction": 0.5}, "semiclosure": {}, "force-closure": {}}
+
+
+def searches() -> dict:
+    """Search kinds -> YAML keys of a search problem on a polygon, as the families declare them."""
+    from optigrip.models import registry
+
+    return registry.searches()
 
 
 def median_time(fn: Callable[[], object], repeat: int) -> tuple[float, object]:
@@ -57,11 +62,12 @@ def ms(seconds: float | None) -> float | None:
 
 
 def kinds_available() -> list[str]:
-    from optigrip.formulations import PROBLEM_MODULES
+    from optigrip.formulations import family_module
+    from optigrip.models import registry
     out = []
-    for kind, module in PROBLEM_MODULES.items():
+    for kind in registry.kinds():
         try:
-            mod = importlib.import_module(module)
+            mod = family_module(kind)
         except ImportError:
             continue
         if hasattr(mod, "solve") and hasattr(mod, "nlps"):  # a package still being written has neither
@@ -113,7 +119,7 @@ def bundled(repeat: int, kinds: Sequence[str]) -> str:
 # --- 3. + 4. per structure: compile once vs rebuild; plugins vs SLSQP ------------------------------
 def representatives(kinds: Sequence[str]):
     """(label, nlp, instance) per kind from the first bundled problem of that kind."""
-    from optigrip.formulations import PROBLEM_MODULES
+    from optigrip.formulations import family_module
     from optigrip.models.spec import load_problem
 
     seen, out = set(), []
@@ -122,7 +128,7 @@ def representatives(kinds: Sequence[str]):
         if problem.kind in seen or problem.kind not in kinds:
             continue
         seen.add(problem.kind)
-        nlp, inst = importlib.import_module(PROBLEM_MODULES[problem.kind]).nlps(problem)[0]
+        nlp, inst = family_module(problem.kind).nlps(problem)[0]
         out.append((f"{problem.kind} ({problem.name})", nlp, inst))
     return out
 
@@ -197,14 +203,15 @@ def growth(kinds: Sequence[str], sizes: Sequence[int], repeat: int, budget: floa
     from optigrip.reporting.quiet import solver_output
 
     rows = []
-    for kind in [k for k in SEARCHES if k in kinds]:
+    search_keys = searches()
+    for kind in [k for k in search_keys if k in kinds]:
         for family in ("regular", "random"):
             row, over = [kind, family], False
             for n in sizes:
                 if over:
                     row.append("skipped")
                     continue
-                data = {"problem": kind, "object": {"vertices": polygons(n, family).tolist()}, **SEARCHES[kind]}
+                data = {"problem": kind, "object": {"vertices": polygons(n, family).tolist()}, **search_keys[kind]}
                 problem = parse_problem(data, f"growth-{kind}-{family}-{n}.yaml")
                 settings = Settings.for_problem(problem, top=1, progress=False)
                 try:

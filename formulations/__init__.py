@@ -1,37 +1,39 @@
 """Formulations: one package per problem family, each building symbolic CasADi NLPs and solving them
-through :mod:`formulations.backend`, with its independent cross-checks beside it.
+through :mod:`optigrip.formulations.backend`, with its independent cross-checks beside it.
 
-:func:`solve_problem` is the single entry point: validated :class:`~models.spec.Problem` in,
-:class:`~models.result.Result` out.
+:func:`solve_problem` is the single entry point: validated :class:`~optigrip.models.spec.Problem` in,
+:class:`~optigrip.models.result.Result` out. Which family solves a problem is the registry's answer
+(:mod:`optigrip.models.registry`); nothing here knows a kind by name. This module imports no solver code,
+so loading and validating problems stays cheap.
 """
 from __future__ import annotations
 
-import importlib
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-from optigrip.formulations.backend import DEFAULT_SOLVER, check_solver
-from optigrip.models.result import Check, Objective, Result, SolverInfo, objective_for
+from optigrip.models import registry
+from optigrip.models.result import Check, Objective, Result, SolverInfo
 from optigrip.models.spec import Problem
 
-#: problem kind -> module exposing ``solve(problem, settings) -> Result``
-PROBLEM_MODULES = {
-    "force-closure": "optigrip.formulations.force_closure",
-    "fourth-finger": "optigrip.formulations.force_closure",
-    "prehension": "optigrip.formulations.prehension",
-    "semiclosure": "optigrip.formulations.semiclosure",
-}
+DEFAULT_SOLVER = "ipopt"
+
+#: ``progress(done, total, label)``: called by long searches as they advance.
+ProgressCallback = Callable[[int, int, str], None]
 
 
 @dataclass(frozen=True)
 class Settings:
-    """How to solve: the NLP plugin and its options, how many runners-up to rank, progress display."""
+    """How to solve: the NLP plugin and its options, how many runners-up to rank, progress reporting.
+
+    ``progress`` is ``None`` (a bar only on a terminal, the CLI's choice), ``False`` (none), ``True`` (a
+    bar), or a :data:`ProgressCallback` that a library user passes to follow a long search.
+    """
 
     solver: str = DEFAULT_SOLVER
     options: Mapping[str, Any] = field(default_factory=dict)
     top: int = 5
-    progress: bool | None = None  # None: only on a terminal
+    progress: bool | ProgressCallback | None = None
     exhaustive: bool = False  # searches: solve every candidate instead of pruning by bounds
 
     @classmethod
@@ -42,19 +44,25 @@ class Settings:
         return cls(solver=name, options=dict(options), **kw)
 
 
+def family_module(kind: str):
+    """The module that solves ``kind`` (``solve(problem, settings)``, ``nlps(problem)``)."""
+    return registry.family_for(kind).solver_module()
+
+
 def solve_problem(problem: Problem, settings: Settings | None = None) -> Result:
     """Solve a validated problem, cross-check it and evaluate its ``expect`` block."""
+    from optigrip.formulations.backend import check_solver
+
     settings = settings or Settings.for_problem(problem)
     check_solver(settings.solver)
-    module = importlib.import_module(PROBLEM_MODULES[problem.kind])
-    result = module.solve(problem, settings)
+    result = family_module(problem.kind).solve(problem, settings)
     result = replace(result, source=problem.source)
     return result.with_expect(problem.spec.expect)
 
 
 def failed_result(problem: Problem, message: str, solver: str = DEFAULT_SOLVER) -> Result:
     """A ``failed`` result for a problem whose solve raised unexpectedly (reported, never hidden)."""
-    name, sense = objective_for(problem.kind, problem.spec.objective)
+    name, sense = registry.objective_for(problem.kind, getattr(problem.spec, "objective", None))
     return Result(name=problem.name, problem=problem.kind, status="failed", objective=Objective(name, sense, None),
                   fingers=(), check=Check("none", None, False, {"error": message}),
                   solver=SolverInfo(solver, "error", 0, 0.0), source=problem.source)

@@ -8,19 +8,11 @@ from typing import Any
 
 import numpy as np
 
-OBJECTIVES = {
-    ("prehension", "total"): ("total_force", "min"),
-    ("prehension", "max"): ("max_force", "min"),
-    ("semiclosure", "total"): ("worst_case_total_force", "min"),
-    ("semiclosure", "max"): ("worst_case_max_force", "min"),
-    ("force-closure", None): ("epsilon", "max"),
-    ("fourth-finger", None): ("epsilon", "max"),
-}
-
-
 def objective_for(kind: str, objective: str | None = None) -> tuple[str, str]:
-    """(name, sense) of the objective of a problem kind."""
-    return OBJECTIVES.get((kind, objective)) or OBJECTIVES[(kind, None)]
+    """(name, sense) of the objective of a problem kind, as its family declares it."""
+    from optigrip.models.registry import objective_for as lookup
+
+    return lookup(kind, objective)
 
 
 def _jsonable(value):

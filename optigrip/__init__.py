@@ -1,4 +1,15 @@
-"""optigrip: optimal, certified finger placements on planar parts."""
+"""optigrip: optimal, certified finger placements on planar parts.
+
+Load or build a problem, solve it, and read a typed result whose ``check`` says how the answer was
+verified independently::
+
+    import optigrip
+    problem = optigrip.load("problems/fourth-finger-case3.yaml")
+    result = optigrip.solve(problem)
+    print(result.status, result.objective.value, result.check.method, result.check.agrees)
+
+Importing this package is cheap: the solver stack (CasADi, SciPy, the certificates) loads when first used.
+"""
 from __future__ import annotations
 
 from pathlib import Path
@@ -10,3 +21,26 @@ __version__ = "0.2.0"
 _root = Path(__file__).resolve().parent.parent
 if not (Path(__file__).parent / "models").is_dir() and (_root / "models" / "__init__.py").is_file():
     __path__.append(str(_root))  # noqa: F821 - the package's own __path__
+
+_API = {
+    "load": "optigrip.api", "loads": "optigrip.api", "from_dict": "optigrip.api", "from_polygon": "optigrip.api",
+    "solve": "optigrip.api", "available_solvers": "optigrip.api", "problem_kinds": "optigrip.api",
+    "schema": "optigrip.api",
+    "Problem": "optigrip.models.spec", "Result": "optigrip.models.result", "Settings": "optigrip.formulations",
+    "InputError": "optigrip.models.errors",
+}
+__all__ = ["__version__", *_API]
+
+
+def __getattr__(name: str):
+    if name in _API:
+        import importlib
+
+        value = getattr(importlib.import_module(_API[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'optigrip' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(__all__)

@@ -187,9 +187,7 @@ def cmd_compare(args) -> int:
 
 
 def cmd_compile(args) -> int:
-    import importlib
-
-    from optigrip.formulations import PROBLEM_MODULES
+    from optigrip.formulations import family_module
     from optigrip.models.spec import load_problem
     from optigrip.reporting.compile_view import emit, print_structure
 
@@ -201,7 +199,7 @@ def cmd_compile(args) -> int:
     if args.emit and not args.out:
         _err("--emit needs --out DIR")
         return 2
-    nlps = importlib.import_module(PROBLEM_MODULES[problem.kind]).nlps(problem)
+    nlps = family_module(problem.kind).nlps(problem)
     out = console()
     out.print(f"[bold]{problem.name}[/bold] ({problem.kind}): {len(nlps)} compiled structure(s)")
     for i, (nlp, inst) in enumerate(nlps):
@@ -211,6 +209,18 @@ def cmd_compile(args) -> int:
         with solver_output():
             written = emit(nlps, args.emit, args.out, args.solver)
         out.print("wrote: " + ", ".join(str(p) for p in written), highlight=False)
+    return 0
+
+
+def cmd_schema(args) -> int:
+    """Print the JSON Schema of a problem file (``--result``: of the JSON result format)."""
+    if args.result:
+        from optigrip.models.result import result_schema
+        schema = result_schema()
+    else:
+        from optigrip.models.spec import spec_schema
+        schema = spec_schema()
+    sys.stdout.write(json.dumps(schema, indent=2) + "\n")
     return 0
 
 
@@ -268,6 +278,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="DIR", help="directory for --emit")
     p.add_argument("--solver", default="ipopt", help="plugin of the saved nlpsol with --emit casadi (default ipopt)")
     p.set_defaults(func=cmd_compile)
+
+    p = sub.add_parser("schema", help="print the JSON Schema of problem files (for editors), or of results")
+    p.add_argument("--result", action="store_true", help="the schema of the JSON result format instead")
+    p.set_defaults(func=cmd_schema)
     return parser
 
 

@@ -50,14 +50,12 @@ def solve_one(path: str, solver: str | None = None, top: int = 5, progress: bool
 
 def preload(kinds=None) -> None:
     """Import the family modules now, so forked workers inherit them instead of importing each time."""
-    import importlib
+    from optigrip.models import registry
 
-    from optigrip.formulations import PROBLEM_MODULES
-
-    for kind, module in PROBLEM_MODULES.items():
+    for kind in registry.kinds():
         if kinds is None or kind in kinds:
             try:
-                importlib.import_module(module)
+                registry.family_for(kind).solver_module()
             except Exception:  # a family that does not import is reported when a problem needs it
                 pass
 

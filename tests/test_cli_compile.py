@@ -81,13 +81,12 @@ def test_emit_needs_out():
 
 @pytest.mark.parametrize("name", ["prehension-l-plate.yaml", "semiclosure-obtuse.yaml", "fourth-finger-case1.yaml"])
 def test_every_kind_shows_its_structures(name, capsys):
-    import importlib
 
     from optigrip import cli as solve
-    from optigrip.formulations import PROBLEM_MODULES
+    from optigrip.formulations import family_module
 
     problem = load_problem(PROBLEMS_DIR / name)
-    structures = importlib.import_module(PROBLEM_MODULES[problem.kind]).nlps(problem)
+    structures = family_module(problem.kind).nlps(problem)
     assert solve.main(["compile", str(PROBLEMS_DIR / name)]) == 0
     out = capsys.readouterr().out
     assert f"{len(structures)} compiled structure(s)" in out

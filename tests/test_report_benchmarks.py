@@ -22,8 +22,8 @@ def test_markdown_table_shape():
 
 def test_kinds_have_the_family_contract():
     for kind in bench.kinds_available():
-        from optigrip.formulations import PROBLEM_MODULES
-        mod = __import__(PROBLEM_MODULES[kind], fromlist=["solve"])
+        from optigrip.formulations import family_module
+        mod = family_module(kind)
         assert callable(mod.solve) and callable(mod.nlps)
 
 
@@ -39,7 +39,7 @@ def test_structure_sections_agree_across_solvers():
 
 @pytest.mark.parametrize("family", ["regular", "random"])
 def test_growth_row_per_search_kind(family):
-    kinds = [k for k in bench.SEARCHES if k in bench.kinds_available()]
+    kinds = [k for k in bench.searches() if k in bench.kinds_available()]
     md = bench.growth(kinds, (4,), 1, budget=30.0)
     rows = [r for r in _cells(md) if r[1] == family]
     assert [r[0] for r in rows] == kinds

@@ -62,7 +62,8 @@ def test_unknown_nested_key():
 
 def test_unknown_problem_kind():
     err = _error({"problem": "grip", "object": {"vertices": TRIANGLE}})
-    assert err.key == "problem" and "prehension, semiclosure, force-closure, fourth-finger" in err.message
+    assert err.key == "problem" and all(k in err.message for k in ("prehension", "semiclosure", "force-closure",
+                                                                      "fourth-finger"))
 
 
 def test_missing_problem_key():

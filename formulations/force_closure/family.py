@@ -1,0 +1,110 @@
+"""Force closure's declaration for the family registry: the ``force-closure`` and ``fourth-finger`` kinds,
+their spec models, objectives and meaning checks."""
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import Field
+
+from optigrip.models.errors import InputError
+from optigrip.models.polygon import Polygon
+from optigrip.models.registry import Family, register
+from optigrip.models.spec import (BaseProblemSpec, Int, Num, ObjectSpec, SpecModel, check_edge_room, check_index,
+                                  check_positive, object_geometry)
+
+
+class FingerSpec(SpecModel):
+    edge: Int
+    at: Annotated[Num, Field(ge=0.0, le=1.0)] | None = None
+
+
+class WrenchSpec(SpecModel):
+    angle: Num
+    torque: Num
+
+
+class FreeSpec(SpecModel):
+    angle: Num
+    torque_range: tuple[Num, Num]
+
+
+class ForceClosureSpec(BaseProblemSpec):
+    """Four frictionless fingers maximising the Ferrari–Canny ε (SPEC §3.1); fingers with ``at`` are fixed."""
+
+    problem: Literal["force-closure"]
+    object: ObjectSpec | None = None
+    torque_weight: Num = 1.0
+    fingers: tuple[FingerSpec, ...] | None = None
+    margin: Num = 0.0
+
+
+class FourthFingerSpec(BaseProblemSpec):
+    """Where to put a fourth finger given three fixed ones: polygon form or paper 001's raw wrench form."""
+
+    problem: Literal["fourth-finger"]
+    object: ObjectSpec | None = None
+    torque_weight: Num = 1.0
+    fingers: tuple[FingerSpec, ...] | None = None
+    margin: Num = 0.0
+    wrenches: tuple[WrenchSpec, ...] | None = None
+    free: FreeSpec | None = None
+
+
+def check_fingers(spec, poly: Polygon) -> None:
+    fingers = spec.fingers
+    if len(fingers) != 4:
+        raise InputError(f"needs exactly 4 fingers, got {len(fingers)}", key="fingers")
+    for i, f in enumerate(fingers):
+        check_index(f.edge, poly.n, f"fingers[{i}].edge", "edge")
+        if f.at is None:
+            check_edge_room(poly, f.edge, spec.margin, f"fingers[{i}].edge")
+    if len({f.edge for f in fingers}) < 3:
+        raise InputError("the fingers use fewer than 3 distinct edges; frictionless closure needs forces in "
+                         "at least 3 directions", key="fingers")
+    if spec.problem == "fourth-finger":
+        fixed = sum(f.at is not None for f in fingers)
+        if fixed != 3:
+            raise InputError(f"fourth-finger needs exactly 3 fixed fingers (with 'at') and 1 free, got {fixed} "
+                             "fixed; for other mixes use problem: force-closure", key="fingers")
+
+
+
+def _check_raw(spec: FourthFingerSpec, data: dict) -> None:
+    for key in ("object", "fingers", "margin"):
+        if key in data:
+            raise InputError("the raw wrench form (wrenches + free) takes no object, fingers or margin; "
+                             "give either object + fingers or wrenches + free", key=key)
+    if spec.wrenches is None or spec.free is None:
+        missing = "wrenches" if spec.wrenches is None else "free"
+        raise InputError("the raw wrench form needs both 'wrenches' (3 fixed) and 'free'", key=missing)
+    if len(spec.wrenches) != 3:
+        raise InputError(f"needs exactly 3 fixed wrenches, got {len(spec.wrenches)}", key="wrenches")
+    lo, hi = spec.free.torque_range
+    if not lo < hi:
+        raise InputError(f"must be increasing [min, max], got [{lo}, {hi}]", key="free.torque_range")
+
+
+def validate(spec: ForceClosureSpec | FourthFingerSpec, data: dict) -> tuple[Polygon | None, np.ndarray | None]:
+    """Meaning pass: positive λ; the raw wrench form, or a polygon with four fingers on valid edges."""
+    check_positive(spec, data, "torque_weight")
+    if spec.problem == "fourth-finger" and ("wrenches" in data or "free" in data):
+        _check_raw(spec, data)
+        return None, None
+    poly, center = object_geometry(spec)
+    if spec.fingers is None and spec.problem == "fourth-finger":
+        raise InputError("missing; give 4 fingers (3 with 'at') or the raw form wrenches + free", key="fingers")
+    if spec.fingers is not None:
+        check_fingers(spec, poly)
+    return poly, center
+
+
+FAMILY = register(Family(
+    name="force_closure",
+    kinds={"force-closure": ForceClosureSpec, "fourth-finger": FourthFingerSpec},
+    objectives={("force-closure", None): ("epsilon", "max"), ("fourth-finger", None): ("epsilon", "max")},
+    module="optigrip.formulations.force_closure",
+    validate=validate,
+    searches={"force-closure": {}},
+    bench="bench_force_closure",
+))

@@ -1,0 +1,86 @@
+"""Prehension's declaration for the family registry: kind, spec model, objectives, meaning checks."""
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+
+from optigrip.models.errors import InputError
+from optigrip.models.polygon import Polygon
+from optigrip.models.registry import Family, register
+from optigrip.models.spec import (BaseProblemSpec, Int, Num, ObjectSpec, SpecModel, check_edge_room, check_index,
+                                  check_positive, object_geometry)
+
+
+class ContactSpec(SpecModel):
+    edge: Int | None = None
+    vertex: Int | None = None
+
+
+class PrehensionSpec(BaseProblemSpec):
+    """Three-finger prehension of a plate held by friction (SPEC §2)."""
+
+    problem: Literal["prehension"]
+    object: ObjectSpec | None = None
+    friction: Num = 1.0
+    weight: Num = 1.0
+    objective: Literal["total", "max"] = "total"
+    contacts: tuple[ContactSpec, ...] | None = None
+    margin: Num = 0.0
+
+
+def check_contacts(spec: PrehensionSpec, poly: Polygon) -> None:
+    contacts = spec.contacts
+    if len(contacts) != 3:
+        raise InputError(f"needs exactly 3 entries (three fingers), got {len(contacts)}", key="contacts")
+    edges = []
+    for i, c in enumerate(contacts):
+        key = f"contacts[{i}]"
+        if (c.edge is None) == (c.vertex is None):
+            raise InputError("give exactly one of 'edge' or 'vertex'", key=key)
+        if c.edge is not None:
+            check_index(c.edge, poly.n, f"{key}.edge", "edge")
+            check_edge_room(poly, c.edge, spec.margin, f"{key}.edge")
+            edges.append(c.edge)
+        else:
+            check_index(c.vertex, poly.n, f"{key}.vertex", "vertex")
+            if not poly.is_reflex(c.vertex):
+                reflex = ", ".join(map(str, poly.reflex_vertices)) or "none (the polygon is convex)"
+                raise InputError(f"vertex {c.vertex} is not reflex (interior angle "
+                                 f"{np.degrees(poly.interior_angle(c.vertex)):.1f}° ≤ 180°); a finger at a vertex "
+                                 f"needs a reflex vertex; reflex vertices here: {reflex}", key=f"{key}.vertex")
+    vertices = [c.vertex for c in contacts if c.vertex is not None]
+    if len(set(vertices)) < len(vertices):
+        raise InputError("the same vertex is given twice; each vertex takes one finger", key="contacts")
+    for e in set(edges):
+        if edges.count(e) == 3:
+            raise InputError("all three fingers are on one edge; three parallel forces cannot balance",
+                             key="contacts")
+        if edges.count(e) == 2:
+            others = [x for x in edges if x != e]
+            partner_ok = others and any(tuple(sorted((e, o))) in poly.anti_parallel_pairs for o in others)
+            if not partner_ok:
+                pairs = ", ".join(map(str, poly.anti_parallel_pairs)) or "none"
+                raise InputError(f"edge {e} appears twice, which needs the third finger on an edge anti-parallel "
+                                 f"to it; anti-parallel edge pairs here: {pairs}", key="contacts")
+
+
+
+def validate(spec: PrehensionSpec, data: dict) -> tuple[Polygon, np.ndarray]:
+    """Meaning pass: positive μ and W, a valid polygon, contacts that can balance."""
+    check_positive(spec, data, "friction", "weight")
+    poly, center = object_geometry(spec)
+    if spec.contacts is not None:
+        check_contacts(spec, poly)
+    return poly, center
+
+
+FAMILY = register(Family(
+    name="prehension",
+    kinds={"prehension": PrehensionSpec},
+    objectives={("prehension", "total"): ("total_force", "min"), ("prehension", "max"): ("max_force", "min")},
+    module="optigrip.formulations.prehension",
+    validate=validate,
+    searches={"prehension": {"friction": 0.5}},
+    bench="bench_prehension",
+))

@@ -1,0 +1,47 @@
+"""Semiclosure's declaration for the family registry: kind, spec model, objectives, meaning checks."""
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+
+from optigrip.models.errors import InputError
+from optigrip.models.polygon import Polygon
+from optigrip.models.registry import Family, register
+from optigrip.models.spec import BaseProblemSpec, Int, Num, ObjectSpec, check_edge_room, check_index, object_geometry
+
+
+class SemiclosureSpec(BaseProblemSpec):
+    """Four-finger form semiclosure: the worst-case force against a unit push through G (SPEC §3.2)."""
+
+    problem: Literal["semiclosure"]
+    object: ObjectSpec | None = None
+    objective: Literal["total", "max"] = "total"
+    edges: tuple[Int, ...] | None = None
+    margin: Num = 0.0
+
+
+def validate(spec: SemiclosureSpec, data: dict) -> tuple[Polygon, np.ndarray]:
+    """Meaning pass: a valid polygon and, when fixed, four edges (at least three distinct) with room."""
+    poly, center = object_geometry(spec)
+    if spec.edges is not None:
+        if len(spec.edges) != 4:
+            raise InputError(f"needs exactly 4 edge indices, got {len(spec.edges)}", key="edges")
+        for i, e in enumerate(spec.edges):
+            check_index(e, poly.n, f"edges[{i}]", "edge")
+            check_edge_room(poly, e, spec.margin, f"edges[{i}]")
+        if len(set(spec.edges)) < 3:
+            raise InputError("needs at least 3 distinct edges (two fingers may share one edge)", key="edges")
+    return poly, center
+
+
+FAMILY = register(Family(
+    name="semiclosure",
+    kinds={"semiclosure": SemiclosureSpec},
+    objectives={("semiclosure", "total"): ("worst_case_total_force", "min"),
+                ("semiclosure", "max"): ("worst_case_max_force", "min")},
+    module="optigrip.formulations.semiclosure",
+    validate=validate,
+    searches={"semiclosure": {}},
+    bench="bench_semiclosure",
+))

@@ -1,0 +1,126 @@
+"""The family registry: everything optigrip knows about a problem kind, declared by its family.
+
+A family (one package under ``formulations/``) declares, in a light ``family.py`` module that imports
+no solver code, its problem kinds with their spec models, its objective names and senses, the module
+that solves it (imported only when a problem of that kind is solved), its meaning checks, and optional
+plot and benchmark hooks, and calls :func:`register`. Every lookup by kind goes through here, so adding a
+family is one package plus its registration.
+
+Families are found by :func:`families`: every ``optigrip.formulations.<package>.family`` module, plus
+the modules named by the ``optigrip.families`` entry-point group (families installed by other packages).
+"""
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import pkgutil
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from importlib.metadata import entry_points
+from types import MappingProxyType
+from typing import Any
+
+from optigrip.models.errors import InputError
+
+
+@dataclass(frozen=True)
+class Family:
+    """One problem family's declaration.
+
+    Attributes
+    ----------
+    name
+        The family's name (its package under ``formulations/``).
+    kinds
+        Problem kind (the YAML ``problem:`` value) -> its pydantic spec model, whose ``problem`` field
+        is ``Literal[kind]``.
+    objectives
+        ``(kind, objective)`` -> ``(objective name, sense)``; ``objective`` is the spec's ``objective``
+        key, or ``None`` for kinds without one.
+    module
+        Module exposing ``solve(problem, settings) -> Result`` and ``nlps(problem)`` (the compiled
+        structures, for ``optigrip compile``); imported on first use.
+    validate
+        The meaning pass: ``validate(spec, data) -> (polygon or None, centre or None)``, raising
+        :class:`InputError` for input that is well-typed but means nothing.
+    searches
+        Kind -> the YAML keys of a whole-polygon search on that kind (benchmarks generate such problems).
+    plot
+        Optional ``"module:function"`` drawing extra panels of a grip figure.
+    bench
+        Optional benchmark script stem under ``benchmarks/`` (``bench_<family>.py``).
+    """
+
+    name: str
+    kinds: Mapping[str, type]
+    objectives: Mapping[tuple[str, str | None], tuple[str, str]]
+    module: str
+    validate: Callable[[Any, dict], tuple[Any, Any]]
+    searches: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    plot: str | None = None
+    bench: str | None = None
+
+    def solver_module(self):
+        """The family's solving module (imports CasADi and friends on first call)."""
+        return importlib.import_module(self.module)
+
+
+_FAMILIES: dict[str, Family] = {}
+_KINDS: dict[str, Family] = {}
+_DISCOVERED = False
+
+
+def register(family: Family) -> Family:
+    """Make a family's kinds known; a kind claimed by two families is a programming error."""
+    for kind in family.kinds:
+        owner = _KINDS.get(kind)
+        if owner is not None and owner.name != family.name:
+            raise ValueError(f"problem kind {kind!r} is registered by {owner.name!r} and {family.name!r}")
+    _FAMILIES[family.name] = family
+    for kind in family.kinds:
+        _KINDS[kind] = family
+    return family
+
+
+def _discover() -> None:
+    global _DISCOVERED
+    if _DISCOVERED:
+        return
+    _DISCOVERED = True
+    formulations = importlib.import_module("optigrip.formulations")
+    for info in sorted(pkgutil.iter_modules(formulations.__path__), key=lambda m: m.name):
+        if info.ispkg and importlib.util.find_spec(f"optigrip.formulations.{info.name}.family") is not None:
+            importlib.import_module(f"optigrip.formulations.{info.name}.family")
+    for ep in entry_points(group="optigrip.families"):
+        importlib.import_module(ep.value)
+
+
+def families() -> Mapping[str, Family]:
+    """All registered families by name."""
+    _discover()
+    return MappingProxyType(dict(_FAMILIES))
+
+
+def kinds() -> tuple[str, ...]:
+    """All problem kinds, in registration order."""
+    _discover()
+    return tuple(_KINDS)
+
+
+def family_for(kind: str) -> Family:
+    """The family that owns ``kind``; an unknown kind is an input error listing the known ones."""
+    _discover()
+    if kind not in _KINDS:
+        raise InputError(f"unknown problem {kind!r}; allowed: {', '.join(_KINDS)}", key="problem")
+    return _KINDS[kind]
+
+
+def objective_for(kind: str, objective: str | None = None) -> tuple[str, str]:
+    """(name, sense) of the objective of a problem kind (``objective``: the spec's key, if any)."""
+    table = family_for(kind).objectives
+    return table.get((kind, objective)) or table[(kind, None)]
+
+
+def searches() -> dict[str, Mapping[str, Any]]:
+    """Kind -> YAML keys of a whole-polygon search, over every family that declares one."""
+    return {kind: keys for fam in families().values() for kind, keys in fam.searches.items()}

@@ -64,5 +64,5 @@ def failed_result(problem: Problem, message: str, solver: str = DEFAULT_SOLVER) 
     """A ``failed`` result for a problem whose solve raised unexpectedly (reported, never hidden)."""
     name, sense = registry.objective_for(problem.kind, getattr(problem.spec, "objective", None))
     return Result(name=problem.name, problem=problem.kind, status="failed", objective=Objective(name, sense, None),
-                  fingers=(), check=Check("none", None, False, {"error": message}),
-                  solver=SolverInfo(solver, "error", 0, 0.0), source=problem.source)
+                  fingers=(), check=Check("none", None, False), solver=SolverInfo(solver, "error", 0, 0.0),
+                  source=problem.source, error=message)

@@ -1,4 +1,10 @@
-"""Results in the user's terms (SPEC §4 JSON): fingers, objective, cross-check, solver, expectation."""
+"""Results in the user's terms (SPEC §4 JSON): fingers, objective, cross-check, solver, expectation.
+
+JSON encoding (``FORMAT_VERSION``): every document carries ``optigrip_version`` and ``format_version``;
+a non-finite number is never written as a bare number — a value that is unknown or undefined is ``null``,
+and a range that is unbounded on one side is an object ``{"lower": ..., "upper": ...}`` whose missing
+side is ``null`` (use :func:`interval`). ``-0`` is written as ``0``.
+"""
 from __future__ import annotations
 
 import math
@@ -15,12 +21,22 @@ def objective_for(kind: str, objective: str | None = None) -> tuple[str, str]:
     return lookup(kind, objective)
 
 
+FORMAT_VERSION = "2"
+
+
+def interval(lower: float | None, upper: float | None) -> dict:
+    """A range for JSON: ``{"lower", "upper"}``, an infinite or missing side ``null``."""
+    def side(v):
+        return None if v is None or not math.isfinite(float(v)) else float(v)
+    return {"lower": side(lower), "upper": side(upper)}
+
+
 def _jsonable(value):
     if isinstance(value, np.ndarray):
         return [_jsonable(v) for v in value.tolist()]
     if isinstance(value, (np.floating, float)):
         v = float(value)
-        return v if math.isfinite(v) else None
+        return (v + 0.0) if math.isfinite(v) else None  # + 0.0 turns -0.0 into 0.0
     if isinstance(value, np.integer):
         return int(value)
     if isinstance(value, np.bool_):
@@ -57,9 +73,13 @@ class Finger:
 
 @dataclass(frozen=True)
 class Objective:
+    """The objective's name, sense (``min`` / ``max``) and value; ``bound`` is a proven bound on the optimum
+    from the independent check (an upper bound for ``max``, a lower bound for ``min``), when there is one."""
+
     name: str
     sense: str
     value: float | None
+    bound: float | None = None
 
 
 @dataclass(frozen=True)
@@ -139,16 +159,13 @@ class Result:
     expect: Expectation | None = None
     source: str | None = None
     search: SearchStats | None = None
+    error: str | None = None  # why a solve raised (the result is then ``failed``)
 
     @property
     def ok(self) -> bool:
         """Solved (optimal or proven infeasible), cross-check agreeing, expectation met."""
-        return (self.status in ("optimal", "infeasible") and self.check.agrees
+        return (self.error is None and self.status in ("optimal", "infeasible") and self.check.agrees
                 and (self.expect is None or self.expect.met))
-
-    @property
-    def exit_code(self) -> int:
-        return 0 if self.ok else 1
 
     def with_expect(self, expect_spec) -> Result:
         """Evaluate an ``expect`` block (``models.spec.ExpectSpec``) against this result."""
@@ -166,9 +183,13 @@ class Result:
         return replace(self, expect=exp)
 
     def to_json(self) -> dict:
-        out = {"name": self.name, "problem": self.problem, "status": self.status,
-               "objective": {"name": self.objective.name, "sense": self.objective.sense,
-                             "value": self.objective.value if self.status == "optimal" else None},
+        from optigrip import __version__
+
+        out = {"optigrip_version": __version__, "format_version": FORMAT_VERSION,
+               "name": self.name, "problem": self.problem, "status": self.status,
+               "objective": _jsonable({"name": self.objective.name, "sense": self.objective.sense,
+                                       "value": self.objective.value if self.status == "optimal" else None,
+                                       "bound": self.objective.bound}),
                "fingers": [f.to_json() for f in self.fingers],
                "check": self.check.to_json(),
                "solver": self.solver.to_json()}
@@ -179,4 +200,6 @@ class Result:
             out["expect"] = self.expect.to_json()
         if self.source is not None:
             out["file"] = self.source
+        if self.error is not None:
+            out["error"] = self.error
         return out

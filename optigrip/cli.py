@@ -59,9 +59,10 @@ def _split(outcomes):
 
 
 def exit_code(results, errors) -> int:
+    """2 on any input error, else 1 if any result is not solved-and-verified (``Result.ok``), else 0."""
     if errors:
         return 2
-    return max((r.exit_code for r in results), default=0)
+    return 0 if all(r.ok for r in results) else 1
 
 
 def console(stderr: bool = False) -> Console:
@@ -215,7 +216,7 @@ def cmd_compile(args) -> int:
 def cmd_schema(args) -> int:
     """Print the JSON Schema of a problem file (``--result``: of the JSON result format)."""
     if args.result:
-        from optigrip.models.result import result_schema
+        from optigrip.models.result_schema import result_schema
         schema = result_schema()
     else:
         from optigrip.models.spec import spec_schema

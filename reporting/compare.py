@@ -138,7 +138,7 @@ def _row(name: str, kind: str, solver: str, cell: dict, reference: float | None)
     close = gap is None or abs(gap) <= GAP_TOL * max(1.0, abs(reference))
     status_ok = r.status in ("optimal", "infeasible")
     if r.status == "failed":  # the plugin's own words; the cross-check has nothing to compare then
-        note = str((r.check.details or {}).get("error", r.solver.status))[:200]
+        note = str(r.error or r.solver.status)[:200]
     else:
         note = "" if r.check.agrees else f"check disagrees ({r.check.method})"
     return Row(name, kind, solver, r.status, obj, reference, gap, r.solver.iterations,

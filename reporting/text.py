@@ -82,6 +82,8 @@ def print_detail(console: Console, r: Result) -> None:
     """Everything a user wants to read about one result."""
     console.print(f"[bold]{r.name}[/bold] ({r.problem}): {r.status}, {r.objective.name} = {_num(r.objective.value)}"
                   f"  [{r.solver.name}: {r.solver.status}, {r.solver.iterations} it, {r.solver.seconds:.3f} s]")
+    if r.error is not None:
+        console.print(f"[red]error[/red]: {escape(r.error)}")
     if r.fingers:
         console.print(finger_table(r))
     ranking = ranking_table(r)

@@ -1,0 +1,33 @@
+"""A non-editable install from another directory: only `optigrip` lands in site-packages, and bare
+`optigrip` solves the demos shipped as package data (slow: builds and installs a wheel)."""
+from __future__ import annotations
+
+import subprocess
+
+import venv
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.mark.slow
+def test_non_editable_install_ships_one_namespace_and_the_demos(tmp_path):
+    env_dir = tmp_path / "venv"
+    venv.EnvBuilder(system_site_packages=True, with_pip=True).create(env_dir)
+    py = env_dir / "bin" / "python"
+    site = Path(subprocess.run([py, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+                               capture_output=True, text=True, check=True).stdout.strip())
+    before = {p.name for p in site.iterdir()}
+    subprocess.run([py, "-m", "pip", "install", "--quiet", "--no-deps", str(ROOT)], cwd=tmp_path, check=True)
+    new = {p.name for p in site.iterdir()} - before
+    assert {n for n in new if not n.endswith(".dist-info")} == {"optigrip"}, new
+    assert any(n.startswith("optigrip-") and n.endswith(".dist-info") for n in new)
+
+    code = "import optigrip, sys; print(optigrip.__version__, optigrip.__file__); sys.exit(0)"
+    out = subprocess.run([py, "-c", code], cwd=tmp_path, capture_output=True, text=True, check=True).stdout
+    assert str(site) in out
+    demo = subprocess.run([env_dir / "bin" / "optigrip"], cwd=tmp_path, capture_output=True, text=True)
+    assert demo.returncode == 0, demo.stderr[-2000:]
+    assert "fourth-finger-case3" in demo.stdout and "Traceback" not in demo.stderr

@@ -2,6 +2,7 @@
 `optigrip` solves the demos shipped as package data (slow: builds and installs a wheel)."""
 from __future__ import annotations
 
+import shutil
 import subprocess
 
 import venv
@@ -20,7 +21,9 @@ def test_non_editable_install_ships_one_namespace_and_the_demos(tmp_path):
     site = Path(subprocess.run([py, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
                                capture_output=True, text=True, check=True).stdout.strip())
     before = {p.name for p in site.iterdir()}
-    subprocess.run([py, "-m", "pip", "install", "--quiet", "--no-deps", str(ROOT)], cwd=tmp_path, check=True)
+    src = tmp_path / "src"  # a copy, so the build leaves nothing in the checkout
+    shutil.copytree(ROOT, src, ignore=shutil.ignore_patterns(".git", "build", "*.egg-info", "__pycache__", ".*cache*"))
+    subprocess.run([py, "-m", "pip", "install", "--quiet", "--no-deps", str(src)], cwd=tmp_path, check=True)
     new = {p.name for p in site.iterdir()} - before
     assert {n for n in new if not n.endswith(".dist-info")} == {"optigrip"}, new
     assert any(n.startswith("optigrip-") and n.endswith(".dist-info") for n in new)

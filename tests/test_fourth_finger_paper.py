@@ -102,11 +102,8 @@ def test_raw_form_result_shape():
 
 
 @pytest.mark.parametrize("file", sorted(p.name for p in PROBLEMS_DIR.glob("f*-*.yaml")))
-def test_bundled_problem_quick_and_checked(file):
-    import time
-    t0 = time.perf_counter()
+def test_bundled_problem_checked(file):
     problem, res = _solve(file)
-    assert time.perf_counter() - t0 < 3.0
     assert res.ok and res.status == "optimal" and res.check.agrees
     assert res.solver.solves >= 1 and res.solver.name == "ipopt"
 

@@ -1,0 +1,69 @@
+"""The family registry owns every kind-specific fact; a family added from outside is solved end to end."""
+from __future__ import annotations
+
+
+from typing import Literal
+
+import pytest
+
+from optigrip.formulations import solve_problem
+from optigrip.models import registry
+from optigrip.models.errors import InputError
+from optigrip.models.result import Check, Objective, Result, SolverInfo
+from optigrip.models.spec import BaseProblemSpec, Num, ObjectSpec, object_geometry, parse_problem
+from tests.conftest import TRIANGLE
+
+
+def test_every_kind_has_one_family_a_spec_model_and_objectives():
+    kinds = registry.kinds()
+    assert {"prehension", "semiclosure", "force-closure", "fourth-finger"} <= set(kinds)
+    for kind in kinds:
+        fam = registry.family_for(kind)
+        model = fam.kinds[kind]
+        assert model.model_fields["problem"].annotation == Literal[kind]
+        name, sense = registry.objective_for(kind, None if kind not in ("prehension", "semiclosure") else "total")
+        assert name and sense in ("min", "max")
+    with pytest.raises(InputError):
+        registry.family_for("no-such-kind")
+
+
+class _AreaSpec(BaseProblemSpec):
+    problem: Literal["toy-area"]
+    object: ObjectSpec | None = None
+    scale: Num = 1.0
+
+
+def _validate(spec, data):
+    return object_geometry(spec)
+
+
+def _solve(problem, settings):
+    # the toy's "optimum" is the part's area times scale; its check is an independent shoelace sum
+    import numpy as np
+
+    v = np.array(problem.spec.object.vertices)
+    shoelace = 0.5 * abs(np.dot(v[:, 0], np.roll(v[:, 1], -1)) - np.dot(v[:, 1], np.roll(v[:, 0], -1)))
+    value = problem.polygon.area * problem.spec.scale
+    check = Check("shoelace", shoelace * problem.spec.scale, abs(value - shoelace * problem.spec.scale) < 1e-9)
+    return Result(problem.name, problem.kind, "optimal", Objective("area", "max", value), (), check,
+                  SolverInfo("none", "closed form", 0, 0.0))
+
+
+def test_a_family_registered_from_outside_is_parsed_validated_and_solved(monkeypatch):
+    import sys
+    import types
+
+    module = types.ModuleType("toy_family_solver")
+    module.solve, module.nlps = _solve, lambda problem: []
+    monkeypatch.setitem(sys.modules, "toy_family_solver", module)
+    fam = registry.Family(name="toy", kinds={"toy-area": _AreaSpec}, objectives={("toy-area", None): ("area", "max")},
+                          module="toy_family_solver", validate=_validate)
+    monkeypatch.setattr(registry, "_FAMILIES", dict(registry.families()))
+    monkeypatch.setattr(registry, "_KINDS", {k: registry.family_for(k) for k in registry.kinds()})
+    registry.register(fam)
+    problem = parse_problem({"problem": "toy-area", "scale": 2.0, "object": {"vertices": TRIANGLE}}, "toy.yaml")
+    result = solve_problem(problem)
+    assert result.status == "optimal" and result.check.agrees and result.objective.value == pytest.approx(6.0)
+    with pytest.raises(InputError) as err:
+        parse_problem({"problem": "toy-area", "friction": 1.0, "object": {"vertices": TRIANGLE}}, "toy.yaml")
+    assert err.value.key == "friction" and "prehension" in err.value.message

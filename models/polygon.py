@@ -1,7 +1,7 @@
 """The polygon of SPEC §1: validated vertices, edges in the order given, inward normals, features."""
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
@@ -19,48 +19,111 @@ def _cross(a, b) -> float:
     return float(a[0] * b[1] - a[1] * b[0])
 
 
+def _ring(points, key: str) -> np.ndarray:
+    """One ring as an (n, 2) float array, checked for shape, finiteness and a closing repeat."""
+    v = np.array(points, dtype=float)
+    if v.ndim != 2 or v.shape[1] != 2:
+        raise InputError("expected a list of [x, y] pairs", key=key)
+    n = len(v)
+    if n < 3:
+        raise InputError(f"a polygon needs at least 3 vertices, got {n}", key=key)
+    if not np.all(np.isfinite(v)):
+        raise InputError("coordinates must be finite numbers (no inf or nan)", key=key)
+    return v
+
+
+def _local_scale(v: np.ndarray) -> tuple[np.ndarray, float]:
+    """The ring's bounding-box centre (its local origin) and its size (largest bbox side)."""
+    lo, hi = v.min(axis=0), v.max(axis=0)
+    return 0.5 * (lo + hi), float((hi - lo).max())
+
+
+def _shoelace(local: np.ndarray) -> tuple[float, np.ndarray]:
+    """Signed area and area centroid of a ring given in local coordinates (near the origin)."""
+    x, y = local[:, 0], local[:, 1]
+    xn, yn = np.roll(x, -1), np.roll(y, -1)
+    c = x * yn - xn * y
+    a2 = float(c.sum())
+    return 0.5 * a2, np.array([((x + xn) * c).sum(), ((y + yn) * c).sum()]) / (3.0 * a2)
+
+
 @dataclass(frozen=True, eq=False)
 class Polygon:
-    """A simple polygon in either orientation.
+    """A simple polygon in either orientation, optionally with holes.
 
-    Edge ``i`` runs from vertex ``i`` to vertex ``i + 1 (mod n)`` in the order given; indices never
-    change with the orientation.  Build it with :meth:`from_vertices`, which validates.
+    Edge ``i`` runs from vertex ``i`` to vertex ``i + 1 (mod n)`` of the outer ring in the order given;
+    indices never change with the orientation.  Holes only count for the area and the centre of mass:
+    fingers touch the outer boundary alone.  Geometry is computed in a local frame centred on the
+    bounding box (``origin``), so a part far from the coordinate origin loses no precision in the
+    shoelace sums.  Build it with :meth:`from_vertices`, which validates.
     """
 
     vertices: np.ndarray
+    holes: tuple[np.ndarray, ...] = ()
+    origin: np.ndarray = field(default_factory=lambda: np.zeros(2))
 
     @classmethod
-    def from_vertices(cls, vertices) -> Polygon:
-        """Validate and build; raises :class:`InputError` (key ``object.vertices``) when not simple."""
-        v = np.array(vertices, dtype=float)
+    def from_vertices(cls, vertices, holes=None) -> Polygon:
+        """Validate and build; raises :class:`InputError` (key ``object.vertices`` / ``object.holes``).
+
+        Parameters
+        ----------
+        vertices:
+            The outer ring, ``[[x, y], ...]``, each vertex once (no closing repeat), either orientation.
+        holes:
+            Optional sequence of rings inside the outer one; they must not touch it or each other.
+        """
         key = "object.vertices"
-        if v.ndim != 2 or v.shape[1] != 2:
-            raise InputError("expected a list of [x, y] pairs", key=key)
+        v = _ring(vertices, key)
         n = len(v)
-        if n < 3:
-            raise InputError(f"a polygon needs at least 3 vertices, got {n}", key=key)
-        if not np.all(np.isfinite(v)):
-            raise InputError("coordinates must be finite numbers (no inf or nan)", key=key)
-        if np.allclose(v[0], v[-1]):
+        origin, scale = _local_scale(v)
+        if scale <= 0.0:
+            raise InputError("the polygon is degenerate: all vertices coincide", key=key)
+        local = v - origin
+        # closeness is relative to the part's size, never absolute (a part in nanometres is valid)
+        if np.linalg.norm(local[0] - local[-1]) <= 1e-12 * scale:
             raise InputError("the last vertex repeats the first; list each vertex once (the polygon is "
                              "closed automatically)", key=key)
-        scale = max(float(np.ptp(v, axis=0).max()), 1e-300)
         for i in range(n):
-            for j in range(i + 1, n):
-                if np.linalg.norm(v[i] - v[j]) <= 1e-12 * scale:
-                    what = "zero-length edge" if j == i + 1 or (i == 0 and j == n - 1) else "repeated vertex"
-                    raise InputError(f"{what}: vertices {i} and {j} coincide at {v[i].tolist()}", key=key)
-        ring = LinearRing(v)
-        if not ring.is_simple:
+            d = np.linalg.norm(local[i + 1:] - local[i], axis=1)
+            close = np.flatnonzero(d <= 1e-12 * scale)
+            if close.size:
+                j = i + 1 + int(close[0])
+                what = "zero-length edge" if j == i + 1 or (i == 0 and j == n - 1) else "repeated vertex"
+                raise InputError(f"{what}: vertices {i} and {j} coincide at {v[i].tolist()}", key=key)
+        # shapely's predicates run on the local coordinates too (well-conditioned for any offset)
+        if not LinearRing(local).is_simple:
             raise InputError("the polygon is not simple (its edges cross or touch); give the vertices "
                              "in boundary order without self-intersection", key=key)
-        shape = ShapelyPolygon(v)
+        shape = ShapelyPolygon(local)
         if not shape.is_valid or shape.area <= 1e-12 * scale * scale:
             reason = shapely.is_valid_reason(shape)
             raise InputError(f"the polygon is degenerate ({reason}); it must bound a region of non-zero "
                              "area", key=key)
-        v.setflags(write=False)
-        return cls(v)
+        rings = []
+        for h, ring in enumerate(holes or ()):
+            hk = f"object.holes[{h}]"
+            hv = _ring(ring, hk)
+            if np.linalg.norm(hv[0] - hv[-1]) <= 1e-12 * scale:
+                hv = hv[:-1]
+            hl = hv - origin
+            hole = ShapelyPolygon(hl)
+            if not hole.is_valid or hole.area <= 1e-12 * scale * scale:
+                raise InputError(f"the hole is not a simple ring of non-zero area "
+                                 f"({shapely.is_valid_reason(hole)})", key=hk)
+            if not shape.contains(hole) or hole.exterior.distance(shape.exterior) <= 1e-12 * scale:
+                raise InputError("the hole must lie strictly inside the outer boundary (fingers touch only "
+                                 "the outer boundary)", key=hk)
+            rings.append(hl)
+        if rings:
+            region = ShapelyPolygon(local, rings)
+            if not region.is_valid:
+                raise InputError(f"the holes overlap or touch ({shapely.is_valid_reason(region)}); give "
+                                 "disjoint holes", key="object.holes")
+        frozen = tuple(r + origin for r in rings)
+        for a in (v, origin, *frozen):
+            a.setflags(write=False)
+        return cls(v, frozen, origin)
 
     # --- basic geometry -------------------------------------------------------------------------
     @property
@@ -68,13 +131,19 @@ class Polygon:
         return len(self.vertices)
 
     @cached_property
+    def local(self) -> np.ndarray:
+        """The outer ring's vertices relative to :attr:`origin` (the frame every sum is taken in)."""
+        return self.vertices - self.origin
+
+    @cached_property
     def signed_area(self) -> float:
-        x, y = self.vertices[:, 0], self.vertices[:, 1]
-        return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+        """Signed area of the outer ring (> 0 counter-clockwise); holes do not change the sign."""
+        return _shoelace(self.local)[0]
 
     @property
     def area(self) -> float:
-        return abs(self.signed_area)
+        """Area of the region: the outer ring's minus the holes'."""
+        return abs(self.signed_area) - sum(abs(_shoelace(h - self.origin)[0]) for h in self.holes)
 
     @property
     def orientation(self) -> int:
@@ -83,16 +152,31 @@ class Polygon:
 
     @cached_property
     def centroid(self) -> np.ndarray:
-        """Area centroid (the default centre of mass)."""
-        x, y = self.vertices[:, 0], self.vertices[:, 1]
-        xn, yn = np.roll(x, -1), np.roll(y, -1)
-        c = x * yn - xn * y
-        a6 = 3.0 * c.sum()
-        return np.array([((x + xn) * c).sum() / a6, ((y + yn) * c).sum() / a6])
+        """Area centroid of the region, holes subtracted (the default centre of mass).
+
+        The shoelace sums run in the local frame and the origin is added back at the end, so the
+        result is as exact as the coordinates themselves (relative error ~1e-16 of the offset).
+        """
+        a, c = _shoelace(self.local)
+        a, m = abs(a), abs(a) * c
+        for h in self.holes:
+            ah, ch = _shoelace(h - self.origin)
+            a, m = a - abs(ah), m - abs(ah) * ch
+        return self.origin + m / a
+
+    @property
+    def size(self) -> float:
+        """The largest side of the bounding box: the length scale of closeness tests."""
+        return _local_scale(self.vertices)[1]
+
+    def radius_about(self, center) -> float:
+        """``ρ``: the largest distance from ``center`` to a vertex (SPEC §1, ``torque_weight: auto``)."""
+        d = self.local - (np.asarray(center, dtype=float) - self.origin)
+        return float(np.sqrt((d ** 2).sum(axis=1)).max())
 
     @property
     def diameter(self) -> float:
-        d = self.vertices[:, None, :] - self.vertices[None, :, :]
+        d = self.local[:, None, :] - self.local[None, :, :]
         return float(np.sqrt((d ** 2).sum(-1)).max())
 
     def vertex(self, i: int) -> np.ndarray:
@@ -105,7 +189,7 @@ class Polygon:
         return self.vertices[(i + 1) % self.n]
 
     def edge_vector(self, i: int) -> np.ndarray:
-        return self.edge_end(i) - self.edge_start(i)
+        return self.local[(i + 1) % self.n] - self.local[i]
 
     def edge_length(self, i: int) -> float:
         return float(np.linalg.norm(self.edge_vector(i)))
@@ -176,10 +260,18 @@ class Polygon:
     def torque_line(self, i: int, center) -> tuple[float, float]:
         """``(tau0, tau1)`` with torque ``tau = tau0 + at * tau1`` of a unit inward normal force on edge i."""
         d = self.inward_normal(i)
-        c = np.asarray(center, dtype=float)
-        tau0 = _cross(self.edge_start(i) - c, d)
+        c = np.asarray(center, dtype=float) - self.origin
+        tau0 = _cross(self.local[i] - c, d)
         tau1 = _cross(self.edge_vector(i), d)
         return tau0, tau1
 
     def contains(self, point) -> bool:
-        return bool(ShapelyPolygon(self.vertices).contains(shapely.Point(*point)))
+        """True when ``point`` lies strictly inside the region (not in a hole)."""
+        shape = ShapelyPolygon(self.local, [h - self.origin for h in self.holes])
+        return bool(shape.contains(shapely.Point(*(np.asarray(point, dtype=float) - self.origin))))
+
+    def hull_contains(self, point, rel_tol: float = 1e-9) -> bool:
+        """True when ``point`` lies in the convex hull of the outline (within ``rel_tol`` of its size)."""
+        hull = ShapelyPolygon(self.local).convex_hull
+        p = shapely.Point(*(np.asarray(point, dtype=float) - self.origin))
+        return bool(hull.distance(p) <= rel_tol * self.size)

@@ -76,7 +76,7 @@ class ProblemSpec(_Model):
     contacts: tuple[ContactSpec, ...] | None = None
     margin: Num = 0.0
     edges: tuple[Int, ...] | None = None
-    torque_weight: Num = 1.0
+    torque_weight: Num | Literal["auto"] = "auto"
     fingers: tuple[FingerSpec, ...] | None = None
     wrenches: tuple[WrenchSpec, ...] | None = None
     free: FreeSpec | None = None
@@ -246,8 +246,11 @@ def _check_fingers(spec: ProblemSpec, poly: Polygon) -> None:
 
 def _check_meaning(spec: ProblemSpec, data: dict) -> tuple[Polygon | None, np.ndarray | None]:
     kind = spec.problem
-    for key in ("friction", "weight", "torque_weight"):
+    for key in ("friction", "weight"):
         _positive(spec, data, key)
+    if spec.torque_weight != "auto" and spec.torque_weight <= 0:
+        raise InputError(f"must be > 0 or 'auto' (1/ρ, ρ the largest distance from G to a vertex); "
+                         f"got {spec.torque_weight}", key="torque_weight")
     if spec.margin < 0:
         raise InputError(f"must be ≥ 0 (got {spec.margin})", key="margin")
     if spec.expect is not None and spec.expect.value is None and spec.expect.status is None:
@@ -274,6 +277,12 @@ def _check_meaning(spec: ProblemSpec, data: dict) -> tuple[Polygon | None, np.nd
     poly = Polygon.from_vertices(spec.object.vertices)
     center = poly.centroid if spec.object.center_of_mass is None else np.array(spec.object.center_of_mass)
     center.setflags(write=False)
+    if not poly.hull_contains(center):
+        # G outside the hull of the outline cannot be held by fingers on it (no force closure, no
+        # equilibrium of the weight); inside the hull but outside a concave part is fine
+        raise InputError(f"the centre of mass {center.tolist()} lies outside the convex hull of the outline; "
+                         "give a point inside the hull of object.vertices (or omit it for the area centroid)",
+                         key="object.center_of_mass")
 
     if kind == "prehension" and spec.contacts is not None:
         _check_contacts(spec, poly)

@@ -15,6 +15,19 @@ def torque(point, direction, center) -> float:
     return float(r[0] * d[1] - r[1] * d[0])
 
 
+def resolve_torque_weight(given, polygon: Polygon | None, center) -> float:
+    """The ``λ`` a problem uses: ``auto`` is ``1/ρ`` for a polygon (SPEC §1) and 1 in the raw wrench form.
+
+    ``ρ`` is the largest distance from ``center`` (G) to a vertex, so ``|λτ| ≤ 1`` for every unit
+    finger force and ε does not depend on the unit of length.
+    """
+    if given != "auto":
+        return float(given)
+    if polygon is None:
+        return 1.0
+    return 1.0 / polygon.radius_about(center)
+
+
 def unit_wrench(direction, tau: float, torque_weight: float = 1.0) -> np.ndarray:
     """Wrench ``(d_x, d_y, lambda * tau)`` of a unit force."""
     return np.array([direction[0], direction[1], torque_weight * tau], dtype=float)

@@ -166,7 +166,7 @@ def _draw_curve(ax, problem: Problem, result: Result) -> None:
     rng = _interval(ex.get("torque_range"))
     rfc = _interval(ex.get("R_fc"))
     tau_opt = ex.get("tau_opt")
-    weight = float(problem.spec.torque_weight)
+    weight = float(ex.get("torque_weight", 1.0))  # the λ the solve used (auto resolved)
     lo, hi = rng if rng is not None else (-3.0, 3.0)
     pad = 0.6 * max(hi - lo, 1.0)
     finite = [x for x in (rfc or ()) if np.isfinite(x)]

@@ -34,16 +34,22 @@ def _prop3(fingers: grip.Fingers):
                           names=tuple(k + 1 for k in fixed) + (free + 1,))
 
 
+def plausible(value: float | None, kappa: float) -> bool:
+    """An ε the physics allows: finite and in ``(0, κ]`` (up to the check's tolerance), or None."""
+    return value is None or (bool(np.isfinite(value)) and 0.0 < value <= kappa * (1.0 + TOL))
+
+
 def cross_check(fingers: grip.Fingers, a: search.Assignment) -> tuple[Check, dict]:
     """Independent checks of an assignment's answer; returns the Check and plot/report extras."""
     value = a.value
+    kappa = fingers.epsilon_scale  # ε ≤ κ: every tolerance below is relative to it
     qh = epsilon_qhull(fingers.wrenches(a.at)) if a.at is not None else None
-    details = {"qhull": qh}
+    details = {"qhull": qh, "epsilon_scale": kappa}
     extra: dict = {}
     free = fingers.free
     if len(free) == 1:
         e = _prop3(fingers)
-        ref = e.Q if e.feasible and e.Q > search.CLOSURE_TOL else None
+        ref = e.Q if e.feasible and e.Q > 0.0 else None
         details.update(e.details())
         details["candidates"] = [{"equation": q, "tau": t, "Q": v, "accepted": ok} for q, t, v, ok in e.candidates]
         extra = {"free_finger": free[0], "torque_range": list(e.R_4),
@@ -55,14 +61,14 @@ def cross_check(fingers: grip.Fingers, a: search.Assignment) -> tuple[Check, dic
         ref = c.lower
         details.update(c.details())
         method = "bisection-certificate+qhull"
-        if ref is not None and value is not None and not (c.lower - TOL * (1 + c.lower) <= value
-                                                          <= c.upper + TOL * (1 + c.upper)):
+        if ref is not None and value is not None and not (c.lower - TOL * (c.lower + kappa) <= value
+                                                          <= c.upper + TOL * (c.upper + kappa)):
             ref = c.upper  # outside the bracket: make the disagreement visible below
     else:
-        ref = qh if qh is not None and qh > search.CLOSURE_TOL else None
+        ref = qh if qh is not None and qh > 0.0 else None
         method = "qhull"
-    agrees = agree(value, ref, TOL) and (value is None or agree(value, qh, TOL))
-    if a.status == "failed":
+    agrees = agree(value, ref, TOL, kappa) and (value is None or agree(value, qh, TOL, kappa))
+    if a.status == "failed" or not plausible(value, kappa):
         agrees = False
     return Check(method, ref, agrees, details), extra
 
@@ -93,6 +99,10 @@ def _with_points(problem: Problem, fingers: tuple[Finger, ...]) -> tuple[Finger,
 
 def _result(problem: Problem, a: search.Assignment, check: Check, info: SolverInfo, extra: dict) -> Result:
     name, sense = objective_for(problem.kind)
+    if a.status == "optimal" and not plausible(a.value, a.fingers.epsilon_scale):
+        a = replace(a, status="failed")  # non-finite or absurd ε is never reported optimal
+        extra = {**extra, "reason": "the NLP's ε is outside (0, κ]: not a force-closure optimum"}
+    extra = {**extra, **_lambda_report(problem)}
     if a.status == "optimal":
         fingers = _with_points(problem, _fingers_out(a.fingers, a.at))
         extra = {**extra, "orientation": a.orientation, "wrenches": a.fingers.wrenches(a.at)}
@@ -101,6 +111,17 @@ def _result(problem: Problem, a: search.Assignment, check: Check, info: SolverIn
     return Result(name=problem.name, problem=problem.kind, status=a.status,
                   objective=Objective(name, sense, a.value if a.status == "optimal" else None),
                   fingers=fingers, check=check, solver=info, extra=extra)
+
+
+def _lambda_report(problem: Problem) -> dict:
+    """The λ used and its units (SPEC §1), for the result."""
+    mode = "auto" if problem.spec.torque_weight == "auto" else "given"
+    units = "none (raw wrench form)" if problem.raw_form else "1/length (length: the unit of object.vertices)"
+    out = {"torque_weight": grip.torque_weight(problem), "torque_weight_mode": mode,
+           "torque_weight_units": units}
+    if mode == "auto" and not problem.raw_form:
+        out["rho"] = problem.polygon.radius_about(problem.center)
+    return out
 
 
 def _info(settings, chosen, solves) -> SolverInfo:
@@ -121,14 +142,14 @@ def _certify_unsolved(out: search.SearchOutcome, best: search.Assignment, check:
         c = certify(a.fingers.lines, a.fingers.torque_weight)
         rows.append({"edges": list(a.fingers.edges), "nlp": a.value, "certified_lower": c.lower,
                      "certified_upper": c.upper})
-        beaten |= c.lower is not None and c.lower > best.value + TOL * (1 + best.value)
+        beaten |= c.lower is not None and c.lower > best.value + TOL * (best.value + a.fingers.epsilon_scale)
     return replace(check, agrees=check.agrees and not beaten,
                    details={**check.details, "failed_nlp_certified": rows})
 
 
 def _solve_search(problem: Problem, settings) -> Result:
     spec = problem.spec
-    out = search.search_edges(problem.polygon, problem.center, spec.margin, spec.torque_weight,
+    out = search.search_edges(problem.polygon, problem.center, spec.margin, grip.torque_weight(problem),
                               settings.solver, settings.options, settings.progress)
     solves = [s for a in out.ranked for s in a.solves]
     best = out.best
@@ -167,14 +188,15 @@ def nlps(problem: Problem) -> list[tuple[SymbolicNLP, Instance]]:
     """The one compiled structure of this family and a representative instance of the problem."""
     if problem.kind == "force-closure" and problem.spec.fingers is None:
         poly, spec = problem.polygon, problem.spec
+        lam = grip.torque_weight(problem)
         fingers = None
         for edges in multisets(poly.n, 4, 3):
             if directions_can_close([poly.inward_normal(e) for e in edges]):
-                fingers = grip.on_edges(poly, problem.center, edges, spec.margin, spec.torque_weight)
+                fingers = grip.on_edges(poly, problem.center, edges, spec.margin, lam)
                 if fingers is not None and search.closure_witnesses(fingers):
                     break
         if fingers is None:
-            fingers = grip.on_edges(poly, problem.center, (0, 1, 2, 2), 0.0, spec.torque_weight)
+            fingers = grip.on_edges(poly, problem.center, (0, 1, 2, 2), 0.0, lam)
     else:
         fingers = grip.from_problem(problem)
     wit = search.closure_witnesses(fingers)

@@ -61,14 +61,23 @@ def affine_faces(dirs, tau0, tau1, lam):
 def certify(lines, torque_weight: float = 1.0, tol: float = 1e-8, t_max: float = 1.0) -> Certificate:
     """Bracket ``max ε`` over the fraction boxes of ``lines`` (four :class:`FingerLine`) by bisection.
 
-    ``t_max = 1`` is safe: ε ≤ Q_f ≤ 1 for unit forces (paper 001, Lemma 1).
+    The conic problems see O(1) numbers whatever the part's size and ``λ``: torques are divided by
+    ``ℓ`` (the largest ``|τ|`` over the boxes), ``ζ = λℓ``, and the bisection runs on ``t' = ε/κ`` with
+    ``κ = min(1, ζ)``, which bounds ε (the hull must reach ``(0, 0, ε)``, so ``ε ≤ max|λτ| = ζ``;
+    and ``ε ≤ Q_f ≤ 1`` for unit forces, paper 001 Lemma 1).  Each face row is divided by ``ζ``
+    (``det ∝ ζ``).  ``tol`` is relative to ``κ``; ``t_max`` (≤ 1) caps ``t'``.
     """
     dirs = np.array([ln.direction for ln in lines], dtype=float)
     tau0 = np.array([ln.tau0 for ln in lines], dtype=float)
     tau1 = np.array([ln.tau1 for ln in lines], dtype=float)
     lo = np.array([ln.lo for ln in lines], dtype=float)
     hi = np.array([ln.hi for ln in lines], dtype=float)
-    N0, N1, D0, D1 = affine_faces(dirs, tau0, tau1, float(torque_weight))
+    lam = float(torque_weight)
+    ell = float(max(np.abs(tau0 + lo * tau1).max(), np.abs(tau0 + hi * tau1).max())) or 1.0
+    zeta = lam * ell
+    kappa = min(1.0, zeta)
+    N0, N1, D0, D1 = affine_faces(dirs, tau0 / ell, tau1 / ell, zeta)
+    N0, N1, D0, D1 = N0 * (kappa / zeta), N1 * (kappa / zeta), D0 / zeta, D1 / zeta
     best = Certificate(None, None, None, None, None, 0)
     steps = 0
     for s in (1, -1):
@@ -101,7 +110,7 @@ def certify(lines, torque_weight: float = 1.0, tol: float = 1e-8, t_max: float =
                 b = mid
             else:
                 a, wit = mid, x
-        if best.lower is None or a > best.lower:
-            eps = epsilon_qhull(_wrenches(dirs, tau0, tau1, float(torque_weight), wit))
-            best = Certificate(a, b, s, wit, eps, 0)
+        if best.lower is None or kappa * a > best.lower:
+            eps = epsilon_qhull(_wrenches(dirs, tau0, tau1, lam, wit))
+            best = Certificate(kappa * a, kappa * b, s, wit, eps, 0)
     return Certificate(best.lower, best.upper, best.orientation, best.witness, best.witness_epsilon, steps)

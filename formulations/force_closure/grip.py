@@ -13,7 +13,7 @@ from optigrip.formulations.force_closure.nlp import N_FINGERS, N_PARAMS
 from optigrip.models.closure import FingerLine
 from optigrip.models.polygon import Polygon
 from optigrip.models.spec import Problem
-from optigrip.models.wrench import angle_direction, unit_wrench
+from optigrip.models.wrench import angle_direction, resolve_torque_weight, unit_wrench
 
 
 @dataclass(frozen=True)
@@ -60,6 +60,41 @@ class Fingers:
     def box(self) -> tuple[np.ndarray, np.ndarray]:
         return (np.array([ln.lo for ln in self.lines]), np.array([ln.hi for ln in self.lines]))
 
+    # --- scales: every tolerance and the NLP's numbers are relative to these ---------------------
+    @property
+    def torque_scale(self) -> float:
+        """``ℓ``: the largest ``|τ|`` any finger reaches over its box (1 if every torque is 0)."""
+        ell = max(max(abs(ln.tau0 + ln.lo * ln.tau1), abs(ln.tau0 + ln.hi * ln.tau1)) for ln in self.lines)
+        return ell if ell > 0.0 else 1.0
+
+    @property
+    def zeta(self) -> float:
+        """``ζ = λℓ``: the largest ``|λτ|``, the size of the wrenches' torque coordinate."""
+        return self.torque_weight * self.torque_scale
+
+    @property
+    def epsilon_scale(self) -> float:
+        """``κ = min(1, ζ)``: an upper bound of ε over the box, the scale ε is judged on."""
+        return min(1.0, self.zeta)
+
+    def epsilon_from_nlp(self, t: float) -> float:
+        """ε from the NLP's epigraph variable ``t = ε/κ``."""
+        return float(t) * self.epsilon_scale
+
+    @property
+    def normalized_lines(self) -> tuple[FingerLine, ...]:
+        """The lines with torques divided by ``ℓ`` (pair them with ``λ = 1/ℓ·ζ``, or ``1`` for signs)."""
+        ell = self.torque_scale
+        return tuple(FingerLine(ln.direction, ln.tau0 / ell, ln.tau1 / ell, ln.lo, ln.hi) for ln in self.lines)
+
+    def sign_test(self) -> tuple[tuple[FingerLine, ...], float]:
+        """``(lines, torque_weight)`` for the closure sign test with O(1) determinants.
+
+        The signs of the determinants do not change when ``λ`` and the torques are scaled by positive
+        factors, so the test runs on the normalized lines with weight 1.
+        """
+        return self.normalized_lines, 1.0
+
 
 def edge_line(poly: Polygon, center, edge: int, lo: float, hi: float) -> FingerLine:
     tau0, tau1 = poly.torque_line(edge, center)
@@ -77,10 +112,15 @@ def on_edges(poly: Polygon, center, edges, margin: float, torque_weight: float) 
     return Fingers(tuple(lines), (False,) * N_FINGERS, tuple(int(e) for e in edges), torque_weight)
 
 
+def torque_weight(problem: Problem) -> float:
+    """The ``λ`` the problem uses (``auto``: ``1/ρ`` for a polygon, 1 in the raw wrench form)."""
+    return resolve_torque_weight(problem.spec.torque_weight, problem.polygon, problem.center)
+
+
 def from_problem(problem: Problem) -> Fingers:
     """The problem's own four fingers (polygon form with ``fingers``, or the raw wrench form)."""
     spec = problem.spec
-    lam = float(spec.torque_weight)
+    lam = torque_weight(problem)
     if problem.raw_form:
         lines = [FingerLine(angle_direction(w.angle), float(w.torque), 0.0, 0.0, 0.0) for w in spec.wrenches]
         lo, hi = spec.free.torque_range
@@ -100,11 +140,11 @@ def from_problem(problem: Problem) -> Fingers:
 
 
 def params(fingers: Fingers, orientation: int) -> np.ndarray:
-    """The NLP's ``p`` for these fingers and closure orientation ``s``."""
+    """The NLP's ``p`` for these fingers and closure orientation ``s`` (normalized, see :mod:`.nlp`)."""
     p = np.empty(N_PARAMS)
-    for k, ln in enumerate(fingers.lines):
+    for k, ln in enumerate(fingers.normalized_lines):
         p[4 * k:4 * k + 4] = (ln.direction[0], ln.direction[1], ln.tau0, ln.tau1)
-    p[-2:] = (fingers.torque_weight, orientation)
+    p[-3:] = (fingers.zeta, fingers.epsilon_scale, orientation)
     return p
 
 

@@ -80,12 +80,16 @@ def _limit(k) -> float:
     return abs(k[1]) / h if h > 0.0 else _dist(k, 0.0)  # parallel f_ν, f_σ: D is constant
 
 
-def _tau_max(k) -> float | None:
-    """Eq. 11: the single maximiser of D (None when its denominator vanishes)."""
+def _tau_max(k, zs: float = 1.0) -> float | None:
+    """Eq. 11: the single maximiser of D (None when its denominator vanishes).
+
+    ``zs`` is the torque coordinates' scale: the denominator is proportional to it, so its zero test is
+    relative (a small ``λ`` must not make every maximiser vanish).
+    """
     k1, k2, k3, k4, k5, k6, k7 = k
     P = k3 * k4 + k5 * k6
     den = -k2 * P + k1 * (k4 * k4 + k6 * k6)
-    if abs(den) < _EPS:
+    if abs(den) < _EPS * zs:
         return None
     return ((k3 * k3 + k7 * k7 + k5 * k5) * k2 - P * k1) / den
 
@@ -106,10 +110,16 @@ def _quartic(ka, kb) -> tuple[float, float, float, float, float]:
     return tuple(x - y for x, y in zip(pa, pb))
 
 
-def _real_roots(polys) -> list[list[float]]:
-    """Real roots of several quartics: one batched companion-matrix eigenvalue call."""
+def _real_roots(polys, zs: float = 1.0) -> list[list[float]]:
+    """Real roots of several quartics in ``z``: one batched companion-matrix eigenvalue call.
+
+    The variable is scaled first (``z = zs·u``, ``zs`` the torque coordinates' size) so that the
+    coefficients are balanced and the degree-drop and imaginary-part tests are relative: with
+    ``λ = 1000`` the raw coefficients span twelve orders and a real leading one looked like zero.
+    """
     out: list[list[float] | None] = [None] * len(polys)
     batch, where = [], []
+    polys = [tuple(x * zs ** (4 - j) for j, x in enumerate(c)) for c in polys]
     for idx, c in enumerate(polys):
         scale = max(abs(x) for x in c) or 1.0
         if abs(c[0]) > 1e-10 * scale:
@@ -126,7 +136,7 @@ def _real_roots(polys) -> list[list[float]]:
     if batch:
         for idx, ev in zip(where, np.linalg.eigvals(np.array(batch))):
             out[idx] = [float(z.real) for z in ev if abs(z.imag) <= 1e-7 * (1 + abs(z.real))]
-    return out
+    return [[zs * u for u in r] for r in out]
 
 
 def _plane_distance(a, b, c) -> float:
@@ -142,8 +152,11 @@ def _cross(a: float, b: float) -> float:
     return math.sin(b - a)  # cross((cos a, sin a), (cos b, sin b))
 
 
-def range_fc(alpha, z, a4) -> tuple[float, float] | None:
-    """R_fc in z (eq. 13 candidates, eq. 14–19 sign test); None when no τ_4 gives closure."""
+def range_fc(alpha, z, a4, zs: float = 1.0) -> tuple[float, float] | None:
+    """R_fc in z (eq. 13 candidates, eq. 14–19 sign test); None when no τ_4 gives closure.
+
+    ``zs`` is the torque coordinates' size; coincidence tests between candidates are relative to it.
+    """
     f4 = (math.cos(a4), math.sin(a4))
     cands, valid = [], []
     for j in range(3):
@@ -164,18 +177,18 @@ def range_fc(alpha, z, a4) -> tuple[float, float] | None:
     # f4 anti-parallel to a fixed force puts the line through an edge of the cone: two planes meet it
     # at the same point, which is one extreme, not a limited range [t, t]
     valid = sorted(valid)
-    valid = [t for n, t in enumerate(valid) if n == 0 or t - valid[n - 1] > 1e-9 * (1 + abs(t))]
+    valid = [t for n, t in enumerate(valid) if n == 0 or t - valid[n - 1] > 1e-9 * (zs + abs(t))]
     if len(valid) >= 2:
         return (min(valid), max(valid))
     t = valid[0]
-    others = [c for c in cands if abs(c - t) > 1e-12 * (1 + abs(t))]
+    others = [c for c in cands if abs(c - t) > 1e-12 * (zs + abs(t))]
     if others and all(c > t for c in others):
         return (-INF, t)
     if others and all(c < t for c in others):
         return (t, INF)
     # no other candidate to orient the ray (not met with three fixed fingers): test closure beside t
     w = [(math.cos(alpha[m]), math.sin(alpha[m]), z[m]) for m in range(3)]
-    return (t, INF) if _closure(w, (f4[0], f4[1], t + 1.0 + abs(t))) else (-INF, t)
+    return (t, INF) if _closure(w, (f4[0], f4[1], t + zs + abs(t))) else (-INF, t)
 
 
 def _closure(w, w4) -> bool:
@@ -228,8 +241,12 @@ def enumerate_case(alpha_fixed, tau_fixed, alpha_free, torque_range, torque_weig
     C_name = "C" + "".join(str(names[m]) for m in sorted((i, j)))
     w = [(math.cos(al[m]), math.sin(al[m]), z[m]) for m in range(3)]
     D_fixed = _plane_distance(*w)
+    # the torque coordinates' size: every tolerance in z below is relative to it, and distances
+    # (ε ≤ min(1, zs)) are judged against kappa
+    zs = max(abs(x) for x in (*z, lam * R4[0], lam * R4[1])) or 1.0
+    kappa = min(1.0, zs)
     # ω1, ω2, ω3 coplanar with the origin: 0 is on the face ω1ω2ω3 for every τ4, so no closure
-    Rz = range_fc(al, z, a4) if D_fixed > 1e-12 else None
+    Rz = range_fc(al, z, a4, zs) if D_fixed > 1e-12 * kappa else None
     R = None if Rz is None else (Rz[0] / lam, Rz[1] / lam)
     lo, hi = (max(R4[0], R[0]), min(R4[1], R[1])) if R is not None else (1.0, 0.0)
     if R is None or lo > hi or Qf <= 1e-12:  # Lemma 1: Q ≤ Q_f, and Q_f = 0 when f1..f4 miss a half-plane
@@ -254,16 +271,16 @@ def enumerate_case(alpha_fixed, tau_fixed, alpha_free, torque_range, torque_weig
     elif case == 4:
         pairs, stationary = [(k, i), (k, j)], [k]
     polys = [_quartic(ks[a], ks[b]) for a, b in pairs]
-    found = [(f"D{names[a]}=D{names[b]}", a, r) for (a, b), rs in zip(pairs, _real_roots(polys) if polys else [])
+    found = [(f"D{names[a]}=D{names[b]}", a, r) for (a, b), rs in zip(pairs, _real_roots(polys, zs) if polys else [])
              for r in rs]
-    found += [(f"dD{names[rho]}/dtau=0", rho, _tau_max(ks[rho])) for rho in stationary]
+    found += [(f"dD{names[rho]}/dtau=0", rho, _tau_max(ks[rho], zs)) for rho in stationary]
     considered, cands = [], []
     for eq, a, r in found:
         if r is None:
             continue
         q = q_of(r)
         # a candidate counts when it lies in R_fc and on Q(τ) (its piece is the minimum there)
-        ok = Rz[0] - 1e-9 <= r <= Rz[1] + 1e-9 and abs(q - _dist(ks[a], r)) <= 1e-9 * (1 + q)
+        ok = Rz[0] - 1e-9 * zs <= r <= Rz[1] + 1e-9 * zs and abs(q - _dist(ks[a], r)) <= 1e-9 * (q + kappa)
         considered.append((eq, r / lam, q, ok))
         if ok:
             cands.append((eq, r, q))

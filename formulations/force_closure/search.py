@@ -34,7 +34,7 @@ def closure_witnesses(fingers: grip.Fingers) -> tuple[Witness, ...]:
     """
     out = []
     for s in (1, -1):
-        test = closure_lp(fingers.lines, fingers.torque_weight, tol=CLOSURE_TOL, orientations=(s,))
+        test = closure_lp(*fingers.sign_test(), tol=CLOSURE_TOL, orientations=(s,))  # O(1) dets
         if test.feasible:
             out.append(Witness(s, np.asarray(test.witness), test.margin))
     return tuple(out)
@@ -76,7 +76,7 @@ def solve_assignment(fingers: grip.Fingers, solver: str, options=None) -> Assign
     if best is None:
         return Assignment(fingers, "failed", None, None, witnesses[0].orientation, sols[0], tuple(sols))
     s, sol = best
-    return Assignment(fingers, "optimal", sol.x[:4].copy(), float(sol.x[-1]), s, sol, tuple(sols))
+    return Assignment(fingers, "optimal", sol.x[:4].copy(), fingers.epsilon_from_nlp(sol.x[-1]), s, sol, tuple(sols))
 
 
 @dataclass(frozen=True)

@@ -91,6 +91,11 @@ def print_detail(console: Console, r: Result) -> None:
                         for k, v in r.check.details.items())
     agree = "[green]agrees[/green]" if r.check.agrees else "[red]DISAGREES[/red]"
     console.print(f"check: {r.check.method} = {_num(r.check.value)} {agree}" + (f" ({details})" if details else ""))
+    if r.extra and "torque_weight" in r.extra:
+        console.print(f"torque weight λ = {_num(r.extra['torque_weight'])} ({r.extra.get('torque_weight_mode')}; "
+                      f"units: {r.extra.get('torque_weight_units')})")
+    for warning in (r.extra or {}).get("warnings", ()):
+        console.print(f"[yellow]warning[/yellow]: {escape(warning)}")
     if r.expect is not None:
         console.print("expect: " + ("[green]met[/green]" if r.expect.met else f"[red]missed[/red]: {r.expect.reason}"))
     console.print()

@@ -78,7 +78,7 @@ def test_search_matches_brute_force():
     """A quadrilateral: every multiset sampled densely; the search's best is the grid's best (to the
     grid's resolution) and nothing on the grid beats it."""
     poly = Polygon.from_vertices([[0, 0], [2.0, 0.1], [1.6, 1.5], [0.2, 1.1]])
-    problem = make_problem("force-closure", poly.vertices)
+    problem = make_problem("force-closure", poly.vertices, torque_weight=1.0)  # dense_best uses λ = 1
     res = solve_problem(problem, Settings(progress=False))
     assert res.ok and res.status == "optimal"
     best = res.objective.value

@@ -1,0 +1,42 @@
+"""Physics flags on a solved result: fingers on a corner, where the edge normal is undefined."""
+from __future__ import annotations
+
+from dataclasses import replace
+
+from optigrip.models.result import Result
+from optigrip.models.spec import Problem
+
+#: A finger closer than this fraction of its edge's length to an end sits on the corner.
+NEAR_VERTEX = 1e-6
+
+
+def flag_near_vertices(problem: Problem, result: Result) -> Result:
+    """Mark edge fingers within ``NEAR_VERTEX`` (relative to the edge length) of a vertex.
+
+    Such a finger has ``extras["near_vertex"] = True`` and the vertex index; the result's ``warnings``
+    (a list in ``extra``, printed by the text report) says which finger and what ``margin`` keeps
+    fingers off the corners.  Vertex contacts (prehension at a reflex vertex) are meant to be there.
+    """
+    poly = problem.polygon
+    if poly is None or not result.fingers:
+        return result
+    shortest = min(poly.edge_length(i) for i in range(poly.n))
+    fingers, warnings = [], list(result.extra.get("warnings", ()))
+    for k, f in enumerate(result.fingers):
+        if f.edge is None or f.at is None or f.vertex is not None:
+            fingers.append(f)
+            continue
+        end = 0 if f.at <= 0.5 else 1
+        gap = f.at if end == 0 else 1.0 - f.at
+        if gap > NEAR_VERTEX:
+            fingers.append(f)
+            continue
+        vertex = (f.edge + end) % poly.n
+        length = poly.edge_length(f.edge)
+        fingers.append(replace(f, extras={**f.extras, "near_vertex": True, "near_vertex_index": vertex}))
+        warnings.append(f"finger {k + 1} on edge {f.edge} is {gap * length:.3g} from vertex {vertex} (at = "
+                        f"{f.at:.3g}), where the edge's normal is undefined; to keep fingers off the corners "
+                        f"set margin (a length), e.g. margin: {1e-2 * shortest:.3g}")
+    if not warnings:
+        return result
+    return replace(result, fingers=tuple(fingers), extra={**result.extra, "warnings": warnings})

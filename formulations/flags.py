@@ -35,7 +35,7 @@ def flag_near_vertices(problem: Problem, result: Result) -> Result:
         length = poly.edge_length(f.edge)
         fingers.append(replace(f, extras={**f.extras, "near_vertex": True, "near_vertex_index": vertex}))
         warnings.append(f"finger {k + 1} on edge {f.edge} is {gap * length:.3g} from vertex {vertex} (at = "
-                        f"{f.at:.3g}), where the edge's normal is undefined; to keep fingers off the corners "
+                        f"{f.at:.9g}), where the edge's normal is undefined; to keep fingers off the corners "
                         f"set margin (a length), e.g. margin: {1e-2 * shortest:.3g}")
     if not warnings:
         return result

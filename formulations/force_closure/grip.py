@@ -77,9 +77,23 @@ class Fingers:
         """``κ = min(1, ζ)``: an upper bound of ε over the box, the scale ε is judged on."""
         return min(1.0, self.zeta)
 
-    def epsilon_from_nlp(self, t: float) -> float:
-        """ε from the NLP's epigraph variable ``t = ε/κ``."""
-        return float(t) * self.epsilon_scale
+    def epsilon_at(self, at) -> float:
+        """ε of the grip at fractions ``at``: the signed distance from the origin to the nearest face.
+
+        Evaluated directly from the four wrenches (faces ``(b−a)×(c−a)``, ``det(a, b, c)``), for either
+        closure orientation: the quality of the grip actually returned, without the NLP's epigraph slack.
+        """
+        w = self.wrenches(np.clip(np.asarray(at, dtype=float), *self.box()))
+        d = np.empty(4)
+        for m in range(4):
+            a, b, c = w[[k for k in range(4) if k != m]]
+            n = np.linalg.norm(np.cross(b - a, c - a))
+            d[m] = (-1) ** m * float(np.dot(a, np.cross(b, c))) / n if n > 0 else 0.0
+        return float(max(d.min(), (-d).min()))  # s = +1 or s = -1; at most one is positive
+
+    def epsilon_from_nlp(self, x) -> float:
+        """ε of an NLP solution ``x = [at; t]`` (``t = ε/κ``): evaluated at its fractions."""
+        return self.epsilon_at(np.asarray(x, dtype=float)[:N_FINGERS])
 
     @property
     def normalized_lines(self) -> tuple[FingerLine, ...]:

@@ -76,7 +76,7 @@ def solve_assignment(fingers: grip.Fingers, solver: str, options=None) -> Assign
     if best is None:
         return Assignment(fingers, "failed", None, None, witnesses[0].orientation, sols[0], tuple(sols))
     s, sol = best
-    return Assignment(fingers, "optimal", sol.x[:4].copy(), fingers.epsilon_from_nlp(sol.x[-1]), s, sol, tuple(sols))
+    return Assignment(fingers, "optimal", sol.x[:4].copy(), fingers.epsilon_from_nlp(sol.x), s, sol, tuple(sols))
 
 
 @dataclass(frozen=True)

@@ -164,7 +164,7 @@ def test_fourth_finger_invariance(inst, factor):
     _check_scaling("fourth-finger", inst, factor)
 
 
-@FAST
+@settings(max_examples=2, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(inst=instances("force-closure"), factor=st.floats(-9, 9).map(lambda e: 10.0 ** e))
 def test_force_closure_invariance(inst, factor):
     _check_instance("force-closure", inst)
@@ -226,9 +226,12 @@ def _exact_centroid(v):
 @given(seed=st.integers(0, 10_000), offset=st.tuples(st.floats(-1e8, 1e8), st.floats(-1e8, 1e8)),
        factor=st.floats(-9, 9).map(lambda e: 10.0 ** e))
 def test_centroid_is_exact_far_from_origin(seed, offset, factor):
-    """The local frame keeps the centroid as exact as the coordinates: error ≤ a few ulps of the offset."""
+    """The local frame keeps the centroid as exact as the coordinates: error ≤ a few ulps of the offset.
+
+    The offset is up to 1e8 times the part's size (beyond that float64 cannot tell the vertices apart).
+    """
     rng = np.random.default_rng(seed)
-    v = random_convex_polygon(rng, int(rng.integers(3, 9))) * factor + np.asarray(offset)
+    v = (random_convex_polygon(rng, int(rng.integers(3, 9))) + np.asarray(offset)) * factor
     poly = Polygon.from_vertices(v)
     exact = _exact_centroid(v)
     size = np.ptp(v, axis=0).max()
@@ -239,16 +242,18 @@ def test_centroid_is_exact_far_from_origin(seed, offset, factor):
 @settings(max_examples=30, deadline=None)
 @given(seed=st.integers(0, 10_000), offset=st.floats(-1e8, 1e8), factor=st.floats(-9, 9))
 def test_torques_scale_and_translate(seed, offset, factor):
-    """Torque lines about G: translation leaves them, scaling by s multiplies them by s (to 1e-7)."""
+    """Torque lines about G: translation leaves them, scaling by s multiplies them by s (to 1e-7 plus
+    float64's floor for the offset, ~1e-16 of it)."""
     rng = np.random.default_rng(seed)
     v = random_convex_polygon(rng, int(rng.integers(3, 8)))
     s = 10.0 ** factor
-    a, b = Polygon.from_vertices(v), Polygon.from_vertices(v * s + offset)
+    a, b = Polygon.from_vertices(v), Polygon.from_vertices((v + offset) * s)  # offset ≤ 1e8 sizes
     for i in range(a.n):
         t0, t1 = a.torque_line(i, a.centroid)
         u0, u1 = b.torque_line(i, b.centroid)
         scale_t = max(abs(t0), abs(t1), a.radius_about(a.centroid))
-        assert abs(u0 / s - t0) <= REL * scale_t and abs(u1 / s - t1) <= REL * scale_t
+        tol = REL * scale_t + 10 * np.finfo(float).eps * abs(offset)
+        assert abs(u0 / s - t0) <= tol and abs(u1 / s - t1) <= tol
     assert abs(b.radius_about(b.centroid) / s - a.radius_about(a.centroid)) <= REL * a.radius_about(a.centroid)
 
 

@@ -74,6 +74,7 @@ def cross_check(fingers: grip.Fingers, a: search.Assignment) -> tuple[Check, dic
 
 
 def _fingers_out(fingers: grip.Fingers, at) -> tuple[Finger, ...]:
+    at = np.clip(np.asarray(at, dtype=float), *fingers.box())  # the NLP may relax bounds by ~1e-8
     w = fingers.wrenches(at)
     beta = grip.equilibrium_forces(w)
     tau = fingers.torques(at)

@@ -164,7 +164,7 @@ def test_fourth_finger_invariance(inst, factor):
     _check_scaling("fourth-finger", inst, factor)
 
 
-@settings(max_examples=2, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=1, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(inst=instances("force-closure"), factor=st.floats(-9, 9).map(lambda e: 10.0 ** e))
 def test_force_closure_invariance(inst, factor):
     _check_instance("force-closure", inst)

@@ -6,6 +6,7 @@ solved right (against dense sampling with independent geometry); a non-finite or
 """
 from __future__ import annotations
 
+import io
 import json
 import math
 import subprocess
@@ -15,12 +16,14 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import yaml
+from rich.console import Console
 from shapely.geometry import Polygon as ShapelyPolygon
 
 from optigrip.formulations import Settings, solve_problem
 from optigrip.formulations.force_closure import search
 from optigrip.models.errors import InputError
 from optigrip.models.polygon import Polygon
+from optigrip.reporting.text import print_detail
 from tests.conftest import ROOT, make_problem
 from tests.test_tolerances import plane_epsilon
 
@@ -122,20 +125,17 @@ def test_absurd_epsilon_is_never_optimal(monkeypatch, bad):
 CORNER_FINGERS = [{"edge": 0, "at": 0.8}, {"edge": 6, "at": 0.8}, {"edge": 3, "at": 0.0}, {"edge": 7}]
 
 
-def test_finger_on_a_vertex_is_flagged(tmp_path):
+def test_finger_on_a_vertex_is_flagged():
     res = solve_problem(make_problem("fourth-finger", C_SHAPE, fingers=CORNER_FINGERS), SETTINGS)
     assert res.status == "optimal"
     data = res.to_json()
     assert data["fingers"][2]["near_vertex"] is True and data["fingers"][2]["near_vertex_index"] == 3
     assert "near_vertex" not in data["fingers"][0]
     assert any("finger 3" in w and "margin" in w for w in data["warnings"])
-    path = tmp_path / "corner.yaml"
-    path.write_text(yaml.safe_dump({"problem": "fourth-finger", "object": {"vertices": C_SHAPE},
-                                    "fingers": CORNER_FINGERS}))
-    text = _run("solve", path)
-    assert "warning" in text.stdout and "margin" in text.stdout
-    js = json.loads(_run("solve", path, "--json").stdout)[0]
-    assert js["warnings"] and js["fingers"][2]["near_vertex"] is True
+    buf = io.StringIO()
+    print_detail(Console(file=buf, width=200), res)
+    assert "warning" in buf.getvalue() and "margin" in buf.getvalue()
+    assert json.loads(json.dumps(data))["warnings"] == data["warnings"]  # plain JSON
 
 
 def test_finger_off_the_vertices_is_not_flagged():

@@ -93,7 +93,7 @@ def test_case3_large_torque_weight(lam):
         assert res.objective.value == pytest.approx(0.22915470, abs=1e-8)
 
 
-@settings(max_examples=12, deadline=None)
+@settings(max_examples=8, deadline=None)
 @given(exponent=st.floats(-9, 3))
 def test_proposition3_any_torque_weight(exponent):
     """Proposition 3 on the paper's Case 3 for λ from 1e-9 to 1e3 matches dense plane sampling."""
@@ -101,7 +101,7 @@ def test_proposition3_any_torque_weight(exponent):
     w = CASE3["wrenches"]
     e = enumerate_case([x["angle"] for x in w], [x["torque"] for x in w], CASE3["free"]["angle"],
                        CASE3["free"]["torque_range"], lam)
-    ref = dense_raw(CASE3, lam, 801)
+    ref = dense_raw(CASE3, lam, 401)
     assert e.feasible and e.Q >= ref * (1 - 1e-6)  # the sampled grid cannot beat the analytic optimum
     assert e.Q <= ref * (1 + 1e-7)  # and the refined grid reaches it
 

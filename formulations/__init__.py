@@ -12,7 +12,7 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 from optigrip.formulations.backend import DEFAULT_SOLVER, check_solver
-from optigrip.formulations.flags import flag_near_vertices
+from optigrip.formulations.flags import flag_near_vertices, refuse_absurd
 from optigrip.models.result import Check, Objective, Result, SolverInfo, objective_for
 from optigrip.models.spec import Problem
 
@@ -49,7 +49,7 @@ def solve_problem(problem: Problem, settings: Settings | None = None) -> Result:
     check_solver(settings.solver)
     module = importlib.import_module(PROBLEM_MODULES[problem.kind])
     result = module.solve(problem, settings)
-    result = flag_near_vertices(problem, replace(result, source=problem.source))
+    result = flag_near_vertices(problem, refuse_absurd(replace(result, source=problem.source)))
     return result.with_expect(problem.spec.expect)
 
 

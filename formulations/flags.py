@@ -1,6 +1,8 @@
-"""Physics flags on a solved result: fingers on a corner, where the edge normal is undefined."""
+"""Physics flags on a solved result: an impossible value is not an optimum, and fingers on a corner
+(where the edge normal is undefined) are flagged."""
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 from optigrip.models.result import Result
@@ -8,6 +10,21 @@ from optigrip.models.spec import Problem
 
 #: A finger closer than this fraction of its edge's length to an end sits on the corner.
 NEAR_VERTEX = 1e-6
+
+
+def refuse_absurd(result: Result) -> Result:
+    """An ``optimal`` result whose value is non-finite or not positive becomes ``failed``.
+
+    Every objective here is positive at an optimum (ε > 0 in force closure, finger forces > 0 to hold
+    a load); anything else is a numerical breakdown, reported with a disagreeing check, never hidden.
+    """
+    v = result.objective.value
+    if result.status != "optimal" or (v is not None and math.isfinite(v) and v > 0):
+        return result
+    check = replace(result.check, agrees=False,
+                    details={**result.check.details, "refused": f"objective value {v!r} is not a finite "
+                                                               "positive number"})
+    return replace(result, status="failed", check=check)
 
 
 def flag_near_vertices(problem: Problem, result: Result) -> Result:

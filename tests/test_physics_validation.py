@@ -20,6 +20,7 @@ from rich.console import Console
 from shapely.geometry import Polygon as ShapelyPolygon
 
 from optigrip.formulations import Settings, solve_problem
+from optigrip.formulations.flags import refuse_absurd
 from optigrip.formulations.force_closure import search
 from optigrip.models.errors import InputError
 from optigrip.models.polygon import Polygon
@@ -119,6 +120,15 @@ def test_absurd_epsilon_is_never_optimal(monkeypatch, bad):
     res = solve_problem(make_problem("fourth-finger", HEXAGON, fingers=HEX_FINGERS), SETTINGS)
     assert res.status == "failed" and not res.check.agrees and res.exit_code == 1
     assert res.to_json()["objective"]["value"] is None
+
+
+def test_refuse_absurd_any_kind():
+    """The generic guard in solve_problem: a non-finite or non-positive optimum becomes failed."""
+    good = solve_problem(make_problem("fourth-finger", HEXAGON, fingers=HEX_FINGERS), SETTINGS)
+    for bad in (math.nan, -math.inf, 0.0):
+        r = refuse_absurd(replace(good, objective=replace(good.objective, value=bad)))
+        assert r.status == "failed" and not r.check.agrees and "refused" in r.check.details
+    assert refuse_absurd(good) is good
 
 
 # --- fingers on corners ---------------------------------------------------------------------------

@@ -20,7 +20,7 @@ def _cross(a, b) -> float:
 
 
 def _ring(points, key: str) -> np.ndarray:
-    """One ring as an (n, 2) float array, checked for shape, finiteness and a closing repeat."""
+    """One ring as an (n, 2) float array, checked for shape, vertex count and finiteness."""
     v = np.array(points, dtype=float)
     if v.ndim != 2 or v.shape[1] != 2:
         raise InputError("expected a list of [x, y] pairs", key=key)

@@ -26,10 +26,10 @@ REL = 1e-7
 FAST = settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 LONG = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
-#: A concave part with two reflex vertices (a T) and one with three (a stepped plate).
+#: A concave part with two reflex vertices (a T) and one with three (a three-pointed star).
 T_SHAPE = [[0.75, 0.0], [3.26, 0.0], [3.26, 1.32], [3.7, 1.32], [3.7, 2.94], [0.0, 2.94], [0.0, 1.32],
            [0.75, 1.32]]
-STEPS = [[0, 0], [4, 0], [4, 1], [3, 1], [3, 2], [2, 2], [2, 3], [0, 3.5]]
+STAR = [[0, 0], [2, 0.8], [4, 0], [2.6, 2], [2, 4], [1.4, 2]]
 
 
 # --- transformations of (vertices, fingers) ----------------------------------------------------------
@@ -195,10 +195,10 @@ def _search_epsilon(verts, margin=0.0):
 
 @pytest.mark.slow
 @settings(max_examples=6, deadline=None)
-@given(data=st.data(), which=st.sampled_from(["T", "steps"]))
+@given(data=st.data(), which=st.sampled_from(["T", "star"]))
 def test_search_invariance_concave(data, which):
     """The whole search (auto λ) on parts with two and three reflex vertices, under every transform."""
-    verts = np.array(T_SHAPE if which == "T" else STEPS, dtype=float)
+    verts = np.array(T_SHAPE if which == "T" else STAR, dtype=float)
     assert len(Polygon.from_vertices(verts).reflex_vertices) == (2 if which == "T" else 3)
     base = _search_epsilon(verts)
     for name, t, offset in _transforms(data.draw, len(verts), with_permutation=False):

@@ -12,6 +12,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
+from optigrip.formulations.flags import flag_near_vertices, refuse_absurd
 from optigrip.models import registry
 from optigrip.models.result import Check, Objective, Result, SolverInfo
 from optigrip.models.spec import Problem
@@ -56,7 +57,7 @@ def solve_problem(problem: Problem, settings: Settings | None = None) -> Result:
     settings = settings or Settings.for_problem(problem)
     check_solver(settings.solver)
     result = family_module(problem.kind).solve(problem, settings)
-    result = replace(result, source=problem.source)
+    result = flag_near_vertices(problem, refuse_absurd(replace(result, source=problem.source)))
     return result.with_expect(problem.spec.expect)
 
 

@@ -191,6 +191,12 @@ def object_geometry(spec: BaseProblemSpec) -> tuple[Polygon, np.ndarray]:
     poly = Polygon.from_vertices(spec.object.vertices)
     center = poly.centroid if spec.object.center_of_mass is None else np.array(spec.object.center_of_mass)
     center.setflags(write=False)
+    if not poly.hull_contains(center):
+        # G outside the hull of the outline cannot be held by fingers on it (no force closure, no
+        # equilibrium of the weight); inside the hull but outside a concave part is fine
+        raise InputError(f"the centre of mass {center.tolist()} lies outside the convex hull of the outline; "
+                         "give a point inside the hull of object.vertices (or omit it for the area centroid)",
+                         key="object.center_of_mass")
     return poly, center
 
 

@@ -11,7 +11,7 @@ from optigrip.models.errors import InputError
 from optigrip.models.polygon import Polygon
 from optigrip.models.registry import Family, register
 from optigrip.models.spec import (BaseProblemSpec, Int, Num, ObjectSpec, SpecModel, check_edge_room, check_index,
-                                  check_positive, object_geometry)
+                                  object_geometry)
 
 
 class FingerSpec(SpecModel):
@@ -34,7 +34,7 @@ class ForceClosureSpec(BaseProblemSpec):
 
     problem: Literal["force-closure"]
     object: ObjectSpec | None = None
-    torque_weight: Num = 1.0
+    torque_weight: Num | Literal["auto"] = "auto"
     fingers: tuple[FingerSpec, ...] | None = None
     margin: Num = 0.0
 
@@ -44,7 +44,7 @@ class FourthFingerSpec(BaseProblemSpec):
 
     problem: Literal["fourth-finger"]
     object: ObjectSpec | None = None
-    torque_weight: Num = 1.0
+    torque_weight: Num | Literal["auto"] = "auto"
     fingers: tuple[FingerSpec, ...] | None = None
     margin: Num = 0.0
     wrenches: tuple[WrenchSpec, ...] | None = None
@@ -87,7 +87,9 @@ def _check_raw(spec: FourthFingerSpec, data: dict) -> None:
 
 def validate(spec: ForceClosureSpec | FourthFingerSpec, data: dict) -> tuple[Polygon | None, np.ndarray | None]:
     """Meaning pass: positive λ; the raw wrench form, or a polygon with four fingers on valid edges."""
-    check_positive(spec, data, "torque_weight")
+    if spec.torque_weight != "auto" and spec.torque_weight <= 0:
+        raise InputError(f"must be > 0 or 'auto' (1/ρ, ρ the largest distance from G to a vertex); "
+                         f"got {spec.torque_weight}", key="torque_weight")
     if spec.problem == "fourth-finger" and ("wrenches" in data or "free" in data):
         _check_raw(spec, data)
         return None, None

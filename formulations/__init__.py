@@ -49,6 +49,8 @@ def solve_problem(problem: Problem, settings: Settings | None = None) -> Result:
     module = importlib.import_module(PROBLEM_MODULES[problem.kind])
     result = module.solve(problem, settings)
     result = replace(result, source=problem.source)
+    if problem.outline is not None:  # issue 11: how the outline was read (counts, units, tolerances)
+        result = replace(result, extra={**result.extra, "outline": problem.outline})
     return result.with_expect(problem.spec.expect)
 
 

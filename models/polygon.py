@@ -28,10 +28,15 @@ class Polygon:
     """
 
     vertices: np.ndarray
+    # holes (issue 11, minimal): open rings inside the outline; they move the centroid, fingers never touch them
+    holes: tuple[np.ndarray, ...] = ()
 
     @classmethod
-    def from_vertices(cls, vertices) -> Polygon:
-        """Validate and build; raises :class:`InputError` (key ``object.vertices``) when not simple."""
+    def from_vertices(cls, vertices, holes=()) -> Polygon:
+        """Validate and build; raises :class:`InputError` (key ``object.vertices``) when not simple.
+
+        ``holes`` (open rings, already checked to lie inside) count for :attr:`centroid` only.
+        """
         v = np.array(vertices, dtype=float)
         key = "object.vertices"
         if v.ndim != 2 or v.shape[1] != 2:
@@ -60,7 +65,10 @@ class Polygon:
             raise InputError(f"the polygon is degenerate ({reason}); it must bound a region of non-zero "
                              "area", key=key)
         v.setflags(write=False)
-        return cls(v)
+        rings = tuple(np.array(h, dtype=float) for h in holes)
+        for h in rings:
+            h.setflags(write=False)
+        return cls(v, rings)
 
     # --- basic geometry -------------------------------------------------------------------------
     @property
@@ -83,7 +91,10 @@ class Polygon:
 
     @cached_property
     def centroid(self) -> np.ndarray:
-        """Area centroid (the default centre of mass)."""
+        """Area centroid (the default centre of mass), holes removed."""
+        if self.holes:
+            c = ShapelyPolygon(self.vertices, [h for h in self.holes]).centroid
+            return np.array([c.x, c.y])
         x, y = self.vertices[:, 0], self.vertices[:, 1]
         xn, yn = np.roll(x, -1), np.roll(y, -1)
         c = x * yn - xn * y

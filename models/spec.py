@@ -28,9 +28,42 @@ class _Model(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
+# --- object: the part's outline (issue 11; readers in models/outlines) --------------------------
 class ObjectSpec(_Model):
-    vertices: tuple[Point, ...]
+    """The part: exactly one of ``vertices`` (open or closed ring), ``wkt``, ``geojson`` or ``file``
+    (.dxf, .svg, .wkt, .geojson), with the unit, flattening and simplification tolerances."""
+
+    vertices: tuple[tuple[Num, Num], ...] | None = None
+    holes: tuple[tuple[Point, ...], ...] | None = None
+    wkt: str | None = None
+    geojson: dict[str, Any] | str | None = None
+    file: str | None = None
+    units: str | None = None
+    tolerance: Num | None = None
+    simplify: Num | None = None
+    layer: str | None = None
+    id: str | None = None
     center_of_mass: Point | None = None
+
+
+def object_geometry(obj: ObjectSpec, source: str) -> tuple[Polygon, np.ndarray, dict]:
+    """The polygon (holes included), the centre of mass and the outline report of an object block;
+    relative file paths are read from the folder of ``source`` (the working folder for stdin)."""
+    from optigrip.models.outlines import read_outline
+
+    base = Path(source).parent if source and not source.startswith("<") else Path.cwd()
+    outline = read_outline(obj, base)
+    try:
+        poly = Polygon.from_vertices(outline.exterior, holes=outline.holes)
+    except InputError as err:
+        if obj.vertices is not None:
+            raise
+        key = "object.file" if obj.file is not None else ("object.wkt" if obj.wkt is not None else "object.geojson")
+        raise InputError(f"the outline read ({outline.report['vertices']} vertices): {err.message}", key=key) from None
+    center = poly.centroid if obj.center_of_mass is None else np.array(obj.center_of_mass)
+    center.setflags(write=False)
+    return poly, center, outline.report
+# --- end of object ---------------------------------------------------------------------------------
 
 
 class ContactSpec(_Model):
@@ -103,6 +136,7 @@ class Problem:
     source: str
     polygon: Polygon | None
     center: np.ndarray | None
+    outline: dict | None = None  # what reading the object did (models/outlines), reported in results
 
     @property
     def name(self) -> str:
@@ -244,7 +278,7 @@ def _check_fingers(spec: ProblemSpec, poly: Polygon) -> None:
                              "fixed; for other mixes use problem: force-closure", key="fingers")
 
 
-def _check_meaning(spec: ProblemSpec, data: dict) -> tuple[Polygon | None, np.ndarray | None]:
+def _check_meaning(spec: ProblemSpec, data: dict, source: str = "<string>"):
     kind = spec.problem
     for key in ("friction", "weight", "torque_weight"):
         _positive(spec, data, key)
@@ -267,13 +301,11 @@ def _check_meaning(spec: ProblemSpec, data: dict) -> tuple[Polygon | None, np.nd
         lo, hi = spec.free.torque_range
         if not lo < hi:
             raise InputError(f"must be increasing [min, max], got [{lo}, {hi}]", key="free.torque_range")
-        return None, None
+        return None, None, None
 
     if spec.object is None:
         raise InputError(f"missing; problem {kind!r} needs an object with vertices", key="object")
-    poly = Polygon.from_vertices(spec.object.vertices)
-    center = poly.centroid if spec.object.center_of_mass is None else np.array(spec.object.center_of_mass)
-    center.setflags(write=False)
+    poly, center, outline = object_geometry(spec.object, source)
 
     if kind == "prehension" and spec.contacts is not None:
         _check_contacts(spec, poly)
@@ -291,7 +323,7 @@ def _check_meaning(spec: ProblemSpec, data: dict) -> tuple[Polygon | None, np.nd
                              key="fingers")
         if spec.fingers is not None:
             _check_fingers(spec, poly)
-    return poly, center
+    return poly, center, outline
 
 
 # --- entry points --------------------------------------------------------------------------------
@@ -308,10 +340,10 @@ def parse_problem(data: Any, source: str = "<string>") -> Problem:
             spec = ProblemSpec.model_validate(data)
         except ValidationError as exc:
             raise _type_error(exc) from None
-        polygon, center = _check_meaning(spec, data)
+        polygon, center, outline = _check_meaning(spec, data, source)
     except InputError as err:
         raise err.located(file=source) from None
-    return Problem(spec=spec, source=source, polygon=polygon, center=center)
+    return Problem(spec=spec, source=source, polygon=polygon, center=center, outline=outline)
 
 
 def load_problem(path: str | Path) -> Problem:

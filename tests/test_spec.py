@@ -200,7 +200,6 @@ def test_document_must_be_a_mapping(tmp_path, capsys):
     ([[0, 0], [1, 0]], "at least 3 vertices"),
     ([[0, 0], [1, 0], [1, 0], [0, 1]], "zero-length edge"),
     ([[0, 0], [2, 0], [1, 1], [2, 2], [0, 2], [1, 1]], "repeated vertex"),
-    ([[0, 0], [1, 0], [0, 1], [0, 0]], "repeats the first"),
     ([[0, 0], [1, 0], [2, 0]], "not simple"),
     ([[0, 0], [1, 0], [float("inf"), 1]], "finite"),
 ])

@@ -1,0 +1,177 @@
+"""Part outlines from what real tools produce: vertex lists, WKT, GeoJSON, DXF and SVG drawings.
+
+:func:`read_outline` turns the ``object:`` block of a problem (already type-checked) into an
+:class:`Outline`: the exterior ring (open, in the order read), the holes, the unit, and a record of
+every change made on the way (closing repeat dropped, curves flattened, simplification), so that the
+user's outline is never changed silently.  The DXF and SVG readers import ezdxf and svgpathtools only
+when such a file is read.
+
+Every failure is an :class:`~optigrip.models.errors.InputError` naming the key (``object.file``,
+``object.wkt``, …) and what is allowed; the caller adds the problem file.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from optigrip.models.errors import InputError
+from optigrip.models.outlines.rings import (
+    Loop,
+    check_holes,
+    drop_closing_repeat,
+    simplify_rings,
+    split_outer_holes,
+)
+
+#: Units of length a problem may state; geometry stays in this unit, the unit is only recorded.
+UNITS = ("mm", "cm", "m", "in")
+#: Default chordal tolerance of curve flattening, relative to the largest side of the part's bounding box.
+DEFAULT_RELATIVE_TOLERANCE = 1e-3
+FILE_FORMATS = {".dxf": "dxf", ".svg": "svg", ".wkt": "wkt", ".geojson": "geojson", ".json": "geojson"}
+
+
+@dataclass(frozen=True, eq=False)
+class Outline:
+    """A part outline ready for :meth:`Polygon.from_vertices`: exterior ring, holes and what was done.
+
+    Attributes
+    ----------
+    exterior : ndarray (n, 2)
+        Open ring (no closing repeat), in the order read; edge ``i`` runs from vertex ``i`` to ``i + 1``.
+    holes : tuple of ndarray
+        Open rings of the holes (they move the centre of mass; fingers never touch them).
+    report : dict
+        JSON-ready record: format, file, units, tolerance, vertex counts read / flattened / final.
+    """
+
+    exterior: np.ndarray
+    holes: tuple[np.ndarray, ...] = ()
+    report: dict[str, Any] = field(default_factory=dict)
+
+
+def resolve_file(name: str, base_dir: Path) -> Path:
+    """``name`` as a path, relative ones against the problem file's folder; must exist."""
+    path = Path(name).expanduser()
+    if not path.is_absolute():
+        path = base_dir / path
+    if not path.is_file():
+        raise InputError(f"no such file {str(path)!r} (relative paths are read from the problem file's folder, "
+                         f"{str(base_dir)!r})", key="object.file")
+    return path
+
+
+def read_outline(obj, base_dir: Path | str = ".") -> Outline:
+    """Read the outline an ``ObjectSpec`` describes.
+
+    Parameters
+    ----------
+    obj : ObjectSpec
+        The type-checked ``object:`` block (exactly one of vertices, wkt, geojson, file).
+    base_dir : path
+        Folder that relative ``file:`` paths are read from (the problem file's folder).
+    """
+    given = [k for k in ("vertices", "wkt", "geojson", "file") if getattr(obj, k) is not None]
+    if len(given) != 1:
+        what = "none of them" if not given else ", ".join(given)
+        raise InputError(f"give exactly one of vertices, wkt, geojson or file (got {what})", key="object")
+    source = given[0]
+    if obj.units is not None and obj.units not in UNITS:
+        raise InputError(f"unknown unit {obj.units!r}; allowed: {', '.join(UNITS)}", key="object.units")
+    for key in ("tolerance", "simplify"):
+        value = getattr(obj, key)
+        if value is not None and not value > 0:
+            raise InputError(f"must be a length > 0 in the part's unit (got {value})", key=f"object.{key}")
+    if obj.holes is not None and source != "vertices":
+        raise InputError(f"'holes' goes with 'vertices'; {source} states its own holes", key="object.holes")
+    for key, fmt in (("layer", "dxf"), ("id", "svg")):
+        if getattr(obj, key) is not None and _file_format(obj) != fmt:
+            raise InputError(f"'{key}' selects an entity of a .{fmt} file only", key=f"object.{key}")
+    if obj.tolerance is not None and _file_format(obj) not in ("dxf", "svg"):
+        raise InputError("'tolerance' is the chordal tolerance of curve flattening, for .dxf and .svg files "
+                         "only; use 'simplify' to thin a polygon", key="object.tolerance")
+
+    file_units = None
+    report: dict[str, Any] = {"format": source, "file": None}
+    if source == "vertices":
+        outer = _plain_loop(obj.vertices, "object.vertices")
+        holes = [_plain_loop(h, f"object.holes[{i}]") for i, h in enumerate(obj.holes or ())]
+        key = "object.vertices"
+    elif source in ("wkt", "geojson"):
+        from optigrip.models.outlines.text import read_geojson, read_wkt
+
+        key = f"object.{source}"
+        outer, holes = (read_wkt if source == "wkt" else read_geojson)(getattr(obj, source), key)
+    else:
+        key = "object.file"
+        path = resolve_file(obj.file, Path(base_dir))
+        fmt = _file_format(obj)
+        report.update(format=fmt, file=str(path))
+        if fmt in ("wkt", "geojson"):
+            from optigrip.models.outlines.text import read_geojson, read_wkt
+
+            outer, holes = (read_wkt if fmt == "wkt" else read_geojson)(_read_text(path), key, str(path))
+        else:
+            reader = _dxf_reader() if fmt == "dxf" else _svg_reader()
+            loops, info = reader(path, obj.tolerance, DEFAULT_RELATIVE_TOLERANCE,
+                                 obj.layer if fmt == "dxf" else obj.id)
+            file_units = info.pop("file_units", None)
+            report.update(info)
+            outer, holes = split_outer_holes(loops, key, str(path))
+    check_holes(outer, holes, key)
+    units = obj.units or file_units
+    report["units"] = units
+    if file_units is not None and obj.units is not None and file_units != obj.units:
+        report["file_units"] = file_units
+        report["note"] = (f"the file declares {file_units}; object.units says {obj.units}: coordinates are "
+                          f"taken as {obj.units}, unscaled")
+    exterior, dropped = drop_closing_repeat(outer.points)
+    hole_rings = [drop_closing_repeat(h.points)[0] for h in holes]
+    report.update(vertices_read=outer.read, closing_repeat_dropped=dropped)
+    if report["format"] in ("dxf", "svg"):
+        report["vertices_flattened"] = len(exterior)
+    if obj.simplify is not None:
+        exterior, hole_rings = simplify_rings(exterior, hole_rings, obj.simplify)
+        report["simplify"] = obj.simplify
+    report.update(vertices=len(exterior), holes=len(hole_rings), hole_vertices=int(sum(len(h) for h in hole_rings)))
+    for arr in (exterior, *hole_rings):
+        arr.setflags(write=False)
+    return Outline(exterior, tuple(hole_rings), report)
+
+
+def _file_format(obj) -> str | None:
+    if obj.file is None:
+        return None
+    suffix = Path(obj.file).suffix.lower()
+    if suffix not in FILE_FORMATS:
+        raise InputError(f"unknown outline file type {suffix or '(none)'!r}; allowed: .dxf, .svg, .wkt, .geojson "
+                         "(or .json holding GeoJSON)", key="object.file")
+    return FILE_FORMATS[suffix]
+
+
+def _read_text(path: Path) -> str:
+    try:
+        return path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read {str(path)!r} ({type(exc).__name__}: {exc})", key="object.file") from None
+
+
+def _plain_loop(points, key: str) -> Loop:
+    v = np.array(points, dtype=float)
+    if v.ndim != 2 or v.shape[1] != 2:
+        raise InputError("expected a list of [x, y] pairs", key=key)
+    return Loop(v, read=len(v), label=key)
+
+
+def _dxf_reader():
+    from optigrip.models.outlines.dxf import read_dxf
+
+    return read_dxf
+
+
+def _svg_reader():
+    from optigrip.models.outlines.svg import read_svg
+
+    return read_svg

@@ -1,0 +1,17 @@
+# A 120 mm L-bracket read from an SVG drawing: a path with an arc (A) for the filleted inner corner
+# and a <circle> hole (y turned up: y = 80 - y_svg). Regenerate the drawing with
+# `python problems/make_l_bracket.py`.
+# expect: from an independent route (`python problems/make_l_bracket.py --reference`): the part given as plain
+# vertices, the fillet cut into 4 chords by the sagitta rule for the chordal tolerance 0.12 mm (the default,
+# 1e-3 x part size), the centre of mass in closed form with the true circular hole, (43.7566, 22.9522) mm,
+# gives 2.57908. The tolerance 2e-3 covers the flattened hole moving G by about 0.02 mm.
+# The optimum holds a reflex chord vertex of the fillet, so the value depends on the flattening tolerance
+# (18 chords give 2.6214): state object.tolerance when it matters.
+name: l-bracket-svg
+problem: prehension
+object:
+  file: l-bracket.svg
+  units: mm
+friction: 0.5
+weight: 1.0
+expect: {value: 2.57908, tolerance: 2.0e-3}

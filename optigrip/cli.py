@@ -110,9 +110,9 @@ def cmd_solve(args) -> int:
         except InputError as err:
             _err(str(err))
             return 2
-    from optigrip.reporting.batch import solve_many
-
-    outcomes = solve_many(paths, args.solver, args.top, workers=args.workers, exhaustive=args.exhaustive)
+    outcomes = _solve_outcomes(args, paths)  # issue 11: stdin, executors, --out/--resume/--timeout
+    if outcomes is None:
+        return 2
     results, errors = _split(outcomes)
     for _, message in errors:
         _err(message)
@@ -127,10 +127,65 @@ def cmd_solve(args) -> int:
             print_detail(out, r)
         if len(outcomes) > 1:
             out.print(summary_table(results, errors))
-    if args.plot and results:
+    if args.plot and results and paths == ["-"]:
+        _plot_stdin(args.plot, results[0])
+    elif args.plot and results:
         written = write_plots(args.plot, results)
         Console(stderr=True).print("plots: " + ", ".join(str(p) for p in written), highlight=False)
     return exit_code(results, errors)
+
+
+# --- solve: stdin, executors, JSON-lines output (issue 11) ------------------------------------------
+_STDIN_PROBLEM = {}
+
+
+def _solve_outcomes(args, paths):
+    """Outcomes of ``solve``: ``-`` reads one problem from stdin; --executor/--out/--resume/--timeout go
+    through :mod:`optigrip.executors`; otherwise the plain batch.  None after an input error."""
+    if "-" in paths:
+        if paths != ["-"]:
+            _err("'-' (a problem on stdin) must be the only file given")
+            return None
+        from optigrip.executors import solve_text
+
+        outcome, problem = solve_text(sys.stdin.read(), args.solver, args.top, args.exhaustive)
+        _STDIN_PROBLEM["problem"] = problem
+        return [outcome]
+    if args.executor == "local" and not (args.out or args.resume or args.timeout or args.scheduler):
+        from optigrip.reporting.batch import solve_many
+
+        return solve_many(paths, args.solver, args.top, workers=args.workers, exhaustive=args.exhaustive)
+    from optigrip.executors import run_batch
+
+    try:
+        run = run_batch(paths, executor=args.executor, workers=args.workers, scheduler=args.scheduler,
+                        out=args.out, resume=args.resume, timeout=args.timeout, solver=args.solver,
+                        top=args.top, exhaustive=args.exhaustive)
+    except InputError as err:
+        _err(str(err))
+        return None
+    if run.skipped:
+        print(f"optigrip: skipped {len(run.skipped)} file(s) already in {args.out}", file=sys.stderr)
+    return list(run.outcomes)
+
+
+def _plot_stdin(pattern: str, result) -> None:
+    from optigrip.reporting import plot
+
+    path = plot.save(_STDIN_PROBLEM["problem"], result, plot.path_for(pattern, result.name, many=False))
+    Console(stderr=True).print(f"plots: {path}", highlight=False)
+
+
+def _add_batch_options(p) -> None:
+    p.add_argument("--executor", choices=("local", "dask"), default="local",
+                   help="local: a process pool of --workers (default); dask: Dask distributed (--scheduler)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler, e.g. tcp://host:8786 (default: a "
+                   "LocalCluster of --workers processes)")
+    p.add_argument("--out", metavar="FILE.jsonl", help="append one JSON row per problem as it finishes (flushed)")
+    p.add_argument("--resume", action="store_true", help="skip the files that --out already has a row for")
+    p.add_argument("--timeout", type=float, metavar="SECONDS",
+                   help="stop a problem after SECONDS; it becomes that problem's failed row")
+# --- end of issue 11 --------------------------------------------------------------------------------
 
 
 def cmd_check(args) -> int:
@@ -234,7 +289,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="optigrip", description="Optimal finger placements on planar polygons.")
     sub = parser.add_subparsers(dest="command")
     p = sub.add_parser("solve", help="solve problem files (YAML) and cross-check the answers")
-    p.add_argument("files", nargs="+", help="problem files, or directories of them")
+    p.add_argument("files", nargs="+", help="problem files, or directories of them; '-' reads one from stdin")
     p.add_argument("--json", action="store_true", help="print one JSON array on stdout and nothing else there")
     p.add_argument("--solver", help="NLP plugin (overrides the files' solver.name), e.g. ipopt, sqpmethod")
     p.add_argument("--top", type=_positive, default=5, help="runners-up to rank in a search (default 5)")
@@ -242,6 +297,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "each goes to PATH's stem + '-' + problem name + suffix, e.g. out-l-plate.png")
     p.add_argument("--workers", type=_positive, default=1, help="solve files in N processes (default 1)")
     p.add_argument("--exhaustive", action="store_true", help="searches: solve every candidate, no bound pruning")
+    _add_batch_options(p)
     p.set_defaults(func=cmd_solve)
 
     p = sub.add_parser("compare", help="solver comparison report: every solver against the reference")

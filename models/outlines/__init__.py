@@ -106,8 +106,8 @@ def read_outline(obj, base_dir: Path | str = ".") -> Outline:
         outer, holes = (read_wkt if source == "wkt" else read_geojson)(getattr(obj, source), key)
     else:
         key = "object.file"
-        path = resolve_file(obj.file, Path(base_dir))
         fmt = _file_format(obj)
+        path = resolve_file(obj.file, Path(base_dir))
         report.update(format=fmt, file=str(path))
         if fmt in ("wkt", "geojson"):
             from optigrip.models.outlines.text import read_geojson, read_wkt

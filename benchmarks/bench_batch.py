@@ -25,13 +25,13 @@ KINDS = ({"problem": "prehension", "friction": 0.5}, {"problem": "semiclosure"})
 
 
 def write_catalog(folder: Path, parts: int, seed: int = 11) -> list[str]:
-    """``parts`` random convex quadrilaterals (half prehension, half semiclosure), some as closed WKT rings."""
+    """``parts`` random triangles (half prehension, half semiclosure; every third as a closed WKT ring)."""
     rng = np.random.default_rng(seed)
     paths = []
     for i in range(parts):
-        ang = np.sort(rng.uniform(0, 2 * math.pi, 4))
-        while np.diff(np.r_[ang, ang[0] + 2 * math.pi]).max() >= 0.9 * math.pi:
-            ang = np.sort(rng.uniform(0, 2 * math.pi, 4))
+        ang = np.sort(rng.uniform(0, 2 * math.pi, 3))
+        while np.diff(np.r_[ang, ang[0] + 2 * math.pi]).max() >= 0.8 * math.pi:
+            ang = np.sort(rng.uniform(0, 2 * math.pi, 3))
         r = rng.uniform(20, 120)  # mm-sized parts
         v = np.c_[r * np.cos(ang), r * np.sin(ang)]
         kind = KINDS[i % 2]

@@ -36,7 +36,7 @@ class ObjectSpec(_Model):
     vertices: tuple[tuple[Num, Num], ...] | None = None
     holes: tuple[tuple[Point, ...], ...] | None = None
     wkt: str | None = None
-    geojson: dict[str, Any] | str | None = None
+    geojson: Any = None  # mapping or JSON text; checked by the reader (models/outlines/text.py)
     file: str | None = None
     units: str | None = None
     tolerance: Num | None = None

@@ -9,6 +9,7 @@ that skips the files already there.  Dask is imported only when ``executor="dask
 from __future__ import annotations
 
 import json
+import logging
 import multiprocessing as mp
 import os
 from collections.abc import Callable, Iterable, Sequence
@@ -165,7 +166,7 @@ def _dask(paths, args, workers, timeout, solver, task, scheduler, processes) -> 
             cluster, client = None, Client(scheduler, timeout="20s")
         else:
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=processes,
-                                   dashboard_address=None)
+                                   dashboard_address=None, silence_logs=logging.ERROR)
             client = Client(cluster)
     try:
         futures = {client.submit(run_guarded, task, p, args, timeout, solver, pure=False): p for p in paths}

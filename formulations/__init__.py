@@ -58,6 +58,8 @@ def solve_problem(problem: Problem, settings: Settings | None = None) -> Result:
     check_solver(settings.solver)
     result = family_module(problem.kind).solve(problem, settings)
     result = flag_near_vertices(problem, refuse_absurd(replace(result, source=problem.source)))
+    if problem.outline is not None:  # how the outline was read (vertex counts, units, tolerances)
+        result = replace(result, extra={**result.extra, "outline": problem.outline})
     return result.with_expect(problem.spec.expect)
 
 

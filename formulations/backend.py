@@ -11,7 +11,6 @@ from typing import Any
 
 import casadi as ca
 import numpy as np
-
 from optigrip.formulations.epigraph import SymbolicNLP
 from optigrip.models.errors import InputError
 

@@ -11,9 +11,8 @@ from typing import Any
 
 import casadi as ca
 import numpy as np
-from scipy.optimize import Bounds, minimize
-
 from optigrip.formulations.epigraph import SymbolicNLP
+from scipy.optimize import Bounds, minimize
 
 
 class SlsqpFunction:

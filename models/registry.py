@@ -41,8 +41,9 @@ class Family:
         Module exposing ``solve(problem, settings) -> Result`` and ``nlps(problem)`` (the compiled
         structures, for ``optigrip compile``); imported on first use.
     validate
-        The meaning pass: ``validate(spec, data) -> (polygon or None, centre or None)``, raising
-        :class:`InputError` for input that is well-typed but means nothing.
+        The meaning pass: ``validate(spec, data, geometry) -> geometry or None``, given the part already
+        read and validated (:class:`~optigrip.models.spec.Geometry`, or None when the spec has no
+        ``object``), raising :class:`InputError` for input that is well-typed but means nothing.
     searches
         Kind -> the YAML keys of a whole-polygon search on that kind (benchmarks generate such problems).
     plot
@@ -55,7 +56,7 @@ class Family:
     kinds: Mapping[str, type]
     objectives: Mapping[tuple[str, str | None], tuple[str, str]]
     module: str
-    validate: Callable[[Any, dict], tuple[Any, Any]]
+    validate: Callable[[Any, dict, Any], Any]
     searches: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
     plot: str | None = None
     bench: str | None = None

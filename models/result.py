@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+
 def objective_for(kind: str, objective: str | None = None) -> tuple[str, str]:
     """(name, sense) of the objective of a problem kind, as its family declares it."""
     from optigrip.models.registry import objective_for as lookup

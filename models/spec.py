@@ -11,12 +11,11 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Union, get_args
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError
-
 from optigrip.models import registry
 from optigrip.models.errors import InputError
 from optigrip.models.polygon import Polygon
 from optigrip.models.yamlio import load_yaml_file
+from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError
 
 Num = Annotated[float, Strict(), Field(allow_inf_nan=False)]
 Int = Annotated[int, Strict()]
@@ -30,7 +29,19 @@ class SpecModel(BaseModel):
 
 
 class ObjectSpec(SpecModel):
-    vertices: tuple[Point, ...]
+    """The part: exactly one of ``vertices`` (open or closed ring), ``wkt``, ``geojson`` or ``file``
+    (.dxf, .svg, .wkt, .geojson), with the unit, flattening and simplification tolerances."""
+
+    vertices: tuple[tuple[Num, Num], ...] | None = None
+    holes: tuple[tuple[Point, ...], ...] | None = None
+    wkt: str | None = None
+    geojson: Any = None  # mapping or JSON text; checked by the reader (models/outlines/text.py)
+    file: str | None = None
+    units: str | None = None
+    tolerance: Num | None = None
+    simplify: Num | None = None
+    layer: str | None = None
+    id: str | None = None
     center_of_mass: Point | None = None
 
 
@@ -55,6 +66,17 @@ class BaseProblemSpec(SpecModel):
 
 
 @dataclass(frozen=True, eq=False)
+class Geometry:
+    """The part as read and validated: polygon (holes included), centre of mass, and the outline report
+    (how many vertices were read, flattened, simplified; units) — nothing of the user's outline is changed
+    silently."""
+
+    polygon: Polygon
+    center: np.ndarray
+    outline: dict | None = None
+
+
+@dataclass(frozen=True, eq=False)
 class Problem:
     """A validated problem: the spec as given plus the geometry derived from it."""
 
@@ -62,6 +84,8 @@ class Problem:
     source: str
     polygon: Polygon | None
     center: np.ndarray | None
+    outline: dict | None = None  # what reading the object did (models/outlines), reported in results
+    outline: dict | None = None  # what reading the object did (models/outlines), reported in results
 
     @property
     def name(self) -> str:
@@ -184,20 +208,38 @@ def check_common(spec: BaseProblemSpec, data: dict) -> None:
         raise InputError("give 'value' (with optional 'tolerance') or 'status'", key="expect")
 
 
-def object_geometry(spec: BaseProblemSpec) -> tuple[Polygon, np.ndarray]:
-    """The validated polygon and centre of mass (given, or the area centroid) of ``spec.object``."""
-    if spec.object is None:
-        raise InputError(f"missing; problem {spec.problem!r} needs an object with vertices", key="object")
-    poly = Polygon.from_vertices(spec.object.vertices)
-    center = poly.centroid if spec.object.center_of_mass is None else np.array(spec.object.center_of_mass)
+def object_geometry(obj: ObjectSpec, source: str) -> Geometry:
+    """Read and validate an ``object`` block: the outline (any of its forms), the centre of mass (given,
+    or the area centroid, holes subtracted), which must lie in the outline's convex hull. Relative file
+    paths are read from the folder of ``source`` (the working folder for stdin)."""
+    from optigrip.models.outlines import read_outline
+
+    base = Path(source).parent if source and not source.startswith("<") else Path.cwd()
+    outline = read_outline(obj, base)
+    try:
+        poly = Polygon.from_vertices(outline.exterior, holes=outline.holes)
+    except InputError as err:
+        if obj.vertices is not None:
+            raise
+        key = "object.file" if obj.file is not None else ("object.wkt" if obj.wkt is not None else "object.geojson")
+        raise InputError(f"the outline read ({outline.report['vertices']} vertices): {err.message}", key=key) from None
+    center = poly.centroid if obj.center_of_mass is None else np.array(obj.center_of_mass)
     center.setflags(write=False)
     if not poly.hull_contains(center):
         # G outside the hull of the outline cannot be held by fingers on it (no force closure, no
         # equilibrium of the weight); inside the hull but outside a concave part is fine
         raise InputError(f"the centre of mass {center.tolist()} lies outside the convex hull of the outline; "
-                         "give a point inside the hull of object.vertices (or omit it for the area centroid)",
+                         "give a point inside the hull of the outline (or omit it for the area centroid)",
                          key="object.center_of_mass")
-    return poly, center
+    return Geometry(poly, center, outline.report)
+
+
+def require_object(spec: BaseProblemSpec, geometry: Geometry | None) -> Geometry:
+    """The geometry of a kind that needs a part; a missing ``object`` is an input error."""
+    if geometry is None:
+        raise InputError(f"missing; problem {spec.problem!r} needs an object (vertices, wkt, geojson or file)",
+                         key="object")
+    return geometry
 
 
 # --- entry points --------------------------------------------------------------------------------
@@ -215,10 +257,15 @@ def parse_problem(data: Any, source: str = "<string>") -> Problem:
         except ValidationError as exc:
             raise _type_error(exc) from None
         check_common(spec, data)
-        polygon, center = registry.family_for(spec.problem).validate(spec, data)
+        obj = getattr(spec, "object", None)
+        geometry = None if obj is None else object_geometry(obj, source)
+        geometry = registry.family_for(spec.problem).validate(spec, data, geometry)
     except InputError as err:
         raise err.located(file=source) from None
-    return Problem(spec=spec, source=source, polygon=polygon, center=center)
+    if geometry is None:
+        return Problem(spec=spec, source=source, polygon=None, center=None)
+    return Problem(spec=spec, source=source, polygon=geometry.polygon, center=geometry.center,
+                   outline=geometry.outline)
 
 
 def load_problem(path: str | Path) -> Problem:

@@ -5,7 +5,6 @@ import re
 from pathlib import Path
 
 import yaml
-
 from optigrip.models.errors import InputError
 
 

@@ -1,16 +1,15 @@
 """The family registry owns every kind-specific fact; a family added from outside is solved end to end."""
 from __future__ import annotations
 
-
 from typing import Literal
 
 import pytest
-
 from optigrip.formulations import solve_problem
 from optigrip.models import registry
 from optigrip.models.errors import InputError
 from optigrip.models.result import Check, Objective, Result, SolverInfo
-from optigrip.models.spec import BaseProblemSpec, Num, ObjectSpec, object_geometry, parse_problem
+from optigrip.models.spec import BaseProblemSpec, Num, ObjectSpec, parse_problem, require_object
+
 from tests.conftest import TRIANGLE
 
 
@@ -33,8 +32,8 @@ class _AreaSpec(BaseProblemSpec):
     scale: Num = 1.0
 
 
-def _validate(spec, data):
-    return object_geometry(spec)
+def _validate(spec, data, geometry):
+    return require_object(spec, geometry)
 
 
 def _solve(problem, settings):

@@ -9,7 +9,6 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
-
 from optigrip.formulations.backend import Instance
 from optigrip.formulations.epigraph import SymbolicNLP
 from optigrip.formulations.force_closure import grip, search

@@ -12,7 +12,6 @@ from dataclasses import dataclass
 
 import cvxpy as cp
 import numpy as np
-
 from optigrip.formulations.force_closure.verify import epsilon_qhull
 
 

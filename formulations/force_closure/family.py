@@ -4,14 +4,21 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-import numpy as np
-from pydantic import Field
-
 from optigrip.models.errors import InputError
 from optigrip.models.polygon import Polygon
 from optigrip.models.registry import Family, register
-from optigrip.models.spec import (BaseProblemSpec, Int, Num, ObjectSpec, SpecModel, check_edge_room, check_index,
-                                  object_geometry)
+from optigrip.models.spec import (
+    BaseProblemSpec,
+    Geometry,
+    Int,
+    Num,
+    ObjectSpec,
+    SpecModel,
+    check_edge_room,
+    check_index,
+    require_object,
+)
+from pydantic import Field
 
 
 class FingerSpec(SpecModel):
@@ -85,20 +92,21 @@ def _check_raw(spec: FourthFingerSpec, data: dict) -> None:
         raise InputError(f"must be increasing [min, max], got [{lo}, {hi}]", key="free.torque_range")
 
 
-def validate(spec: ForceClosureSpec | FourthFingerSpec, data: dict) -> tuple[Polygon | None, np.ndarray | None]:
+def validate(spec: ForceClosureSpec | FourthFingerSpec, data: dict, geometry: Geometry | None) -> Geometry | None:
     """Meaning pass: positive λ; the raw wrench form, or a polygon with four fingers on valid edges."""
     if spec.torque_weight != "auto" and spec.torque_weight <= 0:
         raise InputError(f"must be > 0 or 'auto' (1/ρ, ρ the largest distance from G to a vertex); "
                          f"got {spec.torque_weight}", key="torque_weight")
     if spec.problem == "fourth-finger" and ("wrenches" in data or "free" in data):
         _check_raw(spec, data)
-        return None, None
-    poly, center = object_geometry(spec)
+        return None
+    geometry = require_object(spec, geometry)
+    poly = geometry.polygon
     if spec.fingers is None and spec.problem == "fourth-finger":
         raise InputError("missing; give 4 fingers (3 with 'at') or the raw form wrenches + free", key="fingers")
     if spec.fingers is not None:
         check_fingers(spec, poly)
-    return poly, center
+    return geometry
 
 
 FAMILY = register(Family(

@@ -5,7 +5,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-
 from optigrip.formulations.backend import Solution
 from optigrip.formulations.backend import solve as nlp_solve
 from optigrip.formulations.force_closure import grip

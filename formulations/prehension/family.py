@@ -4,12 +4,21 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-
 from optigrip.models.errors import InputError
 from optigrip.models.polygon import Polygon
 from optigrip.models.registry import Family, register
-from optigrip.models.spec import (BaseProblemSpec, Int, Num, ObjectSpec, SpecModel, check_edge_room, check_index,
-                                  check_positive, object_geometry)
+from optigrip.models.spec import (
+    BaseProblemSpec,
+    Geometry,
+    Int,
+    Num,
+    ObjectSpec,
+    SpecModel,
+    check_edge_room,
+    check_index,
+    check_positive,
+    require_object,
+)
 
 
 class ContactSpec(SpecModel):
@@ -66,13 +75,14 @@ def check_contacts(spec: PrehensionSpec, poly: Polygon) -> None:
 
 
 
-def validate(spec: PrehensionSpec, data: dict) -> tuple[Polygon, np.ndarray]:
+def validate(spec: PrehensionSpec, data: dict, geometry: Geometry | None) -> Geometry:
     """Meaning pass: positive μ and W, a valid polygon, contacts that can balance."""
     check_positive(spec, data, "friction", "weight")
-    poly, center = object_geometry(spec)
+    geometry = require_object(spec, geometry)
+    poly = geometry.polygon
     if spec.contacts is not None:
         check_contacts(spec, poly)
-    return poly, center
+    return geometry
 
 
 FAMILY = register(Family(

@@ -11,9 +11,8 @@ from __future__ import annotations
 from itertools import product
 
 import numpy as np
-from scipy.optimize import minimize
-
 from optigrip.formulations.prehension.analytic import Analytic, region, triple_quality
+from scipy.optimize import minimize
 
 
 def lattice(m: int) -> np.ndarray:

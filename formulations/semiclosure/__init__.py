@@ -12,7 +12,6 @@ import time
 from itertools import combinations
 
 import numpy as np
-
 from optigrip.formulations.backend import Instance
 from optigrip.formulations.semiclosure import certificate, closed_form, primal
 from optigrip.formulations.semiclosure import nlp as formulation

@@ -3,12 +3,18 @@ from __future__ import annotations
 
 from typing import Literal
 
-import numpy as np
-
 from optigrip.models.errors import InputError
-from optigrip.models.polygon import Polygon
 from optigrip.models.registry import Family, register
-from optigrip.models.spec import BaseProblemSpec, Int, Num, ObjectSpec, check_edge_room, check_index, object_geometry
+from optigrip.models.spec import (
+    BaseProblemSpec,
+    Geometry,
+    Int,
+    Num,
+    ObjectSpec,
+    check_edge_room,
+    check_index,
+    require_object,
+)
 
 
 class SemiclosureSpec(BaseProblemSpec):
@@ -21,9 +27,10 @@ class SemiclosureSpec(BaseProblemSpec):
     margin: Num = 0.0
 
 
-def validate(spec: SemiclosureSpec, data: dict) -> tuple[Polygon, np.ndarray]:
+def validate(spec: SemiclosureSpec, data: dict, geometry: Geometry | None) -> Geometry:
     """Meaning pass: a valid polygon and, when fixed, four edges (at least three distinct) with room."""
-    poly, center = object_geometry(spec)
+    geometry = require_object(spec, geometry)
+    poly = geometry.polygon
     if spec.edges is not None:
         if len(spec.edges) != 4:
             raise InputError(f"needs exactly 4 edge indices, got {len(spec.edges)}", key="edges")
@@ -32,7 +39,7 @@ def validate(spec: SemiclosureSpec, data: dict) -> tuple[Polygon, np.ndarray]:
             check_edge_room(poly, e, spec.margin, f"edges[{i}]")
         if len(set(spec.edges)) < 3:
             raise InputError("needs at least 3 distinct edges (two fingers may share one edge)", key="edges")
-    return poly, center
+    return geometry
 
 
 FAMILY = register(Family(

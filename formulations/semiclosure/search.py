@@ -5,11 +5,17 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-
 from optigrip.formulations.backend import Solution, compiled, run
 from optigrip.formulations.semiclosure import nlp as formulation
 from optigrip.formulations.semiclosure import through_g
-from optigrip.models.closure import ClosureTest, FingerLine, closure_lp, directions_can_close, multisets, signed_dets_affine
+from optigrip.models.closure import (
+    ClosureTest,
+    FingerLine,
+    closure_lp,
+    directions_can_close,
+    multisets,
+    signed_dets_affine,
+)
 from optigrip.models.polygon import Polygon
 from optigrip.reporting.progress import track
 

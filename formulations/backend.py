@@ -72,6 +72,40 @@ def check_solver(name: str) -> str:
                      key="solver.name")
 
 
+def _probe(solver: str, options: Mapping[str, Any]) -> None:
+    x = ca.SX.sym("x")
+    opts = _merge(PLUGIN_DEFAULTS.get(solver, {"print_time": False}), options)
+    fn = ca.nlpsol("optigrip_option_probe", solver, {"x": x, "f": (x - 1) ** 2, "g": x}, opts)
+    fn(x0=0, lbg=-10, ubg=10)
+
+
+def check_options(solver: str, options: Mapping[str, Any]) -> None:
+    """Raise :class:`InputError` (key ``solver.options``) if ``options`` are refused by the plugin.
+
+    CasADi refuses unknown or mistyped options when the solver is built; Ipopt refuses its own only
+    when it is first called.  Both show on a one-variable probe NLP, which is built and solved with
+    and without the user's options: only an error that the options alone cause is theirs.  Plugins
+    may print while probed; callers silence stdout.
+    """
+    if not options or solver in PY_PLUGINS:
+        return
+    try:
+        _probe(solver, options)
+        return
+    except Exception as exc:  # any refusal, whatever its type, is checked against the defaults below
+        error = exc
+    try:
+        _probe(solver, {})
+    except Exception:  # the plugin cannot solve the probe at all: leave it to the real solve
+        return
+    lines = [re.sub(r"^.*?\.cpp:\d+:\s*", "", ln).strip() for ln in str(error).splitlines()]
+    useful = [ln for ln in lines if ln and not ln.startswith(("Error calling", "Error in Function"))]
+    reason = next((ln for ln in reversed(useful) if re.search(r"option|illegal|mismatch", ln, re.I)),
+                  useful[0] if useful else type(error).__name__)
+    raise InputError(f"{solver} refuses these options: {reason.rstrip('.')}; see the plugin's option list "
+                     f"(casadi.nlpsol docs, or Ipopt's options reference)", key="solver.options")
+
+
 def map_status(solver: str, stats: Mapping[str, Any]) -> str:
     """Map a plugin's raw return status to ``optimal`` / ``infeasible`` / ``failed``."""
     raw = str(stats.get("return_status", "")).lower()

@@ -123,7 +123,53 @@ def _fmt_keys(keys) -> str:
     return ", ".join(sorted(keys))
 
 
+# --- size and name limits (hostile input: bounded work before any geometry or solve) ------------
+#: Longest problem name, in characters.
+MAX_NAME = 200
+#: Most vertices of any outline.
+MAX_VERTICES = 1000
+#: Most vertices when a finger placement is searched (candidates grow as n³ for prehension, n⁴ for
+#: four fingers); fixed features (contacts, edges, fingers with ``at``) allow MAX_VERTICES.
+MAX_SEARCH_VERTICES = {"prehension": 200, "semiclosure": 16, "force-closure": 16, "fourth-finger": MAX_VERTICES}
+
+
+def _is_search(data: dict, kind: str) -> bool:
+    if kind == "prehension":
+        return data.get("contacts") is None
+    if kind == "semiclosure":
+        return data.get("edges") is None
+    fingers = data.get("fingers")
+    return kind == "force-closure" and not (
+        isinstance(fingers, list) and all(isinstance(f, dict) and f.get("at") is not None for f in fingers))
+
+
+def _check_limits(data: dict) -> None:
+    """Refuse a document whose kind is not a name, or whose name or outline is too large to handle."""
+    kind = data.get("problem")
+    if "problem" in data and not isinstance(kind, str):
+        raise InputError(f"must be one name, got a {type(kind).__name__}; allowed: {', '.join(PROBLEM_KINDS)}",
+                         key="problem")
+    name = data.get("name")
+    if isinstance(name, str) and len(name) > MAX_NAME:
+        raise InputError(f"{len(name)} characters, more than the limit of {MAX_NAME}; use a shorter name",
+                         key="name")
+    obj = data.get("object")
+    vertices = obj.get("vertices") if isinstance(obj, dict) else None
+    if not isinstance(vertices, list):
+        return
+    n = len(vertices)
+    search = kind in MAX_SEARCH_VERTICES and _is_search(data, kind)
+    limit = min(MAX_VERTICES, MAX_SEARCH_VERTICES[kind]) if search else MAX_VERTICES
+    if n > limit:
+        what = f"a {kind} search" if search else "an outline"
+        fix = " or fix the features (contacts / edges / fingers with 'at')" if search else ""
+        raise InputError(f"{n} vertices, more than the limit of {limit} for {what}; simplify the outline "
+                         f"(e.g. shapely's simplify with a tolerance of about 1% of the part size){fix}",
+                         key="object.vertices")
+
+
 def _check_keys(data: dict) -> None:
+    _check_limits(data)
     if "problem" not in data:
         raise InputError(f"missing; allowed: {', '.join(PROBLEM_KINDS)}", key="problem")
     kind = data["problem"]

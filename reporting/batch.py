@@ -29,16 +29,22 @@ def solve_one(path: str, solver: str | None = None, top: int = 5, progress: bool
               exhaustive: bool = False) -> Outcome:
     """Load, solve and cross-check one file; never raises for bad input or a crashing solve."""
     from optigrip.formulations import Settings, failed_result, solve_problem
-    from optigrip.formulations.backend import check_solver
+    from optigrip.formulations.backend import check_options, check_solver
     from optigrip.models.spec import load_problem
 
     try:
         problem = load_problem(path)
         settings = Settings.for_problem(problem, solver, top=top, progress=progress, exhaustive=exhaustive)
         check_solver(settings.solver)
+        with solver_output():
+            check_options(settings.solver, settings.options)
     except InputError as err:
         key = err.key if not (solver and err.key == "solver.name") else "--solver"
         return Outcome(path, error=str(err.located(file=path, key=key)))
+    except (RecursionError, MemoryError, ValueError, TypeError, KeyError, AttributeError) as exc:
+        # validation itself broke: a bug, but this file's, never the batch's (reported as its input error)
+        return Outcome(path, error=f"{path}: internal error while validating ({type(exc).__name__}: "
+                                   f"{str(exc)[:200]}); please report this file")
     try:
         with solver_output():
             return Outcome(path, result=solve_problem(problem, settings))

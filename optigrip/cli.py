@@ -6,14 +6,15 @@
 ``optigrip check DIR…``           regression run over YAML files with ``expect`` blocks
 ``optigrip compile FILE``         show the compiled NLP (--emit casadi|c --out DIR)
 
-Exit codes: 0 all solved (proven infeasible counts as solved); 2 input error; 1 solver failure,
-failed cross-check or missed expectation.  ``compare`` exits 0 once its report is out (a failing
-solver is a row of the report) and 2 on input errors.
+Exit codes: see :data:`EXIT_CODES`.  Output conventions: results on stdout (``--json``: one JSON
+array and nothing else), input errors and logs on stderr, one line per input error.
 """
 from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -29,27 +30,58 @@ def demo_dir() -> Path:
 
     return Path(find_spec("optigrip.problems").submodule_search_locations[0])
 
-YAML_SUFFIXES = (".yaml", ".yml", ".json")
+#: What a directory stands for: its YAML files.  Not ``.json``: ``solve dir --json > dir/out.json`` must
+#: not feed its own output to the next run (a JSON problem file given by name is still read).
+YAML_SUFFIXES = (".yaml", ".yml")
+
+EXIT_CODES = """exit codes:
+  0    every problem solved (a proven infeasible problem is solved), checks agree, expectations met
+  1    a solver failure, a disagreeing cross-check or a missed expectation
+  2    an input error (bad file, key or option); the other files are still solved and reported
+  130  interrupted (Ctrl-C)
+  141  stdout closed early (e.g. piped into head); output stops quietly"""
 
 
 def expand_paths(paths: Sequence[str]) -> list[str]:
-    """Files as given; a directory stands for the YAML files in it (sorted)."""
+    """Files as given; a directory stands for the ``*.yaml`` / ``*.yml`` files in it (sorted)."""
     out = []
     for p in paths:
         path = Path(p)
         if path.is_dir():
-            out.extend(str(f) for f in sorted(path.iterdir()) if f.suffix in YAML_SUFFIXES)
+            out.extend(str(f) for f in sorted(path.iterdir()) if f.suffix.lower() in YAML_SUFFIXES and f.is_file())
         else:
             out.append(p)
     return out
 
 
+def _plain(value):
+    """JSON-ready copy: ``-0.0`` becomes ``0.0`` and a stray non-finite float ``null`` (strict JSON)."""
+    if isinstance(value, float):
+        return (value + 0.0) if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
+
+
+def write_json(data) -> None:
+    """``data`` as one strict JSON document on stdout."""
+    sys.stdout.write(json.dumps(_plain(data), indent=2, allow_nan=False) + "\n")
+
+
+def error_entry(path: str, message: str) -> dict:
+    """The JSON object of a file that stopped at an input error."""
+    return {"file": path, "name": Path(path).stem, "status": "error", "error": message}
+
+
 def solve_files(paths: Sequence[str], solver: str | None = None, top: int = 5, progress: bool | None = None,
-                workers: int = 1, exhaustive: bool = False):
+                workers: int = 1, exhaustive: bool = False, verbose: bool = False):
     """Load, solve and cross-check each file; returns (results, input errors as (file, message))."""
     from optigrip.reporting.batch import solve_many
 
-    return _split(solve_many(paths, solver, top, workers=workers, progress=progress, exhaustive=exhaustive))
+    return _split(solve_many(paths, solver, top, workers=workers, progress=progress, exhaustive=exhaustive,
+                             verbose=verbose))
 
 
 def _split(outcomes):
@@ -65,23 +97,29 @@ def exit_code(results, errors) -> int:
 
 
 def console(stderr: bool = False) -> Console:
-    """A rich console; piped or captured output gets a wide page so table rows stay on one line."""
+    """A rich console: a terminal's own width, else 80 columns (tables are laid out to fit 80)."""
     c = Console(stderr=stderr)
-    return c if c.is_terminal else Console(stderr=stderr, width=160)
+    return c if c.is_terminal else Console(stderr=stderr, width=80)
 
 
 def _err(message: str) -> None:
-    """One input error on stderr, unwrapped (file paths and keys stay whole for grep and tests)."""
-    from rich.markup import escape
+    """One input error on stderr, on one line (control characters escaped; paths and keys stay whole)."""
+    from optigrip.reporting.text import safe
 
-    Console(stderr=True, soft_wrap=True).print(f"[red]input error[/red]: {escape(message)}", highlight=False)
+    Console(stderr=True, soft_wrap=True).print(f"[red]input error[/red]: {safe(message, 2000)}", highlight=False)
 
 
 def _files(args) -> list[str] | None:
     paths = expand_paths(args.files)
     if not paths:
-        print("optigrip: no problem files given (a directory held no .yaml/.yml/.json)", file=sys.stderr)
+        _err("no problem files given (a directory stands for its *.yaml and *.yml files)")
     return paths or None
+
+
+def _progress(args) -> bool | None:
+    """None: a bar only on a terminal; False with --no-progress or -q."""
+    off = any(getattr(args, k, False) for k in ("no_progress", "quiet", "verbose"))  # -v: logs, not a bar
+    return False if off else None
 
 
 def write_plots(pattern: str, results) -> list[Path]:
@@ -112,24 +150,26 @@ def cmd_solve(args) -> int:
             return 2
     from optigrip.reporting.batch import solve_many
 
-    outcomes = solve_many(paths, args.solver, args.top, workers=args.workers, exhaustive=args.exhaustive)
+    outcomes = solve_many(paths, args.solver, args.top, workers=args.workers, exhaustive=args.exhaustive,
+                          progress=_progress(args), verbose=args.verbose)
     results, errors = _split(outcomes)
     for _, message in errors:
         _err(message)
     if args.json:
-        out = [o.result.to_json() if o.result is not None else
-               {"file": o.path, "name": Path(o.path).stem, "status": "error", "error": o.error} for o in outcomes]
-        sys.stdout.write(json.dumps(out, indent=2) + "\n")
+        write_json([o.result.to_json() if o.result is not None else error_entry(o.path, o.error)
+                    for o in outcomes])
     else:
         from optigrip.reporting.text import print_detail, summary_table
         out = console()
-        for r in results:
-            print_detail(out, r)
-        if len(outcomes) > 1:
+        if not args.quiet:
+            for r in results:
+                print_detail(out, r)
+        if len(outcomes) > 1 or args.quiet:
             out.print(summary_table(results, errors))
     if args.plot and results:
         written = write_plots(args.plot, results)
-        Console(stderr=True).print("plots: " + ", ".join(str(p) for p in written), highlight=False)
+        if not args.quiet:
+            Console(stderr=True).print("plots: " + ", ".join(str(p) for p in written), highlight=False)
     return exit_code(results, errors)
 
 
@@ -137,16 +177,23 @@ def cmd_check(args) -> int:
     paths = _files(args)
     if paths is None:
         return 2
+    from optigrip.reporting.batch import solve_many
     from optigrip.reporting.text import check_table
 
-    results, errors = solve_files(paths, args.solver, workers=args.workers, exhaustive=args.exhaustive)
+    outcomes = solve_many(paths, args.solver, workers=args.workers, exhaustive=args.exhaustive,
+                          progress=_progress(args), verbose=args.verbose)
+    results, errors = _split(outcomes)
+    for _, message in errors:
+        _err(message)
     missing = sum(r.expect is None for r in results)
     code = exit_code(results, errors)
     if args.json:
-        sys.stdout.write(json.dumps([r.to_json() for r in results], indent=2) + "\n")
+        write_json([o.result.to_json() if o.result is not None else error_entry(o.path, o.error)
+                    for o in outcomes])
     else:
         out = console()
-        out.print(check_table(results, errors, title=f"optigrip check: {len(paths)} file(s)"))
+        if not args.quiet:
+            out.print(check_table(results, errors, title=f"optigrip check: {len(paths)} file(s)"))
         passed = sum(r.ok for r in results)
         out.print(f"{passed} passed, {len(results) - passed} failed, {len(errors)} input error(s)"
                       + (f"; {missing} without an expect block" if missing else ""))
@@ -173,13 +220,19 @@ def cmd_compare(args) -> int:
     if bad:
         return 2
     solvers = [s.strip() for s in args.solvers.split(",") if s.strip()] if args.solvers else list(available_solvers())
+    unknown = [s for s in solvers if s not in available_solvers()]
+    if unknown or not solvers:
+        what = f"unknown or unavailable solver(s) {', '.join(map(repr, unknown))}" if unknown else "no solver given"
+        _err(f"--solvers: {what}; available here: {', '.join(available_solvers())}")
+        return 2
     reports = compare(paths, solvers, repeat=args.repeat, timeout=args.timeout or None)
-    out = console(stderr=args.json)
-    for table in rich_tables(reports):
-        out.print(table)
+    if not args.quiet:
+        out = console(stderr=args.json)
+        for table in rich_tables(reports):
+            out.print(table)
     if args.json:
         from optigrip.reporting.report import flat_rows
-        sys.stdout.write(json.dumps(flat_rows(reports), indent=2) + "\n")
+        write_json(flat_rows(reports))
     if args.out:
         written = write_reports(reports, args.out, args.repeat)
         Console(stderr=True).print("report: " + ", ".join(str(p) for p in written.values()), highlight=False)
@@ -218,7 +271,7 @@ def cmd_demo(args) -> int:
     from optigrip.reporting.text import summary_table
 
     paths = expand_paths([str(demo_dir())])
-    results, errors = solve_files(paths)
+    results, errors = solve_files(paths, progress=_progress(args), verbose=getattr(args, "verbose", False))
     console().print(summary_table(results, errors, title="optigrip: the bundled demo problems"))
     return exit_code(results, errors)
 
@@ -230,9 +283,31 @@ def _positive(text: str) -> int:
     return value
 
 
+def _common(parser: argparse.ArgumentParser, top: bool) -> None:
+    """-v / -q / --no-progress, accepted before and after the command (``optigrip -q solve …`` or
+    ``optigrip solve … -q``); the command's copies default to SUPPRESS so they do not reset the top's."""
+    default = (lambda v: v) if top else (lambda v: argparse.SUPPRESS)
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument("-v", "--verbose", action="store_true", default=default(False),
+                       help="solver logs (iterations, status) to stderr")
+    group.add_argument("-q", "--quiet", action="store_true", default=default(False),
+                       help="only the summary (or the JSON) on stdout and errors on stderr; no progress bar")
+    parser.add_argument("--no-progress", action="store_true", default=default(False),
+                        help="no progress bar (it is drawn only when stderr is a terminal anyway)")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="optigrip", description="Optimal finger placements on planar polygons.")
-    sub = parser.add_subparsers(dest="command")
+    from optigrip import __version__
+
+    parser = argparse.ArgumentParser(
+        prog="optigrip", formatter_class=argparse.RawDescriptionHelpFormatter, epilog=EXIT_CODES,
+        description="Optimal, certified finger placements on planar polygonal parts.\n\n"
+                    "Without a command, optigrip solves the bundled demo problems and prints one summary "
+                    "table.\nEach answer is cross-checked by an independent method. "
+                    "See 'optigrip COMMAND -h' for a command's options.")
+    parser.add_argument("--version", action="version", version=f"optigrip {__version__}")
+    _common(parser, top=True)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     p = sub.add_parser("solve", help="solve problem files (YAML) and cross-check the answers")
     p.add_argument("files", nargs="+", help="problem files, or directories of them")
     p.add_argument("--json", action="store_true", help="print one JSON array on stdout and nothing else there")
@@ -268,18 +343,35 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="DIR", help="directory for --emit")
     p.add_argument("--solver", default="ipopt", help="plugin of the saved nlpsol with --emit casadi (default ipopt)")
     p.set_defaults(func=cmd_compile)
+    for p in sub.choices.values():
+        _common(p, top=False)
     return parser
 
 
+def _stdout_gone() -> int:
+    """The reader of stdout went away (``| head -1``): drop what is left, quietly."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # the interpreter's final flush must not fail again
+        os.close(devnull)
+    except (OSError, ValueError):
+        pass
+    return 141  # 128 + SIGPIPE, what a shell reports for a writer killed by a closed pipe
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run the CLI with ``argv`` (default: ``sys.argv[1:]``); returns the exit code."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    parser = build_parser()
-    if not argv:
-        return cmd_demo(None)
-    args = parser.parse_args(argv)
-    if args.command is None:
-        return cmd_demo(args)
-    return args.func(args)
+    try:
+        args = build_parser().parse_args(argv)
+        if args.command is None:
+            return cmd_demo(args)
+        return args.func(args)
+    except BrokenPipeError:
+        return _stdout_gone()
+    except KeyboardInterrupt:
+        print("optigrip: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -25,9 +25,31 @@ class Outcome:
     error: str | None = None
 
 
+#: Options that make a plugin print its iterations and status (``-v``); the file's own options win.
+VERBOSE_OPTIONS = {
+    "ipopt": {"print_time": True, "ipopt": {"print_level": 5, "sb": "yes"}},
+    "sqpmethod": {"print_time": True, "print_header": True, "print_iteration": True, "print_status": True},
+    "feasiblesqpmethod": {"print_time": True, "print_header": True, "print_iteration": True,
+                          "print_status": True},
+    "bonmin": {"print_time": True, "bonmin": {"print_level": 5}},
+}
+
+
+def _verbose(settings):
+    from dataclasses import replace
+
+    from optigrip.formulations.backend import _merge
+
+    extra = VERBOSE_OPTIONS.get(settings.solver, {"print_time": True} if settings.solver != "slsqp" else {})
+    return replace(settings, options=_merge(extra, settings.options))
+
+
 def solve_one(path: str, solver: str | None = None, top: int = 5, progress: bool | None = None,
-              exhaustive: bool = False) -> Outcome:
-    """Load, solve and cross-check one file; never raises for bad input or a crashing solve."""
+              exhaustive: bool = False, verbose: bool = False) -> Outcome:
+    """Load, solve and cross-check one file; never raises for bad input or a crashing solve.
+
+    ``verbose``: the plugin prints its log, to stderr (stdout stays for results).
+    """
     from optigrip.formulations import Settings, failed_result, solve_problem
     from optigrip.formulations.backend import check_options, check_solver
     from optigrip.models.spec import load_problem
@@ -38,6 +60,8 @@ def solve_one(path: str, solver: str | None = None, top: int = 5, progress: bool
         check_solver(settings.solver)
         with solver_output():
             check_options(settings.solver, settings.options)
+        if verbose:
+            settings = _verbose(settings)
     except InputError as err:
         key = err.key if not (solver and err.key == "solver.name") else "--solver"
         return Outcome(path, error=str(err.located(file=path, key=key)))
@@ -46,7 +70,7 @@ def solve_one(path: str, solver: str | None = None, top: int = 5, progress: bool
         return Outcome(path, error=f"{path}: internal error while validating ({type(exc).__name__}: "
                                    f"{str(exc)[:200]}); please report this file")
     try:
-        with solver_output():
+        with solver_output("stderr" if verbose else None):
             return Outcome(path, result=solve_problem(problem, settings))
     except InputError as err:
         return Outcome(path, error=str(err.located(file=path)))
@@ -78,7 +102,7 @@ def _show_bar(n: int, progress: bool | None) -> bool:
 
 
 def solve_many(paths: Sequence[str], solver: str | None = None, top: int = 5, workers: int = 1,
-               progress: bool | None = None, exhaustive: bool = False) -> list[Outcome]:
+               progress: bool | None = None, exhaustive: bool = False, verbose: bool = False) -> list[Outcome]:
     """Outcomes of all ``paths`` in order; ``workers > 1`` solves them in a process pool.
 
     A bar over the files is drawn on stderr when it is a terminal (``progress=None``); the searches
@@ -90,10 +114,10 @@ def solve_many(paths: Sequence[str], solver: str | None = None, top: int = 5, wo
     inner = False if (bar or workers > 1) else progress
     if workers <= 1 or len(paths) <= 1:
         items = track(paths, len(paths), "solving", enabled=bar)
-        return [solve_one(p, solver, top, inner, exhaustive) for p in items]
+        return [solve_one(p, solver, top, inner, exhaustive, verbose) for p in items]
     preload()
     with ProcessPoolExecutor(max_workers=workers, mp_context=_pool_context()) as pool:
-        futures = [pool.submit(solve_one, p, solver, top, inner, exhaustive) for p in paths]
+        futures = [pool.submit(solve_one, p, solver, top, inner, exhaustive, verbose) for p in paths]
         for future in track(iter(futures), len(futures), f"solving ({workers} workers)", enabled=bar):
             future.exception()  # wait in submission order so the bar advances as files finish
         return [_collect(f, p, solver) for f, p in zip(futures, paths)]

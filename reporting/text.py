@@ -1,25 +1,110 @@
-"""Readable terminal output: one summary table for many results, a detail block for one."""
+"""Readable terminal output: one summary table for many results, a detail block for one.
+
+Every table fits 80 columns: short headers that never fold, numbers to 6 significant digits (no
+``-0``), booleans as yes/no, long text cells wrapped at spaces.  Names and paths come from the user
+and are shown through :func:`safe`: control characters escaped, length bounded, rich markup inert.
+"""
 from __future__ import annotations
 
-from collections.abc import Sequence
+import math
+import unicodedata
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
+from rich import box
+from rich.cells import cell_len
 from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
+from rich.text import Text
 
 from optigrip.models.result import Result
 
+#: Longest name or path shown in a table cell; longer ones keep their start and end.
+MAX_SHOWN = 60
+
+#: Ranking-table headers, shortened so that no header has to fold.
+_SHORT = {"total_force": "total", "max_force": "max", "worst_case_total_force": "total",
+          "worst_case_max_force": "max", "check_value": "checked", "agrees": "ok", "epsilon": "ε"}
+#: Columns shown with fewer digits: how far a grip stays from the boundary is a magnitude, not a result.
+_DIGITS = {"clearance": 3}
+
+
+def safe(text, limit: int = MAX_SHOWN) -> str:
+    """``text`` fit to print: control characters as escapes (``\\n``), at most ``limit`` characters, no markup."""
+    s = "".join(ascii(ch)[1:-1] if unicodedata.category(ch)[0] == "C" else ch for ch in str(text))
+    if len(s) > limit:
+        keep = max(limit - 1, 2)
+        s = s[: keep - keep // 3] + "…" + s[len(s) - keep // 3:]
+    return escape(s)
+
 
 def _num(value, digits: int = 6) -> str:
+    """A number to ``digits`` significant digits; yes/no for booleans; ``—`` for none; never ``-0``."""
     if value is None:
         return "—"
-    if isinstance(value, (int,)) and not isinstance(value, bool):
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_num(v, digits) for v in value) + "]"
+    if isinstance(value, Mapping):
+        return "{" + ", ".join(f"{safe(k)}: {_num(v, digits)}" for k, v in value.items()) + "}"
+    if isinstance(value, int):
         return str(value)
     try:
-        return f"{float(value):.{digits}g}"
+        x = float(value)
     except (TypeError, ValueError):
-        return str(value)
+        return safe(value)
+    if math.isnan(x):
+        return "nan"
+    if math.isinf(x):
+        return "inf" if x > 0 else "-inf"
+    text = f"{x:.{digits}g}"
+    return "0" if text in ("-0", "0") else text
+
+
+#: The page width tables are laid out for (a wider terminal only adds room).
+PAGE = 80
+
+
+def _longest_word(cells: Sequence[str]) -> int:
+    words = [w for c in cells for w in Text.from_markup(c).plain.split()]
+    return max((cell_len(w) for w in words), default=1)
+
+
+def _table(title: str, columns: Sequence[tuple[str, str]], rows: Sequence[Sequence[str]]) -> Table:
+    """A compact table that fits :data:`PAGE` columns.
+
+    Each column is (header, kind): ``num`` (right-aligned, never wrapped) or ``text`` (wrapped at spaces).
+    A text column is kept as wide as its longest word while the page has room, so words fold only when
+    they cannot fit; headers never fold.
+    """
+    table = Table(title=title, title_justify="left", box=box.SIMPLE_HEAD, show_edge=False, pad_edge=False,
+                  padding=(0, 1, 0, 0))
+    natural = [max([cell_len(header)] + [cell_len(Text.from_markup(r[i]).plain) for r in rows])
+               if kind == "num" else max(cell_len(header), _longest_word([r[i] for r in rows]))
+               for i, (header, kind) in enumerate(columns)]
+    room = PAGE - 2 * (len(columns) - 1) - sum(w for w, (_, k) in zip(natural, columns) if k == "num")
+    text = [i for i, (_, k) in enumerate(columns) if k == "text"]
+    floor = {i: min(natural[i], max(cell_len(columns[i][0]), 10)) for i in text}
+    while text and sum(natural[i] for i in text) > room:  # narrow the widest text column first
+        i = max(text, key=lambda j: natural[j] - floor[j])
+        if natural[i] <= floor[i]:
+            break
+        natural[i] -= 1
+    for (header, kind), width in zip(columns, natural):
+        if kind == "num":
+            table.add_column(header, justify="right", no_wrap=True, min_width=width)
+        else:
+            table.add_column(header, justify="left", overflow="fold", min_width=width, max_width=width)
+    for row in rows:
+        table.add_row(*row)
+    return table
+
+
+def _status(r: Result) -> str:
+    """The status, green when the result is ok, else red with what went wrong."""
+    return f"[green]{r.status}[/green]" if r.ok else f"[red]{r.status}[/red]: {_verdict(r)}"
 
 
 def _verdict(r: Result) -> str:
@@ -35,33 +120,42 @@ def _verdict(r: Result) -> str:
     return "[red]" + ", ".join(reasons) + "[/red]"
 
 
+def _method(text: str) -> str:
+    """A check method's name, breakable after each ``+`` so a narrow column wraps it between parts."""
+    return safe(text, 200).replace("+", "+ ")
+
+
 def summary_table(results: Sequence[Result], errors: Sequence[tuple[str, str]] = (), title: str = "optigrip"
                   ) -> Table:
-    """One row per problem: kind, status, objective, check, expectation, time."""
-    table = Table(title=title, title_justify="left")
-    for col in ("problem", "kind", "status", "objective", "value", "check", "expect", "time [s]", "verdict"):
-        table.add_column(escape(col), justify="right" if col in ("value", "time [s]") else "left")
+    """One row per problem: kind, objective value, whether the independent check agrees, the expectation,
+    the solve time, and the status (red, with the reasons, unless all is well).
+
+    Input errors are rows too; their messages are on stderr, whole.
+    """
+    rows = []
     for r in results:
-        check = f"{r.check.method}: {_num(r.check.value)}" if r.check.value is not None else r.check.method
-        expect = "—" if r.expect is None else ("met" if r.expect.met else f"missed ({r.expect.reason})")
-        table.add_row(r.name, r.problem, r.status, r.objective.name, _num(r.objective.value), check, expect,
-                      f"{r.solver.seconds:.3f}", _verdict(r))
-    for source, message in errors:
-        table.add_row(source, "—", "input error", "—", "—", "—", "—", "—", f"[red]{escape(message)}[/red]")
-    return table
+        expect = "—" if r.expect is None else ("met" if r.expect.met else "missed")
+        rows.append([safe(r.name), r.problem, _num(r.objective.value), _num(r.check.agrees), expect,
+                     f"{r.solver.seconds:.2f}", _status(r)])
+    for source, _message in errors:
+        rows.append([safe(Path(source).name), "—", "—", "—", "—", "—", "[red]input error[/red]"])
+    return _table(safe(title, 200), [("problem", "text"), ("kind", "num"), ("value", "num"), ("check", "num"),
+                                     ("expect", "num"), ("s", "num"), ("status", "text")], rows)
+
+
+def _pair(p, digits: int = 5) -> str:
+    return "—" if p is None else f"({_num(p[0], digits)}, {_num(p[1], digits)})"
 
 
 def finger_table(r: Result) -> Table:
     """The fingers of one grip in the user's terms."""
-    table = Table(title=f"{r.name}: fingers", title_justify="left")
-    for col in ("#", "edge", "vertex", "at", "point", "direction", "torque", "force"):
-        table.add_column(col, justify="right")
+    rows = []
     for i, f in enumerate(r.fingers):
-        point = "—" if f.point is None else f"({_num(f.point[0], 5)}, {_num(f.point[1], 5)})"
-        direc = "—" if f.direction is None else f"({_num(f.direction[0], 4)}, {_num(f.direction[1], 4)})"
-        table.add_row(str(i + 1), _num(f.edge), _num(f.vertex), _num(f.at, 5), point, direc, _num(f.torque, 5),
-                      _num(f.force, 5))
-    return table
+        on = f"edge {f.edge}" if f.edge is not None else (f"vertex {f.vertex}" if f.vertex is not None else "—")
+        rows.append([str(i + 1), on, _num(f.at, 5), _pair(f.point), _pair(f.direction, 4), _num(f.torque, 5),
+                     _num(f.force, 5)])
+    return _table(f"{safe(r.name)}: fingers", [("#", "num"), ("on", "num"), ("at", "num"), ("point", "text"),
+                                                ("direction", "text"), ("torque", "num"), ("force", "num")], rows)
 
 
 def ranking_table(r: Result) -> Table | None:
@@ -69,50 +163,57 @@ def ranking_table(r: Result) -> Table | None:
     rows = r.extra.get("ranking") if r.extra else None
     if not rows:
         return None
-    table = Table(title=f"{r.name}: best grips", title_justify="left")
     keys = list(rows[0].keys())
-    for k in keys:
-        table.add_column(str(k), justify="right")
-    for row in rows:
-        table.add_row(*[_num(row[k]) if not isinstance(row[k], (list, tuple)) else str(list(row[k])) for k in keys])
-    return table
+
+    def kind(k) -> str:
+        sample = [row.get(k) for row in rows]
+        return "num" if all(isinstance(v, (int, float)) or v is None for v in sample) else "text"
+
+    cells = [[_method(v) if isinstance(v, str) and k == "check" else safe(v, 200) if isinstance(v, str) else
+              _num(v, _DIGITS.get(k, 6)) for k, v in ((k, row.get(k)) for k in keys)] for row in rows]
+    return _table(f"{safe(r.name)}: best grips", [(safe(_SHORT.get(k, str(k)), 20), kind(k)) for k in keys], cells)
+
+
+def _details(details: Mapping) -> str:
+    return ", ".join(f"{safe(k)}={_num(v)}" for k, v in details.items())
 
 
 def print_detail(console: Console, r: Result) -> None:
     """Everything a user wants to read about one result."""
-    console.print(f"[bold]{r.name}[/bold] ({r.problem}): {r.status}, {r.objective.name} = {_num(r.objective.value)}"
-                  f"  [{r.solver.name}: {r.solver.status}, {r.solver.iterations} it, {r.solver.seconds:.3f} s]")
+    console.print(f"[bold]{safe(r.name)}[/bold] ({r.problem}): {r.status}, {r.objective.name} = "
+                  f"{_num(r.objective.value)}  [{safe(r.solver.name)}: {safe(r.solver.status, 200)}, "
+                  f"{r.solver.iterations} it, {r.solver.seconds:.3f} s]", highlight=False)
     if r.fingers:
         console.print(finger_table(r))
     ranking = ranking_table(r)
     if ranking is not None:
         console.print(ranking)
-    details = ", ".join(f"{k}={_num(v) if not isinstance(v, (list, tuple, dict)) else v}"
-                        for k, v in r.check.details.items())
+    details = _details(r.check.details)
     agree = "[green]agrees[/green]" if r.check.agrees else "[red]DISAGREES[/red]"
-    console.print(f"check: {r.check.method} = {_num(r.check.value)} {agree}" + (f" ({details})" if details else ""))
+    console.print(f"check: {safe(r.check.method, 200)} = {_num(r.check.value)} {agree}"
+                  + (f" ({details})" if details else ""), highlight=False)
     if r.expect is not None:
-        console.print("expect: " + ("[green]met[/green]" if r.expect.met else f"[red]missed[/red]: {r.expect.reason}"))
+        console.print("expect: " + ("[green]met[/green]" if r.expect.met
+                                    else f"[red]missed[/red]: {safe(r.expect.reason, 400)}"), highlight=False)
     console.print()
 
 
 def check_table(results: Sequence[Result], errors: Sequence[tuple[str, str]] = (), title: str = "optigrip check"
                 ) -> Table:
-    """Regression view: what each file expects, what it got, and whether that is a pass."""
-    table = Table(title=title, title_justify="left")
-    for col in ("file", "kind", "status", "value", "expected", "tol", "check", "verdict"):
-        table.add_column(col, justify="right" if col in ("value", "expected", "tol") else "left")
+    """Regression view: what each file expects, what it got, whether the check agrees, and the verdict."""
+    rows = []
     for r in results:
         e = r.expect
         expected = "—" if e is None else (_num(e.value) if e.value is not None else (e.status or "—"))
         if e is None:
             verdict = "[green]pass[/green] (no expect)" if r.ok else _verdict(r)
         else:
-            verdict = "[green]pass[/green]" if r.ok else _verdict(r) + (f" {escape(e.reason)}" if e.reason else "")
-        check = "[green]agrees[/green]" if r.check.agrees else "[red]disagrees[/red]"
+            verdict = "[green]pass[/green]" if r.ok else _verdict(r) + (f" {safe(e.reason, 400)}" if e.reason else "")
+        check = "[green]yes[/green]" if r.check.agrees else "[red]no[/red]"
         file = Path(r.source).name if r.source else r.name
-        table.add_row(file, r.problem, r.status, _num(r.objective.value), expected,
-                      "—" if e is None else _num(e.tolerance, 3), check, verdict)
-    for source, message in errors:
-        table.add_row(source, "—", "input error", "—", "—", "—", "—", f"[red]{escape(message)}[/red]")
-    return table
+        rows.append([safe(file), r.status, _num(r.objective.value), expected,
+                     "—" if e is None else _num(e.tolerance, 3), check, verdict])
+    for source, _message in errors:
+        rows.append([safe(Path(source).name), "error", "—", "—", "—", "—", "[red]input error[/red]"])
+    return _table(safe(title, 200), [("file", "text"), ("status", "num"), ("value", "num"), ("expected", "num"),
+                                     ("tol", "num"), ("check", "num"), ("verdict", "text")], rows)

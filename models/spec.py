@@ -129,8 +129,9 @@ MAX_NAME = 200
 #: Most vertices of any outline.
 MAX_VERTICES = 1000
 #: Most vertices when a finger placement is searched (candidates grow as n³ for prehension, n⁴ for
-#: four fingers); fixed features (contacts, edges, fingers with ``at``) allow MAX_VERTICES.
-MAX_SEARCH_VERTICES = {"prehension": 200, "semiclosure": 16, "force-closure": 16, "fourth-finger": MAX_VERTICES}
+#: four fingers; measured on regular n-gons: prehension 60 → 3 s, 200 → over 300 s and 1 GB;
+#: semiclosure 12 → 65 s, force closure 12 → 23 s); fixed features allow MAX_VERTICES.
+MAX_SEARCH_VERTICES = {"prehension": 100, "semiclosure": 12, "force-closure": 12, "fourth-finger": MAX_VERTICES}
 
 
 def _is_search(data: dict, kind: str) -> bool:

@@ -96,10 +96,17 @@ def exit_code(results, errors) -> int:
     return max((r.exit_code for r in results), default=0)
 
 
+class _Console(Console):
+    """rich's Console, but a closed stdout raises BrokenPipeError for :func:`main` (rich exits 1 itself)."""
+
+    def on_broken_pipe(self) -> None:
+        raise BrokenPipeError
+
+
 def console(stderr: bool = False) -> Console:
     """A rich console: a terminal's own width, else 80 columns (tables are laid out to fit 80)."""
-    c = Console(stderr=stderr)
-    return c if c.is_terminal else Console(stderr=stderr, width=80)
+    c = _Console(stderr=stderr)
+    return c if c.is_terminal else _Console(stderr=stderr, width=80)
 
 
 def _err(message: str) -> None:

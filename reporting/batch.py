@@ -5,9 +5,11 @@ back in the order of the files.  Plugin chatter on stdout is kept away (:mod:`re
 """
 from __future__ import annotations
 
+import io
 import multiprocessing as mp
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager, redirect_stdout
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
@@ -44,6 +46,15 @@ def _verbose(settings):
     return replace(settings, options=_merge(extra, settings.options))
 
 
+@contextmanager
+def _quiet(verbose: bool) -> Iterator[None]:
+    """Plugin output off stdout: at the descriptor (C/C++ writes) and at ``sys.stdout`` (CasADi sends
+    its log through Python's stdout, which an in-process caller may have replaced)."""
+    target = sys.stderr if verbose else io.StringIO()
+    with solver_output("stderr" if verbose else None), redirect_stdout(target):
+        yield
+
+
 def solve_one(path: str, solver: str | None = None, top: int = 5, progress: bool | None = None,
               exhaustive: bool = False, verbose: bool = False) -> Outcome:
     """Load, solve and cross-check one file; never raises for bad input or a crashing solve.
@@ -58,7 +69,7 @@ def solve_one(path: str, solver: str | None = None, top: int = 5, progress: bool
         problem = load_problem(path)
         settings = Settings.for_problem(problem, solver, top=top, progress=progress, exhaustive=exhaustive)
         check_solver(settings.solver)
-        with solver_output():
+        with _quiet(False):
             check_options(settings.solver, settings.options)
         if verbose:
             settings = _verbose(settings)
@@ -70,7 +81,7 @@ def solve_one(path: str, solver: str | None = None, top: int = 5, progress: bool
         return Outcome(path, error=f"{path}: internal error while validating ({type(exc).__name__}: "
                                    f"{str(exc)[:200]}); please report this file")
     try:
-        with solver_output("stderr" if verbose else None):
+        with _quiet(verbose):
             return Outcome(path, result=solve_problem(problem, settings))
     except InputError as err:
         return Outcome(path, error=str(err.located(file=path)))

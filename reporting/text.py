@@ -82,11 +82,17 @@ def _table(title: str, columns: Sequence[tuple[str, str]], rows: Sequence[Sequen
     table = Table(title=title, title_justify="left", box=box.SIMPLE_HEAD, show_edge=False, pad_edge=False,
                   padding=(0, 1, 0, 0))
     natural = [max([cell_len(header)] + [cell_len(Text.from_markup(r[i]).plain) for r in rows])
-               if kind == "num" else max(cell_len(header), _longest_word([r[i] for r in rows]))
-               for i, (header, kind) in enumerate(columns)]
+               for i, (header, _) in enumerate(columns)]
     room = PAGE - 2 * (len(columns) - 1) - sum(w for w, (_, k) in zip(natural, columns) if k == "num")
     text = [i for i, (_, k) in enumerate(columns) if k == "text"]
-    floor = {i: min(natural[i], max(cell_len(columns[i][0]), 10)) for i in text}
+    # a text column may narrow down to its longest word (words stay whole), and below that to 10
+    floor = {i: max(cell_len(columns[i][0]), min(_longest_word([r[i] for r in rows]), 10)) for i in text}
+    longest = {i: max(floor[i], _longest_word([r[i] for r in rows])) for i in text}
+    while text and sum(natural[i] for i in text) > room:  # first wrap at spaces, widest column first
+        i = max(text, key=lambda j: natural[j] - longest[j])
+        if natural[i] <= longest[i]:
+            break
+        natural[i] -= 1
     while text and sum(natural[i] for i in text) > room:  # narrow the widest text column first
         i = max(text, key=lambda j: natural[j] - floor[j])
         if natural[i] <= floor[i]:

@@ -6,6 +6,7 @@ in the captured stdout and break the JSON parse.
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -119,3 +120,222 @@ def test_demo_summary_on_a_small_demo_dir(tmp_path, monkeypatch, capsys):
     assert solve.main([]) == 0
     out = capsys.readouterr().out
     assert "fourth-finger-case1" in out and "fourth-finger-case3" in out and "0.0383" in out
+
+
+# --- CLI conventions (issue 11, item 4) ------------------------------------------------------------
+NEG_ZERO = re.compile(r"(?<![\w.])-0(?:\.0*)?(?![\w.])")  # -0, -0.0 as a whole number, not -0.5 or 1e-05
+
+
+def main(argv, capsys) -> tuple[int, str, str]:
+    """The CLI in-process: (exit code, stdout, stderr)."""
+    from optigrip import cli
+
+    code = cli.main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_version_and_help(capsys):
+    import optigrip
+    from optigrip import cli
+
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["--version"])
+    assert exc.value.code == 0
+    assert capsys.readouterr().out.strip() == f"optigrip {optigrip.__version__}"
+    with pytest.raises(SystemExit):
+        cli.main(["--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "Without a command, optigrip solves the bundled demo problems" in text
+    for code in ("0 every problem solved", "1 a solver failure", "2 an input error", "141 stdout closed"):
+        assert code in text
+
+
+def test_verbose_sends_solver_log_to_stderr_and_quiet_prints_only_the_summary(capfd):
+    from optigrip import cli
+
+    assert cli.main(["solve", str(CASE3), "--json", "-v"]) == 0
+    out, err = capfd.readouterr()
+    assert json.loads(out)[0]["status"] == "optimal"  # stdout stays pure JSON
+    assert "Ipopt" in err and "iter" in err  # Ipopt's banner and iteration table
+    assert cli.main(["-v", "solve", str(CASE3), "--json"]) == 0  # before the command too
+    assert "iter" in capfd.readouterr().err
+    assert cli.main(["solve", str(CASE3), "--json"]) == 0
+    assert "iter" not in capfd.readouterr().err  # silent by default
+    assert cli.main(["solve", str(CASE3)]) == 0
+    loud = capfd.readouterr().out
+    assert cli.main(["solve", str(CASE3), "-q"]) == 0
+    quiet = capfd.readouterr().out
+    assert "fingers" in loud and "check:" in loud
+    assert "fingers" not in quiet and "check:" not in quiet and "fourth-finger-case3" in quiet
+
+
+def test_no_progress_turns_the_bar_off(monkeypatch, capsys, tmp_path):
+    import sys as _sys
+
+    from optigrip.reporting import progress
+
+    seen = []
+    real = progress.track
+
+    def spy(items, total, description, enabled=None):
+        seen.append(enabled)
+        return real(items, total, description, enabled=False)
+
+    monkeypatch.setattr(progress, "track", spy)
+    monkeypatch.setattr(_sys.stderr, "isatty", lambda: True, raising=False)
+    for src in (CASE1, CASE3):
+        (tmp_path / src.name).write_text(src.read_text())
+    assert main(["solve", tmp_path, "--json"], capsys)[0] == 0
+    assert main(["solve", tmp_path, "--json", "--no-progress"], capsys)[0] == 0
+    assert main(["--no-progress", "check", tmp_path], capsys)[0] == 0
+    assert seen == [True, False, False]
+
+
+@pytest.mark.parametrize("json_flag", [[], ["--json"]])
+def test_closed_pipe_ends_quietly(json_flag):
+    """The reader goes away before optigrip writes (``| head -1``): no traceback, not exit 1."""
+    proc = subprocess.Popen([*SOLVE, "solve", str(CASE1), str(CASE3), *json_flag], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE)
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    code = proc.wait(timeout=120)
+    assert code == 141, err
+    assert "Traceback" not in err and "Exception ignored" not in err and "Error" not in err
+
+
+def test_check_json_reports_every_file_input_errors_included(tmp_path, capsys):
+    _with_expect(CASE3, tmp_path / "case3.yaml", PAPER["fourth-finger-case3"])
+    (tmp_path / "broken.yaml").write_text("problem: nonsense\n")
+    code, out, err = main(["check", tmp_path, "--json"], capsys)
+    assert code == 2
+    data = json.loads(out)
+    assert [Path(d["file"]).name for d in data] == ["broken.yaml", "case3.yaml"]
+    assert data[0]["status"] == "error" and data[0]["name"] == "broken" and "key 'problem'" in data[0]["error"]
+    assert data[1]["status"] == "optimal" and data[1]["expect"]["met"] is True
+    assert err.strip() == "input error: " + data[0]["error"]  # also on stderr, whole, one line
+
+
+def test_folders_take_yaml_and_yml_only(tmp_path, capsys):
+    (tmp_path / "a.yaml").write_text(CASE1.read_text())
+    (tmp_path / "b.yml").write_text(CASE3.read_text())
+    code, out, _ = main(["solve", tmp_path, "--json"], capsys)
+    assert code == 0
+    (tmp_path / "out.json").write_text(out)  # `solve dir --json > dir/out.json`
+    (tmp_path / "notes.txt").write_text("not a problem")
+    code, again, _ = main(["solve", tmp_path, "--json"], capsys)
+    assert code == 0 and [Path(d["file"]).name for d in json.loads(again)] == ["a.yaml", "b.yml"]
+    problem_json = tmp_path / "problem.json"  # a JSON problem file given by name is read
+    problem_json.write_text(json.dumps(yaml.safe_load(CASE1.read_text())))
+    code, out, _ = main(["solve", problem_json, "--json"], capsys)
+    assert code == 0 and json.loads(out)[0]["objective"]["value"] == pytest.approx(PAPER["fourth-finger-case1"],
+                                                                                    abs=1e-4)
+
+
+def test_compare_refuses_an_unknown_solver(capsys):
+    from optigrip.formulations.backend import available_solvers
+
+    code, out, err = main(["compare", CASE1, "--solvers", "ipopt,no_such_solver", "--timeout", "0"], capsys)
+    assert code == 2 and out == ""
+    assert "'no_such_solver'" in err and all(s in err for s in available_solvers())
+    assert len(err.strip().splitlines()) == 1
+
+
+def test_no_negative_zero_in_json(monkeypatch, capsys):
+    from optigrip.formulations import failed_result
+    from optigrip.models.result import Finger
+    from optigrip.models.spec import load_problem
+    from optigrip.reporting import batch
+
+    base = failed_result(load_problem(CASE1), "synthetic")
+    from dataclasses import replace
+    r = replace(base, fingers=(Finger(0, None, -0.0, (-0.0, 1.0), (-0.0, -1.0), -0.0, 0.5),),
+                extra={"ranking": [{"rank": 1, "at": [-0.0, 0.5]}]})
+    monkeypatch.setattr(batch, "solve_many", lambda *a, **k: [batch.Outcome(str(CASE1), result=r)])
+    code, out, _ = main(["solve", CASE1, "--json"], capsys)
+    assert code == 1  # a failed result
+    assert not NEG_ZERO.search(out)
+    finger = json.loads(out)[0]["fingers"][0]
+    assert finger["point"] == [0.0, 1.0] and finger["direction"] == [0.0, -1.0]
+    code, text, _ = main(["solve", CASE1], capsys)
+    assert not NEG_ZERO.search(text) and "(0, -1)" in text
+
+
+def _render(*renderables) -> str:
+    import io
+
+    from rich.console import Console
+
+    c = Console(width=80, file=io.StringIO(), color_system=None)
+    for r in renderables:
+        c.print(r)
+    return c.file.getvalue()
+
+
+def _synthetic_results():
+    """Results shaped like each family's, with awkward numbers: long floats, -0.0, 1e-14, bools, lists."""
+    from dataclasses import replace
+
+    from optigrip.models.result import Check, Finger, Objective, Result, SolverInfo
+
+    def result(name, problem, ranking):
+        fingers = tuple(Finger(e, None if e is not None else 3, 0.1234567891 if e is not None else None,
+                               (-1234.56789012, -0.0), (-0.51289999, -0.858500001), -1.79123456789, 0.4999999999998695)
+                        for e in (0, 5, None))
+        check = Check("antiparallel-closed-form+boundary-enumeration", 0.4999999999998695, True,
+                      {"bound_attained": True, "R_fc": [-1.756799056779794, 0.5], "nested": {"ok": False}})
+        return Result(name, problem, "optimal", Objective("worst_case_total_force", "min", 0.4999999999998695),
+                      fingers, check, SolverInfo("ipopt", "Solve_Succeeded", 14, 0.0021), {"ranking": ranking})
+
+    pre = [{"rank": i + 1, "contacts": "edge 0 + edge 5 + vertex 3", "total_force": 2.6133333333333333,
+            "max_force": 1.3066666666666666, "check": "antiparallel-closed-form+boundary-enumeration",
+            "check_value": 2.6133333333333333, "agrees": True, "clearance": 9.766059999e-14} for i in range(3)]
+    fc = [{"rank": i + 1, "edges": [1, 2, 4, 5], "at": [0.7792485195346611, 1.5755926965216945e-08,
+                                                         0.7994395829750306, -0.0], "value": 0.4346481234567,
+           "status": "optimal"} for i in range(3)]
+    long_name = "a-rather-long-problem-name-for-a-bracket-of-some-kind-v2"
+    a = result(long_name, "semiclosure", pre)
+    b = result("force-closure-hexagon", "force-closure", fc)
+    c = replace(result("prehension-l-plate", "prehension", pre), status="failed",
+                check=Check("bisection-certificate+qhull", None, False, {}))
+    return [a, b, c]
+
+
+def test_text_tables_fit_80_columns_round_and_say_yes_no():
+    from rich.cells import cell_len
+
+    from optigrip.reporting.text import check_table, finger_table, ranking_table, summary_table
+
+    results = _synthetic_results()
+    errors = [("/some/where/broken-file-with-a-long-name.yaml", "key 'problem': must be one name")]
+    tables = [summary_table(results, errors), check_table(results, errors)]
+    for r in results:
+        tables += [finger_table(r), ranking_table(r)]
+    text = _render(*tables)
+    assert max(cell_len(line) for line in text.splitlines()) <= 80
+    header_words = {"problem", "kind", "value", "check", "expect", "status", "file", "expected", "tol", "verdict",
+                    "on", "at", "point", "direction", "torque", "force", "rank", "contacts", "total", "max",
+                    "checked", "ok", "clearance", "edges"}
+    words = set(text.split())
+    assert header_words <= words, header_words - words  # every header whole, none folded
+    assert "…" not in text
+    for raw in ("0.4999999999998695", "0.7792485195346611", "2.6133333333333333", "True", "False"):
+        assert raw not in text, raw
+    assert not NEG_ZERO.search(text)
+    assert "0.5" in text and "2.61333" in text and "0.779249" in text and "yes" in words
+    assert "(-1234.6," in words and "1234.57" not in text  # 5 digits in the finger table's point
+
+
+def test_detail_block_rounds_check_details():
+    from optigrip.reporting.text import print_detail
+
+    import io
+    from rich.console import Console
+
+    c = Console(width=80, file=io.StringIO(), color_system=None)
+    for r in _synthetic_results():
+        print_detail(c, r)
+    text = c.file.getvalue()
+    assert "R_fc=[-1.7568, 0.5]" in text.replace("\n", " ").replace("-1.7568,", "-1.7568,") or \
+        "R_fc=[-1.7568" in text
+    assert "bound_attained=yes" in text and "1.756799056779794" not in text

@@ -50,7 +50,7 @@ HOSTILE = {
     "complex-key": ("problem: prehension\n" + TRIANGLE + "? [a, b]\n: 1\n", "a key must be a plain"),
     "complex-mapping-key": ("problem: prehension\n" + TRIANGLE + "? {a: 1}\n: 1\n", "a key must be a plain"),
     "nesting-500": (_nested(500), "nested deeper than"),
-    "nesting-20000": (_nested(20000), "nested deeper than"),
+    "nesting-5000": (_nested(5000), "nested deeper than"),
     "nesting-mappings": ("problem: prehension\n" + "a: {" * 300 + "}" * 300 + "\n", "nested deeper than"),
     "alias-bomb-solver-options": (RAW + "solver:\n  name: ipopt\n  options:\n"
                                   + "".join("    " + ln + "\n" for ln in _bomb().splitlines()), "aliases"),

@@ -150,7 +150,7 @@ def expanded_size(root: yaml.Node, limit: int = MAX_NODES) -> int:
 def _located(exc: yaml.YAMLError) -> str:
     mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
     where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-    problem = getattr(exc, "problem", None) or str(exc)
+    problem = getattr(exc, "problem", None) or " ".join(str(exc).split())
     return f"malformed YAML{where}: {problem}"
 
 
@@ -159,7 +159,12 @@ def load_yaml_text(text: str, source: str = "<string>"):
     if len(text) > MAX_FILE_BYTES:
         raise InputError(f"{len(text)} characters, more than the limit of {MAX_FILE_BYTES}; a problem file is "
                          "a few kB (simplify the outline if it has thousands of vertices)", file=source)
-    loader = _Loader(text)
+    try:
+        loader = _Loader(text)
+    except yaml.reader.ReaderError as exc:
+        raise InputError(f"character #x{exc.character:04x} at position {exc.position} is not allowed in YAML; "
+                         f"remove it, or write it as an escape in a double-quoted string (\"\\x{exc.character:02x}\")",
+                         file=source) from None
     try:
         root = loader.get_single_node()
         if root is None:
@@ -169,6 +174,9 @@ def load_yaml_text(text: str, source: str = "<string>"):
             raise InputError(f"expands to more than {MAX_NODES} values once its aliases (*name) are followed; "
                              "a problem file needs a few hundred — use fewer aliases")
         return loader.construct_document(root)
+    except yaml.reader.ReaderError as exc:  # found later in a long stream
+        raise InputError(f"character #x{exc.character:04x} at position {exc.position} is not allowed in YAML",
+                         file=source) from None
     except yaml.YAMLError as exc:
         raise InputError(_located(exc), file=source) from None
     except InputError as err:

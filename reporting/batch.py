@@ -9,8 +9,8 @@ import io
 import multiprocessing as mp
 import sys
 from collections.abc import Iterator, Sequence
-from contextlib import contextmanager, redirect_stdout
 from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager, redirect_stdout
 from dataclasses import dataclass
 
 from optigrip.models.errors import InputError

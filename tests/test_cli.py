@@ -327,15 +327,15 @@ def test_text_tables_fit_80_columns_round_and_say_yes_no():
 
 
 def test_detail_block_rounds_check_details():
-    from optigrip.reporting.text import print_detail
-
     import io
+
     from rich.console import Console
+
+    from optigrip.reporting.text import print_detail
 
     c = Console(width=80, file=io.StringIO(), color_system=None)
     for r in _synthetic_results():
         print_detail(c, r)
     text = c.file.getvalue()
-    assert "R_fc=[-1.7568, 0.5]" in text.replace("\n", " ").replace("-1.7568,", "-1.7568,") or \
-        "R_fc=[-1.7568" in text
+    assert "R_fc=[-1.7568, 0.5]" in " ".join(text.split())
     assert "bound_attained=yes" in text and "1.756799056779794" not in text

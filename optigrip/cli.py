@@ -371,9 +371,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     try:
         args = build_parser().parse_args(argv)
-        if args.command is None:
-            return cmd_demo(args)
-        return args.func(args)
+        code = cmd_demo(args) if args.command is None else args.func(args)
+        sys.stdout.flush()  # a closed pipe shows here, not in the interpreter's exit (which would print)
+        return code
     except BrokenPipeError:
         return _stdout_gone()
     except KeyboardInterrupt:

@@ -193,10 +193,17 @@ def test_no_progress_turns_the_bar_off(monkeypatch, capsys, tmp_path):
 
 
 @pytest.mark.parametrize("json_flag", [[], ["--json"]])
-def test_closed_pipe_ends_quietly(json_flag):
-    """The reader goes away before optigrip writes (``| head -1``): no traceback, not exit 1."""
-    proc = subprocess.Popen([*SOLVE, "solve", str(CASE1), str(CASE3), *json_flag], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE)
+def test_closed_pipe_ends_quietly(json_flag, tmp_path):
+    """The reader goes away before optigrip writes (``| head -1``): no traceback, not exit 1 — whether the
+    output overflows the stdout buffer (two results) or only shows at the final flush (one short line)."""
+    small = tmp_path / "small.yaml"
+    small.write_text(CASE1.read_text())
+    for files in ([CASE1, CASE3], [small]):
+        _closed_pipe([*SOLVE, "solve", *map(str, files), *json_flag, "-q"])
+
+
+def _closed_pipe(argv):
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     proc.stdout.close()
     err = proc.stderr.read().decode()
     code = proc.wait(timeout=120)

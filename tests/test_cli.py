@@ -192,18 +192,37 @@ def test_no_progress_turns_the_bar_off(monkeypatch, capsys, tmp_path):
     assert seen == [True, False, False]
 
 
-@pytest.mark.parametrize("json_flag", [[], ["--json"]])
-def test_closed_pipe_ends_quietly(json_flag, tmp_path):
-    """The reader goes away before optigrip writes (``| head -1``): no traceback, not exit 1 — whether the
-    output overflows the stdout buffer (two results) or only shows at the final flush (one short line)."""
-    small = tmp_path / "small.yaml"
-    small.write_text(CASE1.read_text())
-    for files in ([CASE1, CASE3], [small]):
-        _closed_pipe([*SOLVE, "solve", *map(str, files), *json_flag, "-q"])
+class _ClosedPipe:
+    """A stdout whose reader has gone: every write and flush raises BrokenPipeError."""
+
+    encoding = "utf-8"
+
+    def write(self, *_):
+        raise BrokenPipeError(32, "Broken pipe")
+
+    flush = write
+
+    def isatty(self):
+        return False
+
+    def fileno(self):
+        import io
+        raise io.UnsupportedOperation("no descriptor in-process")
 
 
-def _closed_pipe(argv):
-    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+@pytest.mark.parametrize("flags", [["--json"], ["-q"], []])
+def test_closed_pipe_ends_quietly_in_process(flags, monkeypatch, capsys):
+    from optigrip import cli
+
+    monkeypatch.setattr(sys, "stdout", _ClosedPipe())
+    assert cli.main(["solve", str(CASE1), *flags]) == 141
+    assert capsys.readouterr().err == ""
+
+
+def test_closed_pipe_ends_quietly():
+    """The reader goes away before optigrip writes (``| head -1``): no traceback, not exit 1."""
+    proc = subprocess.Popen([*SOLVE, "solve", str(CASE1), str(CASE3), "--json"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE)
     proc.stdout.close()
     err = proc.stderr.read().decode()
     code = proc.wait(timeout=120)

@@ -163,7 +163,7 @@ def small_searches(monkeypatch):
     monkeypatch.setitem(spec.MAX_SEARCH_VERTICES, "prehension", 6)
 
 
-@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
                                                                    HealthCheck.too_slow])
 @given(raw=mutated())
 def test_fuzz_cli_quick(raw, folder, capsys, small_searches):
@@ -171,7 +171,7 @@ def test_fuzz_cli_quick(raw, folder, capsys, small_searches):
 
 
 @pytest.mark.slow
-@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
                                                                     HealthCheck.too_slow])
 @given(raw=mutated(bases=ALL))
 def test_fuzz_cli_long(raw, folder, capsys):

@@ -50,6 +50,9 @@ class Family:
         Optional ``"module:function"`` drawing extra panels of a grip figure.
     bench
         Optional benchmark script stem under ``benchmarks/`` (``bench_<family>.py``).
+    search_limit
+        Optional ``search_limit(data) -> n or None``: the most vertices a raw document may have when it
+        asks for a whole-polygon search (None: the document fixes its features, no search limit).
     """
 
     name: str
@@ -60,6 +63,7 @@ class Family:
     searches: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
     plot: str | None = None
     bench: str | None = None
+    search_limit: Callable[[dict], int | None] | None = None
 
     def solver_module(self):
         """The family's solving module (imports CasADi and friends on first call)."""

@@ -117,8 +117,44 @@ def _nested_model(annotation) -> type[SpecModel] | None:
     return None
 
 
+# --- size and name limits (hostile input: bounded work before any geometry or solve) ------------
+#: Longest problem name, in characters.
+MAX_NAME = 200
+#: Most vertices of any outline.
+MAX_VERTICES = 1000
+
+
+def _check_limits(data: dict) -> None:
+    """Refuse a document whose kind is not a name, or whose name or outline is too large to handle.
+
+    A family may declare a smaller limit for a whole-polygon search of a kind (``Family.search_limit``).
+    """
+    kind = data.get("problem")
+    if "problem" in data and not isinstance(kind, str):
+        raise InputError(f"must be one name, got a {type(kind).__name__}; allowed: {', '.join(registry.kinds())}",
+                         key="problem")
+    name = data.get("name")
+    if isinstance(name, str) and len(name) > MAX_NAME:
+        raise InputError(f"{len(name)} characters, more than the limit of {MAX_NAME}; use a shorter name",
+                         key="name")
+    obj = data.get("object")
+    vertices = obj.get("vertices") if isinstance(obj, dict) else None
+    if not isinstance(vertices, list):
+        return
+    n = len(vertices)
+    fam = registry.family_for(kind) if kind in registry.kinds() else None
+    search = fam is not None and fam.search_limit is not None and fam.search_limit(data) is not None
+    limit = min(MAX_VERTICES, fam.search_limit(data)) if search else MAX_VERTICES
+    if n > limit:
+        what = f"a {kind} search" if search else "an outline"
+        fix = " or fix the features (contacts / edges / fingers with 'at')" if search else ""
+        raise InputError(f"{n} vertices, more than the limit of {limit} for {what}; simplify the outline "
+                         f"(object.simplify, e.g. about 1% of the part size){fix}", key="object.vertices")
+
+
 def _check_keys(data: dict) -> type[BaseProblemSpec]:
     """The kind's spec model, once every key (at every level) is one the kind allows."""
+    _check_limits(data)
     if "problem" not in data:
         raise InputError(f"missing; allowed: {', '.join(registry.kinds())}", key="problem")
     kind = data["problem"]

@@ -109,6 +109,19 @@ def validate(spec: ForceClosureSpec | FourthFingerSpec, data: dict, geometry: Ge
     return geometry
 
 
+#: Most vertices of a force-closure search (4-multisets of edges grow as n⁴ before the bounds prune them).
+SEARCH_LIMIT = 128
+
+
+def search_limit(data: dict) -> int | None:
+    """The vertex limit when a force-closure document leaves a finger free or gives none, else None."""
+    if data.get("problem") != "force-closure":
+        return None
+    fingers = data.get("fingers")
+    fixed = isinstance(fingers, list) and all(isinstance(f, dict) and f.get("at") is not None for f in fingers)
+    return None if fixed else SEARCH_LIMIT
+
+
 FAMILY = register(Family(
     name="force_closure",
     kinds={"force-closure": ForceClosureSpec, "fourth-finger": FourthFingerSpec},
@@ -117,4 +130,5 @@ FAMILY = register(Family(
     validate=validate,
     searches={"force-closure": {}},
     bench="bench_force_closure",
+    search_limit=search_limit,
 ))

@@ -85,6 +85,15 @@ def validate(spec: PrehensionSpec, data: dict, geometry: Geometry | None) -> Geo
     return geometry
 
 
+#: Most vertices of a whole-polygon search (candidates grow as n³ before pruning; 200-gons take seconds).
+SEARCH_LIMIT = 300
+
+
+def search_limit(data: dict) -> int | None:
+    """The vertex limit when the raw document asks for a search (no ``contacts``), else None."""
+    return SEARCH_LIMIT if data.get("contacts") is None else None
+
+
 FAMILY = register(Family(
     name="prehension",
     kinds={"prehension": PrehensionSpec},
@@ -93,4 +102,5 @@ FAMILY = register(Family(
     validate=validate,
     searches={"prehension": {"friction": 0.5}},
     bench="bench_prehension",
+    search_limit=search_limit,
 ))

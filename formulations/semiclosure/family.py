@@ -42,6 +42,15 @@ def validate(spec: SemiclosureSpec, data: dict, geometry: Geometry | None) -> Ge
     return geometry
 
 
+#: Most vertices of a whole-polygon search (4-multisets of edges grow as n⁴ before the bounds prune them).
+SEARCH_LIMIT = 64
+
+
+def search_limit(data: dict) -> int | None:
+    """The vertex limit when the raw document asks for a search (no ``edges``), else None."""
+    return SEARCH_LIMIT if data.get("edges") is None else None
+
+
 FAMILY = register(Family(
     name="semiclosure",
     kinds={"semiclosure": SemiclosureSpec},
@@ -51,4 +60,5 @@ FAMILY = register(Family(
     validate=validate,
     searches={"semiclosure": {}},
     bench="bench_semiclosure",
+    search_limit=search_limit,
 ))

@@ -19,13 +19,13 @@ from __future__ import annotations
 import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 from typing import Any
 
 from optigrip.models.errors import InputError
 
 
-class Termination(str, Enum):
+class Termination(StrEnum):
     """Why a solver stopped, in optigrip's words (see the module docstring)."""
 
     OPTIMAL = "optimal"

@@ -3,7 +3,6 @@ import math
 
 import numpy as np
 import pytest
-
 from optigrip.formulations.bisection import Probe, bisect
 
 

@@ -328,9 +328,8 @@ def _synthetic_results():
 
 
 def test_text_tables_fit_80_columns_round_and_say_yes_no():
-    from rich.cells import cell_len
-
     from optigrip.reporting.text import check_table, finger_table, ranking_table, summary_table
+    from rich.cells import cell_len
 
     results = _synthetic_results()
     errors = [("/some/where/broken-file-with-a-long-name.yaml", "key 'problem': must be one name")]
@@ -355,9 +354,8 @@ def test_text_tables_fit_80_columns_round_and_say_yes_no():
 def test_detail_block_rounds_check_details():
     import io
 
-    from rich.console import Console
-
     from optigrip.reporting.text import print_detail
+    from rich.console import Console
 
     c = Console(width=80, file=io.StringIO(), color_system=None)
     for r in _synthetic_results():

@@ -6,10 +6,10 @@ import math
 
 import numpy as np
 import pytest
-
 from optigrip.formulations import Settings, solve_problem
 from optigrip.formulations.force_closure.proposition3 import enumerate_case
 from optigrip.models.spec import load_problem
+
 from tests.conftest import PROBLEMS_DIR, solver_params
 
 # Paper 001, Section IV tables and "Procedure" lines.

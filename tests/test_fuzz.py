@@ -21,7 +21,6 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from optigrip import cli
-from optigrip.models import spec
 from tests.conftest import PROBLEMS_DIR, ROOT
 
 QUICK = ("fourth-finger-case1", "fourth-finger-case3", "fourth-finger-hexagon", "prehension-trapezoid",
@@ -158,9 +157,13 @@ def folder():
 @pytest.fixture
 def small_searches(monkeypatch):
     """The default run keeps four-finger searches out (they take seconds each): they become input errors."""
-    monkeypatch.setitem(spec.MAX_SEARCH_VERTICES, "semiclosure", 0)
-    monkeypatch.setitem(spec.MAX_SEARCH_VERTICES, "force-closure", 0)
-    monkeypatch.setitem(spec.MAX_SEARCH_VERTICES, "prehension", 6)
+    from optigrip.formulations.force_closure import family as fc
+    from optigrip.formulations.prehension import family as pre
+    from optigrip.formulations.semiclosure import family as semi
+
+    monkeypatch.setattr(semi, "SEARCH_LIMIT", 0)
+    monkeypatch.setattr(fc, "SEARCH_LIMIT", 0)
+    monkeypatch.setattr(pre, "SEARCH_LIMIT", 6)
 
 
 @settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,

@@ -10,11 +10,12 @@ import json
 from pathlib import Path
 
 import pytest
-
-from optigrip import cli
+from optigrip.formulations.semiclosure.family import SEARCH_LIMIT as SEMICLOSURE_SEARCH_LIMIT
 from optigrip.models import spec, yamlio
 from optigrip.models.errors import InputError
 from optigrip.models.yamlio import load_yaml_text
+
+from optigrip import cli
 from tests.conftest import PROBLEMS_DIR
 
 CASE1 = PROBLEMS_DIR / "fourth-finger-case1.yaml"
@@ -75,7 +76,7 @@ HOSTILE = {
     "long-name": ("name: " + "x" * (spec.MAX_NAME + 1) + "\n" + RAW, "key 'name'"),
     "too-many-vertices": ("problem: prehension\ncontacts: [{edge: 0}, {edge: 1}, {edge: 2}]\n"
                           + _regular(spec.MAX_VERTICES + 1), "simplify"),
-    "search-too-large": ("problem: semiclosure\n" + _regular(spec.MAX_SEARCH_VERTICES["semiclosure"] + 1),
+    "search-too-large": ("problem: semiclosure\n" + _regular(SEMICLOSURE_SEARCH_LIMIT + 1),
                          "simplify"),
     "unknown-ipopt-option": (RAW + "solver: {name: ipopt, options: {ipopt: {no_such_option: 1}}}\n",
                              "key 'solver.options'"),
@@ -159,7 +160,7 @@ def test_limits_accept_their_boundary(tmp_path, capsys):
     at_name.write_text("name: " + "x" * spec.MAX_NAME + "\n" + RAW)
     code, out, _ = run(["solve", at_name, "--json"], capsys)
     assert code == 0 and json.loads(out)[0]["name"] == "x" * spec.MAX_NAME
-    n = spec.MAX_SEARCH_VERTICES["semiclosure"]
+    n = SEMICLOSURE_SEARCH_LIMIT
     from optigrip.models.spec import parse_problem
     parse_problem(load_yaml_text("problem: semiclosure\n" + _regular(n)))  # validates without raising
 

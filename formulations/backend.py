@@ -6,7 +6,7 @@ import json
 import re
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import casadi as ca
@@ -193,3 +193,126 @@ def solve(nlp: SymbolicNLP, inst: Instance, solver: str = DEFAULT_SOLVER,
           options: Mapping[str, Any] | None = None) -> Solution:
     """Solve one instance of ``nlp``'s structure, compiling only on first use of the structure."""
     return run(compiled(nlp, solver, options), nlp, inst, solver)
+
+
+# --- stacked batches ------------------------------------------------------------------------------------
+
+#: Instances per stacked Ipopt solve (the prototype's best K was 50–100).
+STACK_K = 50
+#: Ipopt iterations allowed to a whole batch: one hard block must not stall the others.
+STACK_MAX_ITER = 150
+#: A block passes its own check when its scaled KKT residuals are below this (Ipopt's tol is 1e-8).
+BLOCK_TOL = 1e-6
+_S_MAX = 100.0  # Ipopt's s_max in its scaled dual and complementarity errors
+
+
+@dataclass(frozen=True)
+class _Stacked:
+    """One compiled block-diagonal solver for K instances of a structure, and its per-block KKT map."""
+
+    solver: ca.Function
+    kkt: ca.Function
+    k: int
+
+
+def _build_stacked(nlp: SymbolicNLP, k: int, options: Mapping[str, Any]) -> _Stacked:
+    """K copies of ``nlp`` side by side (``Function.map``), objective the sum of the blocks."""
+    one = ca.Function("block", [nlp.x, nlp.p], [nlp.f, nlp.g])
+    X, P = ca.SX.sym("X", nlp.nx, k), ca.SX.sym("P", nlp.np, k)
+    f, g = one.map(k)(X, P)
+    opts = _merge(_merge(PLUGIN_DEFAULTS["ipopt"], {"ipopt": {"max_iter": STACK_MAX_ITER}}), options)
+    opts.setdefault("expand", True)
+    solver = ca.nlpsol(_function_name(f"{nlp.key}_stack{k}", "ipopt"), "ipopt",
+                       {"x": ca.vec(X), "p": ca.vec(P), "f": ca.sum2(f), "g": ca.vec(g)}, opts)
+    lam_g, lam_x = ca.SX.sym("lam_g", nlp.ng), ca.SX.sym("lam_x", nlp.nx)
+    lag = nlp.f + ca.dot(lam_g, nlp.g) + ca.dot(lam_x, nlp.x)
+    kkt = ca.Function("kkt", [nlp.x, nlp.p, lam_g, lam_x], [ca.gradient(lag, nlp.x), nlp.f]).map(k)
+    return _Stacked(solver, kkt, k)
+
+
+def compiled_stack(nlp: SymbolicNLP, k: int = STACK_K, options: Mapping[str, Any] | None = None) -> _Stacked:
+    """The cached stacked solver for ``(structure, K)``; counts as one build in ``CACHE.builds``."""
+    options = dict(options or {})
+    key = (nlp.key, f"ipopt-stack{k}", json.dumps(options, sort_keys=True, default=str))
+    fn = CACHE._solvers.get(key)
+    if fn is None:
+        fn = _build_stacked(nlp, k, options)
+        CACHE._solvers[key] = fn
+        CACHE.builds += 1
+    return fn
+
+
+def block_residuals(nlp: SymbolicNLP, x, g, lam_g, lam_x, lbx, ubx, stat) -> dict[str, np.ndarray]:
+    """Per-block KKT errors (K,) from one batch's arrays (nx/ng, K), scaled as Ipopt scales them.
+
+    ``primal``: bound and constraint violation; ``dual``: ``‖∇f + J_gᵀλ_g + λ_x‖∞ / s_d`` with
+    ``s_d = max(s_max, ‖(λ_g, λ_x)‖₁ / (m + n)) / s_max``; ``compl``: ``max |λ (c − bound)|`` over the
+    active sides of constraints and bounds, divided by ``s_c = max(s_max, ‖λ_x‖₁ / n) / s_max``.
+    """
+    lbg, ubg = nlp.lbg[:, None], nlp.ubg[:, None]
+    viol = np.maximum.reduce([np.zeros_like(g), g - ubg, lbg - g])
+    bviol = np.maximum.reduce([np.zeros_like(x), x - ubx, lbx - x])
+    primal = np.maximum(viol.max(0, initial=0.0), bviol.max(0, initial=0.0))
+    m, n = nlp.ng, nlp.nx
+    s_d = np.maximum(_S_MAX, (np.abs(lam_g).sum(0) + np.abs(lam_x).sum(0)) / (m + n)) / _S_MAX
+    s_c = np.maximum(_S_MAX, np.abs(lam_x).sum(0) / n) / _S_MAX
+    dual = np.abs(stat).max(0) / s_d
+    with np.errstate(invalid="ignore"):
+        cg = np.where(lam_g > 0, lam_g * np.where(np.isfinite(ubg), ubg - g, 0.0),
+                      -lam_g * np.where(np.isfinite(lbg), g - lbg, 0.0))
+        cx = np.where(lam_x > 0, lam_x * np.where(np.isfinite(ubx), ubx - x, 0.0),
+                      -lam_x * np.where(np.isfinite(lbx), x - lbx, 0.0))
+    compl = np.maximum(np.abs(cg).max(0, initial=0.0), np.abs(cx).max(0, initial=0.0)) / s_c
+    return {"primal": primal, "dual": dual, "compl": compl}
+
+
+def solve_stacked(nlp: SymbolicNLP, instances, k: int = STACK_K, options: Mapping[str, Any] | None = None,
+                  tol: float = BLOCK_TOL, fallback: str = DEFAULT_SOLVER) -> list[Solution]:
+    """Solve many instances of one structure through stacked Ipopt batches of ``k`` blocks.
+
+    Every block is checked on its own afterwards (finite x and the residuals of
+    :func:`block_residuals`, relative to the block's own variable scale); a block that fails is re-solved
+    alone with :func:`solve` (``fallback`` solver, the normal route), so the answer never rests on the
+    batch's joint convergence.  A short last batch is padded with copies of its last instance.
+    Each returned :class:`Solution` says in ``extra["route"]`` whether it is ``stacked`` or ``single``.
+    """
+    instances = list(instances)
+    out: list[Solution] = []
+    if not instances:
+        return out
+    st = compiled_stack(nlp, k, options)
+    for start in range(0, len(instances), k):
+        chunk = instances[start:start + k]
+        pad = chunk + [chunk[-1]] * (k - len(chunk))
+        col = lambda name: np.column_stack([getattr(i, name) for i in pad])  # noqa: E731
+        lbx, ubx = col("lbx"), col("ubx")
+        t0 = time.perf_counter()
+        try:
+            res = st.solver(x0=col("x0").ravel(order="F"), p=col("p").ravel(order="F"),
+                            lbx=lbx.ravel(order="F"), ubx=ubx.ravel(order="F"),
+                            lbg=np.tile(nlp.lbg, k), ubg=np.tile(nlp.ubg, k))
+            stats = st.solver.stats()
+        except RuntimeError:
+            res, stats = None, {}
+        seconds = (time.perf_counter() - t0) / len(chunk)
+        if res is None:
+            out.extend(solve(nlp, inst, fallback) for inst in chunk)
+            continue
+        shape = lambda v, rows: np.asarray(v).reshape(rows, k, order="F")  # noqa: E731
+        x, g = shape(res["x"], nlp.nx), shape(res["g"], nlp.ng)
+        lam_g, lam_x = shape(res["lam_g"], nlp.ng), shape(res["lam_x"], nlp.nx)
+        stat, fb = (np.asarray(v) for v in st.kkt(x, col("p"), lam_g, lam_x))
+        err = block_residuals(nlp, x, g, lam_g, lam_x, lbx, ubx, stat)
+        scale = 1.0 + np.abs(np.where(np.isfinite(x), x, 0.0)).max(0)
+        good = (np.all(np.isfinite(x), axis=0) & (err["primal"] <= tol * scale) & (err["dual"] <= tol * scale)
+                & (err["compl"] <= tol * scale))
+        iters = int(stats.get("iter_count", 0))
+        raw = str(stats.get("return_status", ""))
+        for b, inst in enumerate(chunk):
+            if good[b]:
+                out.append(Solution(x[:, b].copy(), float(fb[0, b]), g[:, b].copy(), "optimal", raw, iters, seconds, "ipopt",
+                                    {"lam_g": lam_g[:, b].copy(), "route": "stacked"}))
+            else:
+                sol = solve(nlp, inst, fallback)
+                out.append(replace(sol, extra={**sol.extra, "route": "single"}))
+    return out

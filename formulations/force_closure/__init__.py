@@ -6,6 +6,7 @@ Proposition 3 for one free finger, the bisection certificate for two or more, qh
 """
 from __future__ import annotations
 
+import time
 from dataclasses import replace
 
 import numpy as np
@@ -18,7 +19,7 @@ from optigrip.formulations.force_closure.nlp import epsilon_nlp
 from optigrip.formulations.force_closure.proposition3 import enumerate_case
 from optigrip.formulations.force_closure.verify import agree, epsilon_qhull
 from optigrip.models.closure import directions_can_close, multisets
-from optigrip.models.result import Check, Finger, Objective, Result, SolverInfo, objective_for
+from optigrip.models.result import Check, Finger, Objective, Result, SearchStats, SolverInfo, objective_for
 from optigrip.models.spec import Problem
 
 TOL = 1e-5
@@ -126,29 +127,58 @@ def _certify_unsolved(out: search.SearchOutcome, best: search.Assignment, check:
                    details={**check.details, "failed_nlp_certified": rows})
 
 
-def _solve_search(problem: Problem, settings) -> Result:
+def _run_search(problem: Problem, settings) -> tuple[search.SearchOutcome, dict, SearchStats]:
+    """The pruned best-first search, or every candidate with ``settings.exhaustive``; counts for ``check``."""
     spec = problem.spec
-    out = search.search_edges(problem.polygon, problem.center, spec.margin, spec.torque_weight,
-                              settings.solver, settings.options, settings.progress)
+    t0 = time.perf_counter()
+    if settings.exhaustive:
+        out = search.search_edges(problem.polygon, problem.center, spec.margin, spec.torque_weight,
+                                  settings.solver, settings.options, settings.progress)
+        seconds = time.perf_counter() - t0
+        failed = tuple("+".join(map(str, a.fingers.edges)) for a in out.ranked if a.status == "failed")
+        summary = {"candidates": out.candidates, "pruned_by_directions": out.pruned_directions,
+                   "pruned_by_closure_lp": out.pruned_closure, "solved": len(out.ranked), "failed": out.failed,
+                   "pruned_by_bound": 0, "exhaustive": True}
+        stats = SearchStats(out.candidates, 0, len(out.ranked), out.failed, seconds, None, True, failed)
+        return out, summary, stats
+    out = search.search_bounded(problem.polygon, problem.center, spec.margin, spec.torque_weight,
+                                settings.solver, settings.options, top=max(settings.top, 1))
+    solved = sum(1 for a in out.ranked if a.status == "optimal")
+    summary = {"candidates": out.candidates, "pruned_by_directions": out.pruned_directions,
+               "pruned_by_bound": out.pruned_by_bound, "no_closure_by_lp": out.certified_no_closure,
+               "solved": solved, "nlp_solves": out.solved_nlps, "failed": out.failed,
+               "failed_candidates": list(out.failed_candidates), "bound_gap": out.bound_gap,
+               "exhaustive": False,
+               "proof": "every multiset not solved has a rigorous upper bound (directions test, or max over "
+                        "cells of min over faces of the per-triple face bounds) <= the top-K incumbent"}
+    stats = SearchStats(out.candidates, out.pruned_by_bound, solved, out.failed, out.seconds, out.bound_gap,
+                        False, out.failed_candidates)
+    return out, summary, stats
+
+
+def _solve_search(problem: Problem, settings) -> Result:
+    out, summary, stats = _run_search(problem, settings)
     solves = [s for a in out.ranked for s in a.solves]
     best = out.best
-    summary = {"candidates": out.candidates, "pruned_by_directions": out.pruned_directions,
-               "pruned_by_closure_lp": out.pruned_closure, "solved": len(out.ranked), "failed": out.failed}
     ranking = [{"rank": r + 1, "edges": list(a.fingers.edges), "at": None if a.at is None else a.at.tolist(),
                 "value": a.value, "status": a.status}
                for r, a in enumerate(out.ranked[:max(settings.top, 1)])]
     if best is None:
         a = search.Assignment(None, "infeasible", None, None, 1, None)
-        check = Check("closure-lp", None, True, {"reason": "no 4-multiset of edges admits force closure"})
-        return _result(problem, a, check, _info(settings, None, solves), {"search": summary, "ranking": []})
+        check = Check("closure-lp", None, True, {"reason": "no 4-multiset of edges admits force closure",
+                                                 "search": summary})
+        return replace(_result(problem, a, check, _info(settings, None, solves), {"search": summary, "ranking": []}),
+                       search=stats)
     if best.value is None:  # every NLP failed: a failed search, reported as such
-        check = Check("none", None, False, {"reason": f"the NLP failed on all {len(out.ranked)} candidates"})
-        return _result(problem, best, check, _info(settings, best.solution, solves),
-                       {"search": summary, "ranking": ranking})
+        check = Check("none", None, False, {"reason": f"the NLP failed on all {len(out.ranked)} candidates",
+                                            "search": summary})
+        return replace(_result(problem, best, check, _info(settings, best.solution, solves),
+                               {"search": summary, "ranking": ranking}), search=stats)
     check, extra = cross_check(best.fingers, best)
     check = _certify_unsolved(out, best, check)
+    check = replace(check, details={**check.details, "search": summary})
     extra.update({"edges": list(best.fingers.edges), "search": summary, "ranking": ranking})
-    return _result(problem, best, check, _info(settings, best.solution, solves), extra)
+    return replace(_result(problem, best, check, _info(settings, best.solution, solves), extra), search=stats)
 
 
 def solve(problem: Problem, settings) -> Result:

@@ -73,6 +73,11 @@ class EdgeData:
     def n(self) -> int:
         return len(self.d)
 
+    def take(self, edges: np.ndarray) -> EdgeData:
+        """The same numbers for the edges ``edges`` only, in that order (a search's rank order)."""
+        return EdgeData(self.d[edges], self.tau0[edges], self.tau1[edges], self.lo[edges], self.hi[edges],
+                        self.torque_weight)
+
     @property
     def usable(self) -> np.ndarray:
         """Edges with room for a finger (a fraction box)."""
@@ -179,44 +184,38 @@ def cell_boxes(lo: np.ndarray, hi: np.ndarray, grid: int) -> tuple[np.ndarray, n
 
 
 class TripleTable:
-    """Face bounds per sorted edge triple, per sign ``σ``, per cell; computed lazily for the triples asked."""
+    """Face bounds of every sorted rank triple (rows of :func:`triples`), per sign ``σ`` and per cell.
 
-    def __init__(self, ed: EdgeData, grid: int = 2):
+    ``ed`` is a search's :class:`EdgeData` in rank order (:meth:`EdgeData.take`), so every face of a
+    rank-sorted quadruple is a rank-sorted triple and a row of the table.  ``expanded[σ][m]`` holds, per
+    row, face ``m``'s bound in each of the quadruple's ``grid⁴`` cells, rounded up to float32.
+    """
+
+    def __init__(self, ed: EdgeData, grid: int = 2, chunk: int = 20_000):
         self.ed, self.grid = ed, grid
-        n = ed.n
-        self._index = np.full((n, n, n), -1, dtype=np.int64)
-        self._rows: list[np.ndarray] = []
-        self._count = 0
+        m = ed.n
+        tri, _ = _triples(m)
+        self.index = np.full((m, m, m), -1, dtype=np.int64)
+        self.index[tri[:, 0], tri[:, 1], tri[:, 2]] = np.arange(len(tri))
+        tab = np.concatenate([self._compute(tri[i:i + chunk]) for i in range(0, max(len(tri), 1), chunk)]) \
+            if len(tri) else np.zeros((0, 2, grid ** 3))
+        self.table = tab
+        t32 = tab.astype(np.float32)
+        t32 = np.where(t32 < tab, np.nextafter(t32, np.float32(np.inf)), t32)
+        maps = _cell_maps(grid)
+        self.expanded = [[np.ascontiguousarray(t32[:, sig][:, maps[f]]) for f in range(4)] for sig in range(2)]
 
     def ids(self, triples: np.ndarray) -> np.ndarray:
-        """Row ids of ``triples`` (T, 3) sorted edge triples, computing the rows not yet in the table."""
-        ix = self._index[triples[:, 0], triples[:, 1], triples[:, 2]]
-        new = ix < 0
-        if new.any():
-            uniq = np.unique(triples[new], axis=0)
-            self._rows.append(self._compute(uniq))
-            self._index[uniq[:, 0], uniq[:, 1], uniq[:, 2]] = self._count + np.arange(len(uniq))
-            self._count += len(uniq)
-            ix = self._index[triples[:, 0], triples[:, 1], triples[:, 2]]
-        return ix
-
-    @property
-    def table(self) -> np.ndarray:
-        """(rows, 2 signs, grid³ cells)."""
-        if len(self._rows) > 1:
-            self._rows = [np.concatenate(self._rows)]
-        return self._rows[0]
+        return self.index[triples[:, 0], triples[:, 1], triples[:, 2]]
 
     def _compute(self, triples: np.ndarray) -> np.ndarray:
         ed = self.ed
         af = affine_faces(ed, triples)
         blo, bhi = cell_boxes(ed.lo[triples], ed.hi[triples], self.grid)
         cells = blo.shape[1]
-        out = np.empty((len(triples), 2, cells))
         rep = AffineFaces(*(np.repeat(x, cells, axis=0) for x in (af.D0, af.D1, af.N0, af.N1)))
         fb = face_bounds(rep, blo.reshape(-1, 3), bhi.reshape(-1, 3)).reshape(len(triples), cells, 2)
-        out[:] = fb.transpose(0, 2, 1)
-        return out
+        return fb.transpose(0, 2, 1)
 
 
 def _cell_maps(grid: int) -> list[np.ndarray]:
@@ -230,50 +229,83 @@ def _cell_maps(grid: int) -> list[np.ndarray]:
     return maps
 
 
-def quadruple_bounds(table: TripleTable, quads: np.ndarray, chunk: int = 100_000
+def quadruple_bounds(table: TripleTable, quads: np.ndarray, chunk: int = 200_000
                      ) -> tuple[np.ndarray, np.ndarray]:
-    """Bounds (Q, 2) per orientation ``s = +1, −1`` of sorted edge quadruples, and the best cell (Q, 2)."""
-    maps = _cell_maps(table.grid)
-    faces = [[k for k in range(4) if k != m] for m in range(4)]
-    ids = [table.ids(quads[:, f]) for f in faces]
-    tab = table.table
+    """Bounds (Q, 2) per orientation ``s = +1, −1`` of rank-sorted quadruples, and the best cell (Q, 2)."""
     bounds = np.empty((len(quads), 2))
     best = np.empty((len(quads), 2), dtype=np.int64)
+    faces = [[k for k in range(4) if k != m] for m in range(4)]
     for start in range(0, len(quads), chunk):
-        sl = slice(start, start + chunk)
+        q = quads[start:start + chunk]
+        ids = [table.ids(q[:, f]) for f in faces]
         for si, s in enumerate((1, -1)):
             acc = None
             for m in range(4):
-                sig = 0 if s * (-1) ** m > 0 else 1
-                v = tab[ids[m][sl], sig][:, maps[m]]
+                v = table.expanded[0 if s * (-1) ** m > 0 else 1][m][ids[m]]
                 acc = v if acc is None else np.minimum(acc, v)
-            best[sl, si] = acc.argmax(axis=1)
-            bounds[sl, si] = acc[np.arange(len(acc)), best[sl, si]]
+            cell = acc.argmax(axis=1)
+            best[start:start + len(q), si] = cell
+            bounds[start:start + len(q), si] = acc[np.arange(len(acc)), cell]
     return bounds, best
 
 
+#: Offsets of the four fingers from their cell centres (fractions of a cell): two fingers on one edge in
+#: one cell must not coincide, or the faces through both are flat and the start's ε is undefined.
+_JITTER = np.array([-0.15, -0.05, 0.05, 0.15])
+
+
 def cell_centre(ed: EdgeData, quads: np.ndarray, cell: np.ndarray, grid: int) -> np.ndarray:
-    """Centre fractions (Q, 4) of quadruple cell ``cell`` (Q,)."""
+    """Start fractions (Q, 4) in quadruple cell ``cell`` (Q,): its centre, fingers slightly apart."""
     digits = np.stack([(cell // grid ** (3 - k)) % grid for k in range(4)], axis=-1)
     lo, hi = ed.lo[quads], ed.hi[quads]
-    return lo + (digits + 0.5) / grid * (hi - lo)
+    return lo + (digits + 0.5 + _JITTER) / grid * (hi - lo)
 
 
-def quadruples(n: int) -> np.ndarray:
-    """All sorted 4-multisets of ``range(n)`` with ≥ 3 distinct entries (the order of
-    :func:`models.closure.multisets`)."""
-    if n < 3:
-        return np.empty((0, 4), dtype=np.int64)
-    four = np.fromiter((x for c in combinations(range(n), 4) for x in c), dtype=np.int64).reshape(-1, 4)
-    tri = np.fromiter((x for c in combinations(range(n), 3) for x in c), dtype=np.int64).reshape(-1, 3)
-    reps = [tri[:, [0, 0, 1, 2]], tri[:, [0, 1, 1, 2]], tri[:, [0, 1, 2, 2]]]
-    allq = np.concatenate([four, *reps])
-    order = np.lexsort(allq.T[::-1])
-    return allq[order]
+def _triples(m: int) -> tuple[np.ndarray, np.ndarray]:
+    """Sorted rank triples of ``range(m)`` with at most one repeat, and whether each has a repeat."""
+    if m < 2:
+        return np.empty((0, 3), dtype=np.int64), np.empty(0, dtype=bool)
+    tri = np.fromiter((x for c in combinations(range(m), 3) for x in c), dtype=np.int64).reshape(-1, 3)
+    pair = np.fromiter((x for c in combinations(range(m), 2) for x in c), dtype=np.int64).reshape(-1, 2)
+    rep = np.concatenate([pair[:, [0, 0, 1]], pair[:, [0, 1, 1]]])
+    return np.concatenate([tri, rep]), np.r_[np.zeros(len(tri), bool), np.ones(len(rep), bool)]
 
 
-def directions_close(ed: EdgeData, quads: np.ndarray, tol: float = 1e-12) -> np.ndarray:
-    """Vectorised :func:`models.closure.directions_can_close`: the four normals positively span."""
-    ang = np.sort(np.arctan2(ed.d[quads, 1], ed.d[quads, 0]), axis=1)
-    gaps = np.diff(np.concatenate([ang, ang[:, :1] + 2 * np.pi], axis=1), axis=1)
-    return gaps.max(axis=1) < np.pi - tol
+def candidate_quadruples(ed: EdgeData, tol: float = 1e-12) -> tuple[np.ndarray, np.ndarray, int]:
+    """The 4-multisets of usable edges (≥ 3 distinct) whose normals positively span the plane, as rows of
+    ranks; the edge of each rank; and the number of 4-multisets of all edges (the search's candidates).
+
+    Ranks order the usable edges by the angle of their normals (ties by edge index); each row lists its
+    ranks in increasing order, i.e. its edges in increasing angle of their normals (ties by edge index), so that the
+    directions test of :func:`models.closure.directions_can_close` — every cyclic gap between sorted
+    angles below ``π − tol`` — reads directly off the row, and for a rank triple ``r0 ≤ r1 ≤ r2`` the
+    admissible fourth ranks form one contiguous range: enumerated without testing the rest.
+    """
+    n = ed.n
+    total = (n * (n - 1) * (n - 2) * (n - 3)) // 24 + n * (n - 1) * (n - 2) // 2
+    usable = np.flatnonzero(ed.usable)
+    theta = np.arctan2(ed.d[usable, 1], ed.d[usable, 0])
+    order = np.lexsort((usable, theta))
+    ranked, th = usable[order], theta[order]
+    tri, rep = _triples(len(ranked))
+    if not len(tri):
+        return np.empty((0, 4), dtype=np.int64), ranked, total
+    t0, t1, t2 = th[tri[:, 0]], th[tri[:, 1]], th[tri[:, 2]]
+    ok = (t1 - t0 < np.pi - tol) & (t2 - t1 < np.pi - tol)
+    tri, rep, t0, t2 = tri[ok], rep[ok], t0[ok], t2[ok]
+    lo3 = np.maximum(np.searchsorted(th, t0 + np.pi + tol, side="right"), tri[:, 2] + rep)
+    hi3 = np.searchsorted(th, t2 + np.pi - tol, side="left")
+    count = np.maximum(0, hi3 - lo3)
+    rows = np.repeat(np.arange(len(tri)), count)
+    offs = np.arange(len(rows)) - np.repeat(np.cumsum(count) - count, count)
+    r = np.column_stack([tri[rows], lo3[rows] + offs])
+    return r, ranked, total
+
+
+def sorted_by_edge(edges, at, orientation: int):
+    """Edges in increasing index with their fractions, and the orientation ``s`` carried over: the cofactor
+    vector ``((−1)^m det(others_m))_m`` changes by the permutation's sign when the fingers are reordered."""
+    edges, at = np.asarray(edges), np.asarray(at)
+    perm = np.argsort(edges, kind="stable")
+    inversions = sum(1 for i in range(4) for j in range(i + 1, 4) if perm[i] > perm[j])
+    return tuple(int(e) for e in edges[perm]), at[perm], orientation * (-1) ** inversions

@@ -1,14 +1,17 @@
 """Numeric passes around the ε NLP: the closure sign test per orientation (the start point), the solve of
-one finger assignment in both orientations, and the search over every 4-multiset of edges."""
+one finger assignment in both orientations, the exhaustive search over every 4-multiset of edges, and
+the best-first search pruned by the rigorous bounds of :mod:`.bounds`."""
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import time
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from optigrip.formulations import backend
 from optigrip.formulations.backend import Solution
 from optigrip.formulations.backend import solve as nlp_solve
-from optigrip.formulations.force_closure import grip
+from optigrip.formulations.force_closure import bounds, grip
 from optigrip.formulations.force_closure.nlp import epsilon_nlp
 from optigrip.models.closure import closure_lp, directions_can_close, multisets
 from optigrip.reporting.progress import track
@@ -118,3 +121,118 @@ def search_edges(poly, center, margin: float, torque_weight: float, solver: str,
             solved.append(res)
     ranked = sorted(solved, key=lambda a: (a.value is None, 0.0 if a.value is None else -a.value))
     return SearchOutcome(tuple(ranked), len(sets), pruned_dir, pruned_lp, failed)
+
+
+@dataclass(frozen=True)
+class BoundedOutcome(SearchOutcome):
+    """A best-first search's outcome: :class:`SearchOutcome` plus what the bounds proved."""
+
+    pruned_by_bound: int = 0
+    bound_gap: float | None = None
+    solved_nlps: int = 0
+    failed_candidates: tuple[str, ...] = ()
+    seconds: float = 0.0
+    certified_no_closure: int = 0
+
+
+def _sorted_assignment(poly, center, margin, lam, edges, at, s, value, status, sol, solves) -> Assignment:
+    """An assignment with its fingers in increasing edge order (the exhaustive search's order)."""
+    e, a, s2 = bounds.sorted_by_edge(edges, at if at is not None else np.zeros(4), s)
+    fingers = grip.on_edges(poly, center, e, margin, lam)
+    return Assignment(fingers, status, None if at is None else a, value, s2, sol, tuple(solves))
+
+
+def _rescue(fingers: grip.Fingers, s: int, solver: str, options) -> tuple[Solution | None, bool]:
+    """A start from the sign-test LP for orientation ``s`` when the bound's start did not reach closure:
+    returns the re-solve (or None) and whether the LP proved that ``s`` admits no closure."""
+    test = closure_lp(fingers.lines, fingers.torque_weight, tol=CLOSURE_TOL, orientations=(s,))
+    if not test.feasible:
+        return None, True
+    return nlp_solve(epsilon_nlp(), grip.instance(fingers, s, test.witness), solver, options), False
+
+
+def search_bounded(poly, center, margin: float, torque_weight: float, solver: str, options=None,
+                   top: int = 1, grid: int = 2) -> BoundedOutcome:
+    """Best-first search over all 4-multisets of edges, pruned by the rigorous bounds of :mod:`.bounds`.
+
+    Candidates (multiset, orientation) are solved in decreasing order of their bound, in stacked Ipopt
+    batches (single solves for other plugins), each from the centre of its best cell with ``t0 = ε(x0)``
+    (a feasible start of the epigraph NLP, no LP needed).  The search stops when the next bound is
+    ``≤`` the incumbent, the ``top``-th best value found: nothing left can enter the top ``top``.
+    A solve that fails, or ends outside closure although the bound allows closure, is retried from the
+    sign-test LP's witness; one that still fails is reported in ``failed_candidates``, never dropped.
+    """
+    t_start = time.perf_counter()
+    ed = bounds.EdgeData.from_polygon(poly, center, margin, torque_weight)
+    quads, ranked, total = bounds.candidate_quadruples(ed)
+    er = ed.take(ranked)
+    qb, qcell = bounds.quadruple_bounds(bounds.TripleTable(er, grid), quads)
+    qi, si = np.nonzero(qb > 0)
+    order = np.argsort(-qb[qi, si], kind="stable")
+    qi, si, bnd = qi[order], si[order], qb[qi[order], si[order]]
+    nlp = epsilon_nlp()
+    best_val: dict[int, float] = {}
+    results: dict[int, list] = {}
+    failed_names, fail_rows, no_closure, nlps = [], [], 0, 0
+    pos, batch = 0, backend.STACK_K
+
+    def incumbent() -> float:
+        vals = sorted(best_val.values(), reverse=True)
+        return vals[top - 1] if len(vals) >= top else 0.0
+
+    while pos < len(bnd) and bnd[pos] > incumbent():
+        inc = incumbent()
+        stop = pos
+        while stop < len(bnd) and stop - pos < batch and bnd[stop] > inc:
+            stop += 1
+        idx = range(pos, stop)
+        pos = stop
+        jobs = []
+        for k in idx:
+            q, s = quads[qi[k]], (1, -1)[si[k]]
+            fingers = grip.on_edges(poly, center, ranked[q], margin, torque_weight)
+            at0 = bounds.cell_centre(er, q[None], np.array([qcell[qi[k], si[k]]]), grid)[0]
+            inst = grip.instance(fingers, s, at0)
+            t0 = float(bounds.epsilon(er, q, at0, orientation=s))
+            t0 = t0 if np.isfinite(t0) else -1.0  # a flat face at the start: any finite t is feasible
+            jobs.append((k, q, s, fingers, replace(inst, x0=np.r_[inst.x0[:4], t0])))
+        insts = [j[4] for j in jobs]
+        sols = (backend.solve_stacked(nlp, insts, batch, options) if solver == "ipopt"
+                else [nlp_solve(nlp, i, solver, options) for i in insts])
+        nlps += len(sols)
+        for (k, q, s, fingers, _inst), sol in zip(jobs, sols):
+            solves = [sol]
+            val = float(bounds.epsilon(er, q, np.clip(sol.x[:4], *fingers.box()), orientation=s)) if sol.ok \
+                else -np.inf
+            if val <= 0:
+                again, proven = _rescue(fingers, s, solver, options)
+                if proven:
+                    no_closure += 1
+                    continue
+                nlps += 1
+                solves.append(again)
+                sol = again
+                val = float(bounds.epsilon(er, q, np.clip(sol.x[:4], *fingers.box()), orientation=s)) \
+                    if sol.ok else -np.inf
+            key = int(qi[k])
+            if val <= 0:
+                name = "+".join(str(e) for e in sorted(ranked[q])) + f" (s={s})"
+                failed_names.append(name)
+                fail_rows.append(_sorted_assignment(poly, center, margin, torque_weight, ranked[q], None, s,
+                                                    None, "failed", sol, solves))
+                continue
+            results.setdefault(key, []).append((val, s, np.clip(sol.x[:4], *fingers.box()), sol, solves))
+            best_val[key] = max(best_val.get(key, 0.0), val)
+    ranked_out = []
+    for key, rows in results.items():
+        val, s, at, sol, _ = max(rows, key=lambda r: r[0])
+        solves = [x for r in rows for x in r[4]]
+        ranked_out.append(_sorted_assignment(poly, center, margin, torque_weight, ranked[quads[key]], at, s,
+                                             val, "optimal", sol, solves))
+    ranked_out.sort(key=lambda a: -a.value)
+    gap = float(bnd[pos] - incumbent()) if pos < len(bnd) else None
+    solved_quads = len(set(int(qi[k]) for k in range(pos)))
+    return BoundedOutcome(tuple(ranked_out) + tuple(fail_rows), total, total - len(quads), no_closure,
+                          len(fail_rows), pruned_by_bound=total - solved_quads, bound_gap=gap,
+                          solved_nlps=nlps, failed_candidates=tuple(failed_names),
+                          seconds=time.perf_counter() - t_start, certified_no_closure=no_closure)

@@ -201,6 +201,8 @@ def solve(nlp: SymbolicNLP, inst: Instance, solver: str = DEFAULT_SOLVER,
 STACK_K = 50
 #: Ipopt iterations allowed to a whole batch: one hard block must not stall the others.
 STACK_MAX_ITER = 150
+#: A batch with fewer real instances than this is solved one by one (padding would cost more).
+STACK_MIN = 8
 #: A block passes its own check when its scaled KKT residuals are below this (Ipopt's tol is 1e-8).
 BLOCK_TOL = 1e-6
 _S_MAX = 100.0  # Ipopt's s_max in its scaled dual and complementarity errors
@@ -273,7 +275,8 @@ def solve_stacked(nlp: SymbolicNLP, instances, k: int = STACK_K, options: Mappin
     Every block is checked on its own afterwards (finite x and the residuals of
     :func:`block_residuals`, relative to the block's own variable scale); a block that fails is re-solved
     alone with :func:`solve` (``fallback`` solver, the normal route), so the answer never rests on the
-    batch's joint convergence.  A short last batch is padded with copies of its last instance.
+    batch's joint convergence.  A short last batch is padded with copies of its last instance; one
+    shorter than ``STACK_MIN`` is solved one by one.
     Each returned :class:`Solution` says in ``extra["route"]`` whether it is ``stacked`` or ``single``.
     """
     instances = list(instances)
@@ -283,6 +286,10 @@ def solve_stacked(nlp: SymbolicNLP, instances, k: int = STACK_K, options: Mappin
     st = compiled_stack(nlp, k, options)
     for start in range(0, len(instances), k):
         chunk = instances[start:start + k]
+        if len(chunk) < min(STACK_MIN, k):
+            out.extend(replace(sol, extra={**sol.extra, "route": "single"})
+                       for sol in (solve(nlp, inst, fallback) for inst in chunk))
+            continue
         pad = chunk + [chunk[-1]] * (k - len(chunk))
         col = lambda name: np.column_stack([getattr(i, name) for i in pad])  # noqa: E731
         lbx, ubx = col("lbx"), col("ubx")
@@ -296,7 +303,8 @@ def solve_stacked(nlp: SymbolicNLP, instances, k: int = STACK_K, options: Mappin
             res, stats = None, {}
         seconds = (time.perf_counter() - t0) / len(chunk)
         if res is None:
-            out.extend(solve(nlp, inst, fallback) for inst in chunk)
+            out.extend(replace(sol, extra={**sol.extra, "route": "single"})
+                       for sol in (solve(nlp, inst, fallback) for inst in chunk))
             continue
         shape = lambda v, rows: np.asarray(v).reshape(rows, k, order="F")  # noqa: E731
         x, g = shape(res["x"], nlp.nx), shape(res["g"], nlp.ng)

@@ -177,3 +177,54 @@ def test_search_invariant_under_reversal_and_motion():
     assert abs(base.objective.value - other.objective.value) <= 1e-6
     best_sets = {tuple(r["edges"]) for r in other.extra["ranking"] if abs(r["value"] - other.objective.value) < 1e-6}
     assert tuple(sorted((n - 2 - e) % n for e in base.extra["edges"])) in best_sets
+
+
+def _elongated_polygon(rng, n):
+    v = random_convex_polygon(rng, n)
+    return v * [3.0 / np.ptp(v[:, 0]), 1.0 / np.ptp(v[:, 1])]
+
+
+def _compare_pruned_exhaustive(vertices, top=4):
+    """The pruned best-first search and the exhaustive one: same optimum, same top-K values, and the
+    pruned one's SearchStats account for every candidate."""
+    problem = make_problem("force-closure", vertices)
+    pruned = solve_problem(problem, Settings(progress=False, top=top))
+    full = solve_problem(problem, Settings(progress=False, top=top, exhaustive=True))
+    assert pruned.ok and full.ok, (pruned.check, full.check)
+    scale = full.objective.value
+    assert abs(pruned.objective.value - scale) <= 1e-6 * scale
+    pv = [r["value"] for r in pruned.extra["ranking"]]
+    fv = [r["value"] for r in full.extra["ranking"]]
+    assert len(pv) == len(fv) == top
+    assert np.max(np.abs(np.subtract(pv, fv))) <= 1e-6 * scale
+    st = pruned.search
+    assert st is not None and not st.exhaustive and full.search.exhaustive
+    assert st.candidates == full.search.candidates == len(multisets(len(vertices)))
+    assert st.solved + st.pruned_by_bound + st.failed <= st.candidates + st.failed
+    assert st.failed == 0 and (st.bound_gap is None or st.bound_gap <= 0)
+    assert pruned.check.details["search"]["pruned_by_bound"] == st.pruned_by_bound
+    return pruned, full
+
+
+@pytest.mark.parametrize("kind", ["regular", "random", "elongated"])
+def test_pruned_search_equals_exhaustive_small(kind):
+    rng = np.random.default_rng({"regular": 1, "random": 2, "elongated": 3}[kind])
+    n = 7
+    v = {"regular": lambda: regular_polygon(n), "random": lambda: random_convex_polygon(rng, n),
+         "elongated": lambda: _elongated_polygon(rng, n)}[kind]()
+    pruned, _ = _compare_pruned_exhaustive(v)
+    assert pruned.search.solved < pruned.search.candidates
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("n", [9, 12, 16])
+@pytest.mark.parametrize("kind", ["regular", "random", "elongated"])
+def test_pruned_search_equals_exhaustive(kind, n):
+    rng = np.random.default_rng(100 * n + len(kind))
+    v = {"regular": lambda: regular_polygon(n), "random": lambda: random_convex_polygon(rng, n),
+         "elongated": lambda: _elongated_polygon(rng, n)}[kind]()
+    _compare_pruned_exhaustive(v, top=5)
+
+
+def test_pruned_search_concave_l_plate():
+    _compare_pruned_exhaustive(L_PLATE, top=3)

@@ -1,0 +1,110 @@
+"""The force-closure search's bounds against dense sampling (a bound below a sampled ε is a bug), its
+candidate enumeration against the direct multiset + directions test, and the exact vectorised ε
+against qhull."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from optigrip.formulations.force_closure import bounds as B
+from optigrip.formulations.force_closure.verify import epsilon_qhull
+from optigrip.models.closure import directions_can_close, multisets
+from optigrip.models.polygon import Polygon
+from tests.conftest import random_convex_polygon, regular_polygon
+
+
+def _elongated(rng, n):
+    v = random_convex_polygon(rng, n)
+    return v * [3.0 / np.ptp(v[:, 0]), 1.0 / np.ptp(v[:, 1])]
+
+
+def _polygons():
+    rng = np.random.default_rng(42)
+    return [("regular7", Polygon.from_vertices(regular_polygon(7))),
+            ("random8", Polygon.from_vertices(random_convex_polygon(rng, 8))),
+            ("elongated6", Polygon.from_vertices(_elongated(rng, 6))),
+            ("l-plate", Polygon.from_vertices([[0, 0], [4, 0], [4, 1.2], [1.5, 1.2], [1.5, 3], [0, 3]]))]
+
+
+@pytest.mark.parametrize("name,poly", _polygons())
+def test_candidates_are_the_spanning_multisets(name, poly):
+    ed = B.EdgeData.from_polygon(poly, poly.centroid, 0.0, 1.0)
+    quads, ranked, total = B.candidate_quadruples(ed)
+    assert total == len(multisets(poly.n))
+    want = {e for e in multisets(poly.n) if directions_can_close([poly.inward_normal(i) for i in e])}
+    got = [tuple(sorted(ranked[q])) for q in quads]
+    assert len(got) == len(set(got)) and set(got) == want
+
+
+@pytest.mark.parametrize("name,poly", _polygons())
+def test_quadruple_bounds_above_dense_sampling(name, poly):
+    """Every sampled ε (uniform fractions plus every corner and cell centre of the grid) is ≤ the bound
+    of its orientation; the samples are evaluated by the exact ε, not by any bound code."""
+    rng = np.random.default_rng(7)
+    lam = 1.0 / (0.5 * poly.diameter)
+    center = poly.centroid + 0.05 * poly.diameter * rng.uniform(-1, 1, 2)
+    ed = B.EdgeData.from_polygon(poly, center, 0.02 * poly.diameter, lam)
+    quads, ranked, _ = B.candidate_quadruples(ed)
+    er = ed.take(ranked)
+    qb, _ = B.quadruple_bounds(B.TripleTable(er), quads)
+    g = np.linspace(0, 1, 5)
+    grid = np.stack(np.meshgrid(g, g, g, g, indexing="ij"), -1).reshape(-1, 4)
+    u = np.concatenate([grid, rng.uniform(0, 1, (1500, 4))])
+    at = er.lo[quads][:, None, :] + u[None] * (er.hi - er.lo)[quads][:, None, :]
+    edges = np.broadcast_to(quads[:, None, :], at.shape)
+    for si, s in enumerate((1, -1)):
+        sampled = B.epsilon(er, edges, at, orientation=s).max(axis=1)
+        assert np.all(sampled <= qb[:, si] + 1e-12 * (1 + np.abs(sampled))), name
+    # the bound is useful, not only valid: it is within a few times the sampled maximum where closure exists
+    best = B.epsilon(er, edges, at).max(axis=1)
+    has = best > 0
+    assert has.any() and np.median(qb.max(1)[has] / best[has]) < 3.0
+
+
+def test_face_bounds_above_sampling_per_cell():
+    """One face, many random boxes: σD/‖n‖ sampled inside each box never exceeds the box's bound."""
+    rng = np.random.default_rng(3)
+    poly = Polygon.from_vertices(random_convex_polygon(rng, 9))
+    ed = B.EdgeData.from_polygon(poly, poly.centroid, 0.0, 1.7)
+    tri = np.array([[0, 3, 6], [1, 1, 5], [2, 4, 4], [0, 2, 7]])
+    af = B.affine_faces(ed, tri)
+    for _ in range(20):
+        lo = rng.uniform(0, 0.8, (4, 3))
+        hi = lo + rng.uniform(0, 0.2, (4, 3))
+        fb = B.face_bounds(af, lo, hi)
+        a = lo[:, None] + rng.uniform(0, 1, (4, 400, 3)) * (hi - lo)[:, None]
+        D, n = B.face_values(B.wrenches(ed, np.broadcast_to(tri[:, None], a.shape), a))
+        r = D / np.linalg.norm(n, axis=-1)
+        assert np.all(r.max(1) <= fb[:, 0] + 1e-12) and np.all((-r).max(1) <= fb[:, 1] + 1e-12)
+
+
+def test_exact_epsilon_matches_qhull():
+    rng = np.random.default_rng(5)
+    poly = Polygon.from_vertices(random_convex_polygon(rng, 7))
+    ed = B.EdgeData.from_polygon(poly, poly.centroid, 0.0, 1.0)
+    checked = 0
+    for edges in multisets(poly.n):
+        at = rng.uniform(0, 1, 4)
+        e = float(B.epsilon(ed, np.array(edges), at))
+        q = epsilon_qhull(B.wrenches(ed, np.array(edges), at))
+        if q <= 0:  # qhull's signed distance is negative outside closure, where ε is 0
+            assert e == 0.0
+        else:
+            assert e == pytest.approx(q, rel=1e-9, abs=1e-12)
+            checked += 1
+    assert checked >= 3
+
+
+def test_sorted_by_edge_keeps_epsilon_signed():
+    """Reordering fingers flips the orientation by the permutation's sign: the signed ε is unchanged."""
+    rng = np.random.default_rng(9)
+    poly = Polygon.from_vertices(random_convex_polygon(rng, 8))
+    ed = B.EdgeData.from_polygon(poly, poly.centroid, 0.0, 1.0)
+    for _ in range(20):
+        edges = rng.choice(8, 4, replace=False)
+        at = rng.uniform(0, 1, 4)
+        for s in (1, -1):
+            e2, a2, s2 = B.sorted_by_edge(edges, at, s)
+            assert list(e2) == sorted(edges)
+            assert float(B.epsilon(ed, np.array(e2), a2, orientation=s2)) == pytest.approx(
+                float(B.epsilon(ed, edges, at, orientation=s)), rel=1e-12, abs=1e-14)

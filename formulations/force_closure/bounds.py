@@ -108,15 +108,18 @@ def epsilon(ed: EdgeData, edges: np.ndarray, at: np.ndarray, orientation=None) -
     orientation alone (negative outside closure), e.g. an NLP start's epigraph value.
     """
     w = wrenches(ed, edges, at)
-    r = []
+    r, flat = [], None
     for m in range(4):
         D, n = face_values(w[..., [k for k in range(4) if k != m], :])
+        norm = np.linalg.norm(n, axis=-1)
+        tiny = norm <= 1e-14 * (1.0 + np.abs(w).max(axis=(-1, -2)))  # three collinear wrenches: no closure
+        flat = tiny if flat is None else flat | tiny
         with np.errstate(divide="ignore", invalid="ignore"):
-            r.append((-1) ** m * D / np.linalg.norm(n, axis=-1))
-    r = np.nan_to_num(np.stack(r, axis=-1), nan=-np.inf)
+            r.append((-1) ** m * D / np.where(tiny, 1.0, norm))
+    r = np.stack(r, axis=-1)
     if orientation is not None:
-        return np.min(np.asarray(orientation)[..., None] * r, axis=-1)
-    return np.maximum(0.0, np.maximum(r.min(axis=-1), (-r).min(axis=-1)))
+        return np.where(flat, -np.inf, np.min(np.asarray(orientation)[..., None] * r, axis=-1))
+    return np.where(flat, 0.0, np.maximum(0.0, np.maximum(r.min(axis=-1), (-r).min(axis=-1))))
 
 
 @dataclass(frozen=True)

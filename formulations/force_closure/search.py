@@ -13,7 +13,7 @@ from optigrip.formulations.backend import Solution
 from optigrip.formulations.backend import solve as nlp_solve
 from optigrip.formulations.force_closure import bounds, grip
 from optigrip.formulations.force_closure.nlp import epsilon_nlp
-from optigrip.models.closure import closure_lp, directions_can_close, multisets
+from optigrip.models.closure import FingerLine, closure_lp, directions_can_close, multisets
 from optigrip.reporting.progress import track
 
 #: A sign-test margin below this is no closure (the LP's dets are O(1) for unit wrenches).
@@ -135,11 +135,18 @@ class BoundedOutcome(SearchOutcome):
     certified_no_closure: int = 0
 
 
-def _sorted_assignment(poly, center, margin, lam, edges, at, s, value, status, sol, solves) -> Assignment:
+def _fingers(ed: bounds.EdgeData, rows, edge_ids) -> grip.Fingers:
+    """All four fingers free on edges ``edge_ids``, built from the search's per-edge arrays (rows ``rows``
+    of ``ed``) instead of recomputing the polygon's normals and torque lines per candidate."""
+    lines = tuple(FingerLine(ed.d[r], float(ed.tau0[r]), float(ed.tau1[r]), float(ed.lo[r]), float(ed.hi[r]))
+                  for r in rows)
+    return grip.Fingers(lines, (False,) * 4, tuple(int(e) for e in edge_ids), ed.torque_weight)
+
+
+def _sorted_assignment(ed, edges, at, s, value, status, sol, solves) -> Assignment:
     """An assignment with its fingers in increasing edge order (the exhaustive search's order)."""
     e, a, s2 = bounds.sorted_by_edge(edges, at if at is not None else np.zeros(4), s)
-    fingers = grip.on_edges(poly, center, e, margin, lam)
-    return Assignment(fingers, status, None if at is None else a, value, s2, sol, tuple(solves))
+    return Assignment(_fingers(ed, e, e), status, None if at is None else a, value, s2, sol, tuple(solves))
 
 
 def _rescue(fingers: grip.Fingers, s: int, solver: str, options) -> tuple[Solution | None, bool]:
@@ -151,12 +158,18 @@ def _rescue(fingers: grip.Fingers, s: int, solver: str, options) -> tuple[Soluti
     return nlp_solve(epsilon_nlp(), grip.instance(fingers, s, test.witness), solver, options), False
 
 
+def _value(er, q, fingers, sol, s) -> float:
+    if not sol.ok:
+        return -np.inf
+    return float(bounds.epsilon(er, q, np.clip(sol.x[:4], *fingers.box()), orientation=s))
+
+
 def search_bounded(poly, center, margin: float, torque_weight: float, solver: str, options=None,
                    top: int = 1, grid: int = 2) -> BoundedOutcome:
     """Best-first search over all 4-multisets of edges, pruned by the rigorous bounds of :mod:`.bounds`.
 
     Candidates (multiset, orientation) are solved in decreasing order of their bound, in stacked Ipopt
-    batches (single solves for other plugins), each from the centre of its best cell with ``t0 = ε(x0)``
+    batches (single solves for other plugins), each from its best cell's centre with ``t0 = ε(x0)``
     (a feasible start of the epigraph NLP, no LP needed).  The search stops when the next bound is
     ``≤`` the incumbent, the ``top``-th best value found: nothing left can enter the top ``top``.
     A solve that fails, or ends outside closure although the bound allows closure, is retried from the
@@ -174,61 +187,50 @@ def search_bounded(poly, center, margin: float, torque_weight: float, solver: st
     best_val: dict[int, float] = {}
     results: dict[int, list] = {}
     failed_names, fail_rows, no_closure, nlps = [], [], 0, 0
-    pos, batch = 0, backend.STACK_K
+    pos = 0
 
     def incumbent() -> float:
         vals = sorted(best_val.values(), reverse=True)
         return vals[top - 1] if len(vals) >= top else 0.0
 
     while pos < len(bnd) and bnd[pos] > incumbent():
-        inc = incumbent()
-        stop = pos
-        while stop < len(bnd) and stop - pos < batch and bnd[stop] > inc:
-            stop += 1
-        idx = range(pos, stop)
-        pos = stop
-        jobs = []
-        for k in idx:
-            q, s = quads[qi[k]], (1, -1)[si[k]]
-            fingers = grip.on_edges(poly, center, ranked[q], margin, torque_weight)
-            at0 = bounds.cell_centre(er, q[None], np.array([qcell[qi[k], si[k]]]), grid)[0]
-            inst = grip.instance(fingers, s, at0)
-            t0 = float(bounds.epsilon(er, q, at0, orientation=s))
-            t0 = t0 if np.isfinite(t0) else -1.0  # a flat face at the start: any finite t is feasible
-            jobs.append((k, q, s, fingers, replace(inst, x0=np.r_[inst.x0[:4], t0])))
-        insts = [j[4] for j in jobs]
-        sols = (backend.solve_stacked(nlp, insts, batch, options) if solver == "ipopt"
+        stop = pos + int(np.searchsorted(-bnd[pos:pos + backend.STACK_K], -incumbent(), side="left"))
+        ks = np.arange(pos, max(stop, pos + 1))
+        pos = ks[-1] + 1
+        q, sg = quads[qi[ks]], np.where(si[ks] == 0, 1, -1)
+        at0 = bounds.cell_centre(er, q, qcell[qi[ks], si[ks]], grid)
+        t0 = bounds.epsilon(er, q, at0, orientation=sg)
+        t0 = np.where(np.isfinite(t0), t0, -1.0)  # a flat face at the start: any finite t is feasible
+        fingers = [_fingers(er, row, ranked[row]) for row in q]
+        insts = [replace(inst, x0=np.r_[inst.x0[:4], t]) for inst, t in
+                 ((grip.instance(f, int(s), a), t) for f, s, a, t in zip(fingers, sg, at0, t0))]
+        sols = (backend.solve_stacked(nlp, insts, backend.STACK_K, options) if solver == "ipopt"
                 else [nlp_solve(nlp, i, solver, options) for i in insts])
         nlps += len(sols)
-        for (k, q, s, fingers, _inst), sol in zip(jobs, sols):
-            solves = [sol]
-            val = float(bounds.epsilon(er, q, np.clip(sol.x[:4], *fingers.box()), orientation=s)) if sol.ok \
-                else -np.inf
+        xs = np.clip(np.array([sol.x[:4] for sol in sols]), er.lo[q], er.hi[q])
+        vals = np.where([sol.ok for sol in sols], bounds.epsilon(er, q, xs, orientation=sg), -np.inf)
+        for k, row, s, fg, sol, val in zip(ks, q, sg, fingers, sols, vals):
+            s, solves, val = int(s), [sol], float(val)
             if val <= 0:
-                again, proven = _rescue(fingers, s, solver, options)
+                again, proven = _rescue(fg, s, solver, options)
                 if proven:
                     no_closure += 1
                     continue
                 nlps += 1
                 solves.append(again)
-                sol = again
-                val = float(bounds.epsilon(er, q, np.clip(sol.x[:4], *fingers.box()), orientation=s)) \
-                    if sol.ok else -np.inf
-            key = int(qi[k])
+                sol, val = again, _value(er, row, fg, again, s)
             if val <= 0:
-                name = "+".join(str(e) for e in sorted(ranked[q])) + f" (s={s})"
-                failed_names.append(name)
-                fail_rows.append(_sorted_assignment(poly, center, margin, torque_weight, ranked[q], None, s,
-                                                    None, "failed", sol, solves))
+                failed_names.append("+".join(str(e) for e in sorted(ranked[row])) + f" (s={s})")
+                fail_rows.append(_sorted_assignment(ed, ranked[row], None, s, None, "failed", sol, solves))
                 continue
-            results.setdefault(key, []).append((val, s, np.clip(sol.x[:4], *fingers.box()), sol, solves))
+            key = int(qi[k])
+            results.setdefault(key, []).append((val, s, np.clip(sol.x[:4], *fg.box()), sol, solves))
             best_val[key] = max(best_val.get(key, 0.0), val)
     ranked_out = []
     for key, rows in results.items():
         val, s, at, sol, _ = max(rows, key=lambda r: r[0])
-        solves = [x for r in rows for x in r[4]]
-        ranked_out.append(_sorted_assignment(poly, center, margin, torque_weight, ranked[quads[key]], at, s,
-                                             val, "optimal", sol, solves))
+        ranked_out.append(_sorted_assignment(ed, ranked[quads[key]], at, s, val, "optimal", sol,
+                                             [x for r in rows for x in r[4]]))
     ranked_out.sort(key=lambda a: -a.value)
     gap = float(bnd[pos] - incumbent()) if pos < len(bnd) else None
     solved_quads = len(set(int(qi[k]) for k in range(pos)))

@@ -5,8 +5,65 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import os
+import sys
+
 import numpy as np
 from scipy.optimize import linprog
+
+try:
+    import highspy
+except ImportError:  # the scipy route below still works, with its per-call overhead
+    highspy = None
+
+_HIGHS = None
+
+
+def _highs():
+    """One quiet HiGHS instance per process (its banner goes to the C-level stdout: silenced once here so
+    that ``--json`` output stays clean), reused for every sign test."""
+    global _HIGHS
+    if _HIGHS is None:
+        sys.stdout.flush()
+        saved = os.dup(1)
+        try:
+            with open(os.devnull, "w") as null:
+                os.dup2(null.fileno(), 1)
+                h = highspy.Highs()
+        finally:
+            os.dup2(saved, 1)
+            os.close(saved)
+        h.setOptionValue("output_flag", False)
+        _HIGHS = h
+    return _HIGHS
+
+
+def _margin_lp(A: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.ndarray, s: int):
+    """``max δ`` s.t. ``s (A at + b) ≥ δ``, ``δ ≤ 1``, ``lo ≤ at ≤ hi``: ``(ok, at, δ)``, HiGHS called
+    directly (a sixth of ``scipy.optimize.linprog``'s per-call time on this 5-variable LP)."""
+    A_ub = np.hstack([-s * A, np.ones((4, 1))])
+    if highspy is None:
+        res = linprog(np.r_[np.zeros(4), -1.0], A_ub=A_ub, b_ub=s * b,
+                      bounds=list(zip(lo, hi)) + [(None, 1.0)], method="highs")
+        return res.status == 0, (res.x[:4] if res.status == 0 else None), (-res.fun if res.status == 0 else None)
+    h = _highs()
+    lp = highspy.HighsLp()
+    lp.num_col_, lp.num_row_ = 5, 4
+    lp.col_cost_ = np.r_[np.zeros(4), -1.0]
+    lp.col_lower_ = np.r_[lo, -highspy.kHighsInf]
+    lp.col_upper_ = np.r_[hi, 1.0]
+    lp.row_lower_ = np.full(4, -highspy.kHighsInf)
+    lp.row_upper_ = s * b
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kRowwise
+    lp.a_matrix_.start_ = np.arange(0, 21, 5)
+    lp.a_matrix_.index_ = np.tile(np.arange(5), 4)
+    lp.a_matrix_.value_ = A_ub.ravel()
+    h.passModel(lp)
+    h.run()
+    if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
+        return False, None, None
+    x = np.asarray(h.getSolution().col_value)
+    return True, x[:4], float(x[4])
 
 
 @dataclass(frozen=True)
@@ -65,12 +122,9 @@ def closure_lp(lines, torque_weight: float = 1.0, tol: float = 1e-9, orientation
     hi = np.array([ln.hi for ln in lines])
     best = ClosureTest(False, orientations[0], None, -np.inf)
     for s in orientations:
-        # variables [at (4), delta]; minimise -delta; -s*A at + delta <= s*b
-        A_ub = np.hstack([-s * A, np.ones((4, 1))])
-        res = linprog(np.r_[np.zeros(4), -1.0], A_ub=A_ub, b_ub=s * b,
-                      bounds=list(zip(lo, hi)) + [(None, 1.0)], method="highs")
-        if res.status == 0 and -res.fun > best.margin:
-            best = ClosureTest(bool(-res.fun > tol), s, res.x[:4], float(-res.fun))
+        ok, at, delta = _margin_lp(A, b, lo, hi, s)
+        if ok and delta > best.margin:
+            best = ClosureTest(bool(delta > tol), s, at, delta)
     return best
 
 

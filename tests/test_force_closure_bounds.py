@@ -108,3 +108,25 @@ def test_sorted_by_edge_keeps_epsilon_signed():
             assert list(e2) == sorted(edges)
             assert float(B.epsilon(ed, np.array(e2), a2, orientation=s2)) == pytest.approx(
                 float(B.epsilon(ed, edges, at, orientation=s)), rel=1e-12, abs=1e-14)
+
+
+def test_sign_test_lp_matches_scipy_linprog():
+    """The sign-test LP called through HiGHS directly gives linprog's optimal margin (an independent
+    route: scipy's own HiGHS wrapper), and the witness satisfies the constraints."""
+    from scipy.optimize import linprog
+
+    from optigrip.models.closure import _margin_lp
+
+    rng = np.random.default_rng(11)
+    for _ in range(25):
+        A, b = rng.normal(size=(4, 4)), rng.normal(size=4)
+        lo = rng.uniform(0, 0.4, 4)
+        hi = lo + rng.uniform(0.1, 0.6, 4)
+        for s in (1, -1):
+            ok, at, delta = _margin_lp(A, b, lo, hi, s)
+            ref = linprog(np.r_[np.zeros(4), -1.0], A_ub=np.hstack([-s * A, np.ones((4, 1))]), b_ub=s * b,
+                          bounds=list(zip(lo, hi)) + [(None, 1.0)], method="highs")
+            assert ok == (ref.status == 0)
+            if ok:
+                assert delta == pytest.approx(-ref.fun, rel=1e-9, abs=1e-12)
+                assert np.all(s * (A @ at + b) >= delta - 1e-9) and np.all((lo - 1e-12 <= at) & (at <= hi + 1e-12))

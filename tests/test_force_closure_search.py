@@ -228,3 +228,70 @@ def test_pruned_search_equals_exhaustive(kind, n):
 
 def test_pruned_search_concave_l_plate():
     _compare_pruned_exhaustive(L_PLATE, top=3)
+
+
+def test_audit_flags_a_wrong_bound(monkeypatch):
+    """A bound made wrong (the winner's set below its own ε and the runner-up) prunes the optimum: the
+    check's independent sampling audit of the best-bounded pruned multisets must report it (exit 1).
+    (The audit samples the best-bounded pruned sets only; a bound wrong by far more can escape it.)"""
+    from optigrip.formulations.force_closure import bounds
+
+    v = random_convex_polygon(np.random.default_rng(21), 12)
+    good = solve_problem(make_problem("force-closure", v), Settings(progress=False, top=1))
+    assert good.ok and good.check.details["search"]["audit"]["ok"]
+    real, real_cq = bounds.quadruple_bounds, bounds.candidate_quadruples
+    seen = {}
+
+    def record(ed, *a, **k):
+        quads, ranked, total = real_cq(ed, *a, **k)
+        seen["ranked"] = ranked
+        return quads, ranked, total
+
+    winner = tuple(sorted(good.extra["edges"]))
+
+    def halved(table, quads, chunk=200_000):
+        b, cell = real(table, quads, chunk)
+        edges = np.sort(seen["ranked"][quads], axis=1)
+        hit = np.all(edges == winner, axis=1)
+        b = b.copy()
+        b[hit] = 0.99 * good.objective.value  # below its own ε, under the runner-up: pruned by a wrong bound
+        return b, cell
+
+    from optigrip.formulations import backend
+
+    monkeypatch.setattr(backend, "STACK_K", 8)  # small batches, so the first one does not reach the winner
+    monkeypatch.setattr(bounds, "candidate_quadruples", record)
+    monkeypatch.setattr(bounds, "quadruple_bounds", halved)
+    bad = solve_problem(make_problem("force-closure", v), Settings(progress=False, top=1))
+    assert bad.objective.value < good.objective.value * (1 - 1e-6)  # the wrong pruning lost the optimum
+    assert not bad.check.agrees and bad.exit_code == 1
+    assert not bad.check.details["search"]["audit"]["ok"]
+
+
+def test_failed_candidate_is_reported(monkeypatch):
+    """An NLP that fails on one multiset (stacked, single and LP-start routes alike): the search lists it in
+    failed_candidates and SearchStats, and keeps solving the rest."""
+    from optigrip.formulations import backend
+    from optigrip.formulations.force_closure import search as fsearch
+
+    v = regular_polygon(9)
+    bad_p = {}
+    real_stacked, real_single = backend.solve_stacked, fsearch.nlp_solve
+
+    def poisoned(sol, inst):
+        if bad_p and np.allclose(inst.p, bad_p["p"]):
+            return replace(sol, status="failed", raw_status="poisoned")
+        return sol
+
+    def stacked(nlp, insts, k=backend.STACK_K, options=None, **kw):
+        if not bad_p:
+            bad_p["p"] = insts[0].p.copy()
+        return [poisoned(s, i) for s, i in zip(real_stacked(nlp, insts, k, options, **kw), insts)]
+
+    monkeypatch.setattr(backend, "solve_stacked", stacked)
+    monkeypatch.setattr(fsearch, "nlp_solve", lambda nlp, inst, *a, **k: poisoned(real_single(nlp, inst, *a, **k),
+                                                                                  inst))
+    res = solve_problem(make_problem("force-closure", v), Settings(progress=False))
+    assert res.search.failed == 1 and len(res.search.failed_candidates) == 1
+    assert res.check.details["search"]["failed"] == 1
+    assert res.status == "optimal" and "failed_nlp_certified" in res.check.details

@@ -127,6 +127,30 @@ def _certify_unsolved(out: search.SearchOutcome, best: search.Assignment, check:
                    details={**check.details, "failed_nlp_certified": rows})
 
 
+def _audit_pruned(problem: Problem, out, settings, check: Check, summary: dict) -> Check:
+    """An independent look at the bound's proof: the best-bounded multisets the search pruned are solved
+    by the exhaustive route (sign-test LP witness start, one NLP per orientation, no bound code) and
+    valued by qhull; one above the K-th best value found means the pruning was wrong, and the check
+    says so (``agrees: false``)."""
+    top = getattr(out, "pruned_top", ())
+    if not top:
+        return replace(check, details={**check.details, "search": summary})
+    spec, top_k = problem.spec, max(settings.top, 1)
+    values = sorted((a.value for a in out.ranked if a.status == "optimal"), reverse=True)
+    kth = values[top_k - 1] if len(values) >= top_k else 0.0  # the incumbent that pruned them
+    worst, rows = 0.0, []
+    for edges, bound in top:
+        fingers = grip.on_edges(problem.polygon, problem.center, edges, spec.margin, spec.torque_weight)
+        a = search.solve_assignment(fingers, settings.solver, settings.options)
+        val = epsilon_qhull(fingers.wrenches(a.at)) if a.status == "optimal" else 0.0
+        worst = max(worst, val)
+        rows.append({"edges": list(edges), "bound": bound, "value": val, "status": a.status})
+    ok = worst <= kth + TOL * (1 + kth)
+    audit = {"pruned_solved": len(top), "best_value": worst, "kth_best": kth, "ok": ok, "rows": rows}
+    return replace(check, agrees=check.agrees and ok,
+                   details={**check.details, "search": {**summary, "audit": audit}})
+
+
 def _run_search(problem: Problem, settings) -> tuple[search.SearchOutcome, dict, SearchStats]:
     """The pruned best-first search, or every candidate with ``settings.exhaustive``; counts for ``check``."""
     spec = problem.spec
@@ -144,8 +168,8 @@ def _run_search(problem: Problem, settings) -> tuple[search.SearchOutcome, dict,
     out = search.search_bounded(problem.polygon, problem.center, spec.margin, spec.torque_weight,
                                 settings.solver, settings.options, top=max(settings.top, 1))
     solved = sum(1 for a in out.ranked if a.status == "optimal")
-    summary = {"candidates": out.candidates, "pruned_by_directions": out.pruned_directions,
-               "pruned_by_bound": out.pruned_by_bound, "no_closure_by_lp": out.certified_no_closure,
+    summary = {"candidates": out.candidates, "pruned_by_bound": out.pruned_by_bound,
+               "of_which_by_directions": out.pruned_directions, "no_closure_by_lp": out.certified_no_closure,
                "solved": solved, "nlp_solves": out.solved_nlps, "failed": out.failed,
                "failed_candidates": list(out.failed_candidates), "bound_gap": out.bound_gap,
                "exhaustive": False,
@@ -176,7 +200,7 @@ def _solve_search(problem: Problem, settings) -> Result:
                                {"search": summary, "ranking": ranking}), search=stats)
     check, extra = cross_check(best.fingers, best)
     check = _certify_unsolved(out, best, check)
-    check = replace(check, details={**check.details, "search": summary})
+    check = _audit_pruned(problem, out, settings, check, summary)
     extra.update({"edges": list(best.fingers.edges), "search": summary, "ranking": ranking})
     return replace(_result(problem, best, check, _info(settings, best.solution, solves), extra), search=stats)
 

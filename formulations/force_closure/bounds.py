@@ -312,3 +312,4 @@ def sorted_by_edge(edges, at, orientation: int):
     perm = np.argsort(edges, kind="stable")
     inversions = sum(1 for i in range(4) for j in range(i + 1, 4) if perm[i] > perm[j])
     return tuple(int(e) for e in edges[perm]), at[perm], orientation * (-1) ** inversions
+

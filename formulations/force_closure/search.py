@@ -16,6 +16,9 @@ from optigrip.formulations.force_closure.nlp import epsilon_nlp
 from optigrip.models.closure import FingerLine, closure_lp, directions_can_close, multisets
 from optigrip.reporting.progress import track
 
+#: How many of the best-bounded pruned multisets the check re-solves by the exhaustive route.
+AUDIT = 10
+
 #: A sign-test margin below this is no closure (the LP's dets are O(1) for unit wrenches).
 CLOSURE_TOL = 1e-9
 
@@ -133,6 +136,7 @@ class BoundedOutcome(SearchOutcome):
     failed_candidates: tuple[str, ...] = ()
     seconds: float = 0.0
     certified_no_closure: int = 0
+    pruned_top: tuple[tuple[tuple[int, ...], float], ...] = ()  # the best-bounded pruned multisets
 
 
 def _fingers(ed: bounds.EdgeData, rows, edge_ids) -> grip.Fingers:
@@ -234,7 +238,15 @@ def search_bounded(poly, center, margin: float, torque_weight: float, solver: st
     ranked_out.sort(key=lambda a: -a.value)
     gap = float(bnd[pos] - incumbent()) if pos < len(bnd) else None
     solved_quads = len(set(int(qi[k]) for k in range(pos)))
+    seen, pruned_top = set(int(qi[k]) for k in range(pos)), []
+    for k in range(pos, len(bnd)):
+        if len(pruned_top) >= AUDIT:
+            break
+        if int(qi[k]) not in seen:
+            seen.add(int(qi[k]))
+            pruned_top.append((tuple(sorted(int(e) for e in ranked[quads[qi[k]]])), float(bnd[k])))
     return BoundedOutcome(tuple(ranked_out) + tuple(fail_rows), total, total - len(quads), no_closure,
                           len(fail_rows), pruned_by_bound=total - solved_quads, bound_gap=gap,
                           solved_nlps=nlps, failed_candidates=tuple(failed_names),
-                          seconds=time.perf_counter() - t_start, certified_no_closure=no_closure)
+                          seconds=time.perf_counter() - t_start, certified_no_closure=no_closure,
+                          pruned_top=tuple(pruned_top))

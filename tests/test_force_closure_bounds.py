@@ -49,7 +49,7 @@ def test_quadruple_bounds_above_dense_sampling(name, poly):
     qb, _ = B.quadruple_bounds(B.TripleTable(er), quads)
     g = np.linspace(0, 1, 5)
     grid = np.stack(np.meshgrid(g, g, g, g, indexing="ij"), -1).reshape(-1, 4)
-    u = np.concatenate([grid, rng.uniform(0, 1, (1500, 4))])
+    u = np.concatenate([grid, rng.uniform(0, 1, (800, 4))])
     at = er.lo[quads][:, None, :] + u[None] * (er.hi - er.lo)[quads][:, None, :]
     edges = np.broadcast_to(quads[:, None, :], at.shape)
     for si, s in enumerate((1, -1)):

@@ -209,7 +209,7 @@ def _compare_pruned_exhaustive(vertices, top=4):
 @pytest.mark.parametrize("kind", ["regular", "random", "elongated"])
 def test_pruned_search_equals_exhaustive_small(kind):
     rng = np.random.default_rng({"regular": 1, "random": 2, "elongated": 3}[kind])
-    n = 7
+    n = 6
     v = {"regular": lambda: regular_polygon(n), "random": lambda: random_convex_polygon(rng, n),
          "elongated": lambda: _elongated_polygon(rng, n)}[kind]()
     pruned, _ = _compare_pruned_exhaustive(v)

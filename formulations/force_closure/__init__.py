@@ -145,7 +145,7 @@ def _audit_pruned(problem: Problem, out, settings, check: Check, summary: dict) 
         val = epsilon_qhull(fingers.wrenches(a.at)) if a.status == "optimal" else 0.0
         worst = max(worst, val)
         rows.append({"edges": list(edges), "bound": bound, "value": val, "status": a.status})
-    ok = worst <= kth + TOL * (1 + kth)
+    ok = worst <= kth * (1 + TOL)  # relative: ε scales with λ and the part
     audit = {"pruned_solved": len(top), "best_value": worst, "kth_best": kth, "ok": ok, "rows": rows}
     return replace(check, agrees=check.agrees and ok,
                    details={**check.details, "search": {**summary, "audit": audit}})

@@ -138,15 +138,14 @@ def _audit_pruned(problem: Problem, out, settings, check: Check, summary: dict) 
     spec, top_k = problem.spec, max(settings.top, 1)
     values = sorted((a.value for a in out.ranked if a.status == "optimal"), reverse=True)
     kth = values[top_k - 1] if len(values) >= top_k else 0.0  # the incumbent that pruned them
-    worst, rows = 0.0, []
-    for edges, bound in top:
+    worst = 0.0
+    for edges, _bound in top:
         fingers = grip.on_edges(problem.polygon, problem.center, edges, spec.margin, spec.torque_weight)
         a = search.solve_assignment(fingers, settings.solver, settings.options)
         val = epsilon_qhull(fingers.wrenches(a.at)) if a.status == "optimal" else 0.0
         worst = max(worst, val)
-        rows.append({"edges": list(edges), "bound": bound, "value": val, "status": a.status})
     ok = worst <= kth * (1 + TOL)  # relative: ε scales with λ and the part
-    audit = {"pruned_solved": len(top), "best_value": worst, "kth_best": kth, "ok": ok, "rows": rows}
+    audit = {"pruned_resolved": len(top), "best_value": worst, "kth_best": kth, "ok": ok}
     return replace(check, agrees=check.agrees and ok,
                    details={**check.details, "search": {**summary, "audit": audit}})
 
@@ -172,9 +171,7 @@ def _run_search(problem: Problem, settings) -> tuple[search.SearchOutcome, dict,
                "of_which_by_directions": out.pruned_directions, "no_closure_by_lp": out.certified_no_closure,
                "solved": solved, "nlp_solves": out.solved_nlps, "failed": out.failed,
                "failed_candidates": list(out.failed_candidates), "bound_gap": out.bound_gap,
-               "exhaustive": False,
-               "proof": "every multiset not solved has a rigorous upper bound (directions test, or max over "
-                        "cells of min over faces of the per-triple face bounds) <= the top-K incumbent"}
+               "exhaustive": False, "proof": "unsolved multisets: upper bound <= K-th best (bounds.py)"}
     stats = SearchStats(out.candidates, out.pruned_by_bound, solved, out.failed, out.seconds, out.bound_gap,
                         False, out.failed_candidates)
     return out, summary, stats

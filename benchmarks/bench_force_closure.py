@@ -3,7 +3,8 @@
 Rows (medians per instance on random raw-form fourth-finger instances that admit closure):
 the NLP with its solver compiled once, the NLP rebuilding its solver for every instance (and, for
 information, also re-formulating it), Proposition 3's analytic enumeration, and the full 4-free-finger
-search of a convex octagon; the NLP rows for Ipopt (the default) and, where it loads, sqpmethod.  ``rows()`` returns
+search of a convex octagon, the pruned search of a regular 24-gon; the NLP rows for Ipopt (the default)
+and, where it loads, sqpmethod.  ``rows()`` returns
 the same table as a list of dicts for ``benchmarks/run.py``.
 """
 from __future__ import annotations
@@ -29,7 +30,7 @@ from optigrip.models.closure import FingerLine, directions_can_close  # noqa: E4
 from optigrip.models.spec import parse_problem  # noqa: E402
 from optigrip.models.wrench import angle_direction  # noqa: E402
 
-TARGETS_MS = {"nlp": 2.0, "analytic": 0.1, "octagon": 10_000.0}
+TARGETS_MS = {"nlp": 2.0, "analytic": 0.1, "octagon": 10_000.0, "24-gon": 500.0}
 SPEEDUP_TARGET = 5.0
 
 
@@ -103,6 +104,15 @@ def rows(quick: bool = False) -> list[dict]:
                         f"{'agrees' if res.check.agrees else 'DISAGREES'})",
                 "instances": 1, "median_ms": 1e3 * t_oct, "target": f"≤ {TARGETS_MS['octagon'] / 1e3:g} s",
                 "met": t_oct * 1e3 <= TARGETS_MS["octagon"] and res.check.agrees})
+    a24 = 0.1 + 2 * np.pi * np.arange(24) / 24
+    gon = parse_problem({"problem": "force-closure", "object": {"vertices": np.c_[np.cos(a24), np.sin(a24)].tolist()}},
+                        "24-gon.yaml")
+    res = solve_problem(gon, Settings(progress=False))
+    st = res.search
+    out.append({"case": f"24-gon pruned search alone ({st.candidates} multisets, {st.solved} solved, "
+                        f"{st.pruned_by_bound} pruned by bound; see bench_scale.py for growth)",
+                "instances": 1, "median_ms": 1e3 * st.seconds, "target": f"≤ {TARGETS_MS['24-gon'] / 1e3:g} s",
+                "met": st.seconds * 1e3 <= TARGETS_MS["24-gon"] and res.check.agrees})
     if "sqpmethod" in available_solvers():
         out += _nlp_rows(data, "sqpmethod", n_rebuild)
     return out

@@ -318,8 +318,8 @@ def solve_stacked(nlp: SymbolicNLP, instances, k: int = STACK_K, options: Mappin
         raw = str(stats.get("return_status", ""))
         for b, inst in enumerate(chunk):
             if good[b]:
-                out.append(Solution(x[:, b].copy(), float(fb[0, b]), g[:, b].copy(), "optimal", raw, iters, seconds, "ipopt",
-                                    {"lam_g": lam_g[:, b].copy(), "route": "stacked"}))
+                out.append(Solution(x[:, b].copy(), float(fb[0, b]), g[:, b].copy(), "optimal", raw, iters,
+                                    seconds, "ipopt", {"lam_g": lam_g[:, b].copy(), "route": "stacked"}))
             else:
                 sol = solve(nlp, inst, fallback)
                 out.append(replace(sol, extra={**sol.extra, "route": "single"}))

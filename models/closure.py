@@ -3,10 +3,9 @@ whether four frictionless fingers on given lines can reach force closure (= semi
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import os
 import sys
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import linprog

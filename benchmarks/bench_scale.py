@@ -185,20 +185,33 @@ def stacked_rows(quick: bool, ks=(10, 25, 50, 100)) -> list[dict]:
     slsqp = [backend.solve(nlp, i, "slsqp") for i in insts]
     t_slsqp = (time.perf_counter() - t0) / len(insts)
     ref = np.array([s.x[-1] for s in single])
+    ok = np.array([s.ok for s in single])
+
+    def dev(sols) -> float:
+        """Largest |Δε| against single Ipopt where both report optimal and reach closure (ε > 0)."""
+        val = np.array([s.x[-1] for s in sols])
+        both = ok & np.array([s.ok for s in sols]) & (ref > 0) & (val > 0)
+        return float(np.max(np.abs(val[both] - ref[both])))
+
+    def outside(sols) -> int:
+        """Instances where exactly one of the two routes ends outside closure (another local optimum of the
+        nonconvex NLP; the search re-solves such a candidate from its sign-test LP witness)."""
+        val = np.array([s.x[-1] if s.ok else -np.inf for s in sols])
+        return int(np.sum((val > 0) != (np.where(ok, ref, -np.inf) > 0)))
+
     rows = [{"route": "Ipopt, one call per instance", "K": 1, "ms": 1e3 * t_single, "max_dev": 0.0,
-             "resolved": 0, "instances": len(insts)},
-            {"route": "SciPy SLSQP (CasADi derivatives)", "K": 1, "ms": 1e3 * t_slsqp,
-             "max_dev": float(np.max(np.abs([s.x[-1] for s in slsqp] - ref))), "resolved": 0,
-             "instances": len(insts)}]
+             "resolved": 0, "instances": len(insts), "failed": int((~ok).sum()), "outside": 0},
+            {"route": "SciPy SLSQP (CasADi derivatives)", "K": 1, "ms": 1e3 * t_slsqp, "max_dev": dev(slsqp),
+             "resolved": 0, "instances": len(insts), "failed": sum(not s.ok for s in slsqp),
+             "outside": outside(slsqp)}]
     for k in ks:
         backend.solve_stacked(nlp, insts[:k], k)  # compile outside the timing
         t0 = time.perf_counter()
         st = backend.solve_stacked(nlp, insts, k)
         t = (time.perf_counter() - t0) / len(insts)
-        rows.append({"route": "stacked Ipopt", "K": k, "ms": 1e3 * t,
-                     "max_dev": float(np.max(np.abs([s.x[-1] for s in st] - ref))),
-                     "resolved": sum(s.extra.get("route") == "single" for s in st), "instances": len(insts),
-                     "vs_single": t_single / t, "vs_slsqp": t_slsqp / t})
+        rows.append({"route": "stacked Ipopt", "K": k, "ms": 1e3 * t, "max_dev": dev(st),
+                     "resolved": sum(s.extra.get("route") != "stacked" for s in st), "instances": len(insts),
+                     "failed": sum(not s.ok for s in st), "outside": outside(st), "vs_single": t_single / t, "vs_slsqp": t_slsqp / t})
     return rows
 
 
@@ -221,6 +234,7 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="sizes up to 24, fewer stacked instances")
     ap.add_argument("--family", action="append", help="only these families (default: all in FAMILIES)")
     ap.add_argument("--no-exhaustive", action="store_true", help="skip the exhaustive column")
+    ap.add_argument("--stacked-only", action="store_true", help="only the stacked-vs-single Ipopt table")
     ap.add_argument("--one", nargs=3, metavar=("KIND", "SHAPE", "N"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.one:  # child process of exhaustive_in_subprocess
@@ -230,7 +244,7 @@ def main(argv=None) -> int:
         print(json.dumps(timed_solve(kind, shape, int(n), fam.keys, exhaustive=True)))
         return 0
     print("Timings on a shared machine are noisy; compare columns of this one run.\n")
-    for name in args.family or list(FAMILIES):
+    for name in [] if args.stacked_only else args.family or list(FAMILIES):
         fam = FAMILIES[name]
         rows = growth_rows(fam, args.quick, exhaustive=not args.no_exhaustive)
         print(f"### {name}: search growth\n")
@@ -253,10 +267,12 @@ def main(argv=None) -> int:
             print()
     st = stacked_rows(args.quick)
     print("### stacked Ipopt vs single Ipopt vs SLSQP (force-closure candidates, per instance)\n")
-    print(markdown(["route", "K", "ms/instance", "× single", "× SLSQP", "max |Δε|", "re-solved alone",
-                    "instances"],
+    print("(max |Δε|: against single Ipopt where both report optimal with ε > 0; other local optimum: one of "
+          "the two ends outside closure; failed: reported failed)\n")
+    print(markdown(["route", "K", "ms/instance", "× single", "× SLSQP", "max |Δε|", "other local optimum",
+                    "re-solved alone", "failed", "instances"],
                    [[r["route"], r["K"], r["ms"], r.get("vs_single"), r.get("vs_slsqp"), r["max_dev"],
-                     r["resolved"], r["instances"]] for r in st]))
+                     r["outside"], r["resolved"], r["failed"], r["instances"]] for r in st]))
     best = min((r for r in st if r["route"] == "stacked Ipopt"), key=lambda r: r["ms"])
     print(f"\nbest stacked K = {best['K']}: {best['ms']:.3g} ms/instance (target ≤ 0.2), "
           f"{best['vs_single']:.1f}× single (target ≥ 5), {best['vs_slsqp']:.1f}× SLSQP (target ≥ 5)")

@@ -197,10 +197,11 @@ def solve(nlp: SymbolicNLP, inst: Instance, solver: str = DEFAULT_SOLVER,
 
 # --- stacked batches ------------------------------------------------------------------------------------
 
-#: Instances per stacked Ipopt solve (the prototype's best K was 50–100).
-STACK_K = 50
+#: Instances per stacked Ipopt solve: the prototype's best K was 50–100; here a rare hard block that
+#: stalls its batch costs K single re-solves, and K = 25 measured best on the shared machine.
+STACK_K = 25
 #: Ipopt iterations allowed to a whole batch: one hard block must not stall the others.
-STACK_MAX_ITER = 150
+STACK_MAX_ITER = 50
 #: A batch with fewer real instances than this is solved one by one (padding would cost more).
 STACK_MIN = 8
 #: A block passes its own check when its scaled KKT residuals are below this (Ipopt's tol is 1e-8).
@@ -268,6 +269,17 @@ def block_residuals(nlp: SymbolicNLP, x, g, lam_g, lam_x, lbx, ubx, stat) -> dic
     return {"primal": primal, "dual": dual, "compl": compl}
 
 
+def _resolve_alone(nlp: SymbolicNLP, inst: Instance, x_batch: np.ndarray, fallback: str) -> Solution:
+    """A block that failed its check, solved alone: first warm-started from the batch's point (most blocks
+    of a stalled batch are nearly converged), then from its own start if that fails."""
+    if np.all(np.isfinite(x_batch)):
+        warm = solve(nlp, replace(inst, x0=np.clip(x_batch, inst.lbx, inst.ubx)), fallback)
+        if warm.ok:
+            return replace(warm, extra={**warm.extra, "route": "single-warm"})
+    sol = solve(nlp, inst, fallback)
+    return replace(sol, extra={**sol.extra, "route": "single"})
+
+
 def solve_stacked(nlp: SymbolicNLP, instances, k: int = STACK_K, options: Mapping[str, Any] | None = None,
                   tol: float = BLOCK_TOL, fallback: str = DEFAULT_SOLVER) -> list[Solution]:
     """Solve many instances of one structure through stacked Ipopt batches of ``k`` blocks.
@@ -277,7 +289,8 @@ def solve_stacked(nlp: SymbolicNLP, instances, k: int = STACK_K, options: Mappin
     alone with :func:`solve` (``fallback`` solver, the normal route), so the answer never rests on the
     batch's joint convergence.  A short last batch is padded with copies of its last instance; one
     shorter than ``STACK_MIN`` is solved one by one.
-    Each returned :class:`Solution` says in ``extra["route"]`` whether it is ``stacked`` or ``single``.
+    Each returned :class:`Solution` says in ``extra["route"]`` whether it is ``stacked``, ``single-warm``
+    (re-solved alone from the batch's point) or ``single``.
     """
     instances = list(instances)
     out: list[Solution] = []
@@ -321,6 +334,5 @@ def solve_stacked(nlp: SymbolicNLP, instances, k: int = STACK_K, options: Mappin
                 out.append(Solution(x[:, b].copy(), float(fb[0, b]), g[:, b].copy(), "optimal", raw, iters,
                                     seconds, "ipopt", {"lam_g": lam_g[:, b].copy(), "route": "stacked"}))
             else:
-                sol = solve(nlp, inst, fallback)
-                out.append(replace(sol, extra={**sol.extra, "route": "single"}))
+                out.append(_resolve_alone(nlp, inst, x[:, b], fallback))
     return out

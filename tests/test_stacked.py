@@ -55,10 +55,10 @@ def test_failed_block_is_resolved_alone(monkeypatch):
     monkeypatch.setattr(backend, "STACK_MAX_ITER", 2)
     CACHE.clear()
     stacked = solve_stacked(nlp, insts, k=10)
-    assert all(s.extra["route"] == "single" for s in stacked)
+    assert all(s.extra["route"] in ("single", "single-warm") for s in stacked)
     for inst, sol in zip(insts, stacked):
         ref = solve(nlp, inst)
-        assert sol.ok and abs(sol.x[-1] - ref.x[-1]) <= 1e-9 * max(1.0, abs(ref.x[-1]))
+        assert sol.ok and abs(sol.x[-1] - ref.x[-1]) <= 1e-7 * max(1.0, abs(ref.x[-1]))
     CACHE.clear()
 
 

@@ -3,6 +3,9 @@ edges, any subset free, maximising the Ferrari–Canny L1 ε through one compile
 
 Pipeline: fingers → closure sign test per orientation (LP witness = start) → NLP → cross-checks:
 Proposition 3 for one free finger, the bisection certificate for two or more, qhull always.
+With no ``fingers`` the search is best-first over rigorous bounds (:func:`.search.search_bounded`,
+:mod:`.bounds`), its pruning audited by the exhaustive route; ``Settings.exhaustive`` solves every
+multiset instead.  Either way ``Result.search`` and ``check.details["search"]`` carry the counts.
 """
 from __future__ import annotations
 

@@ -211,7 +211,8 @@ def stacked_rows(quick: bool, ks=(10, 25, 50, 100)) -> list[dict]:
         t = (time.perf_counter() - t0) / len(insts)
         rows.append({"route": "stacked Ipopt", "K": k, "ms": 1e3 * t, "max_dev": dev(st),
                      "resolved": sum(s.extra.get("route") != "stacked" for s in st), "instances": len(insts),
-                     "failed": sum(not s.ok for s in st), "outside": outside(st), "vs_single": t_single / t, "vs_slsqp": t_slsqp / t})
+                     "failed": sum(not s.ok for s in st), "outside": outside(st), "vs_single": t_single / t,
+                     "vs_slsqp": t_slsqp / t})
     return rows
 
 

@@ -177,3 +177,121 @@ def test_search_invariant_under_reversal_and_motion():
     assert abs(base.objective.value - other.objective.value) <= 1e-6
     best_sets = {tuple(r["edges"]) for r in other.extra["ranking"] if abs(r["value"] - other.objective.value) < 1e-6}
     assert tuple(sorted((n - 2 - e) % n for e in base.extra["edges"])) in best_sets
+
+
+def _elongated_polygon(rng, n):
+    v = random_convex_polygon(rng, n)
+    return v * [3.0 / np.ptp(v[:, 0]), 1.0 / np.ptp(v[:, 1])]
+
+
+def _compare_pruned_exhaustive(vertices, top=4):
+    """The pruned best-first search and the exhaustive one: same optimum, same top-K values, and the
+    pruned one's SearchStats account for every candidate."""
+    problem = make_problem("force-closure", vertices)
+    pruned = solve_problem(problem, Settings(progress=False, top=top))
+    full = solve_problem(problem, Settings(progress=False, top=top, exhaustive=True))
+    assert pruned.ok and full.ok, (pruned.check, full.check)
+    scale = full.objective.value
+    assert abs(pruned.objective.value - scale) <= 1e-6 * scale
+    pv = [r["value"] for r in pruned.extra["ranking"]]
+    fv = [r["value"] for r in full.extra["ranking"]]
+    assert len(pv) == len(fv) == top
+    assert np.max(np.abs(np.subtract(pv, fv))) <= 1e-6 * scale
+    st = pruned.search
+    assert st is not None and not st.exhaustive and full.search.exhaustive
+    assert st.candidates == full.search.candidates == len(multisets(len(vertices)))
+    assert st.solved + st.pruned_by_bound + st.failed <= st.candidates + st.failed
+    assert st.failed == 0 and (st.bound_gap is None or st.bound_gap <= 0)
+    assert pruned.check.details["search"]["pruned_by_bound"] == st.pruned_by_bound
+    return pruned, full
+
+
+@pytest.mark.parametrize("kind", ["regular", "random", "elongated"])
+def test_pruned_search_equals_exhaustive_small(kind):
+    rng = np.random.default_rng({"regular": 1, "random": 2, "elongated": 3}[kind])
+    n = 6
+    v = {"regular": lambda: regular_polygon(n), "random": lambda: random_convex_polygon(rng, n),
+         "elongated": lambda: _elongated_polygon(rng, n)}[kind]()
+    pruned, _ = _compare_pruned_exhaustive(v)
+    assert pruned.search.solved < pruned.search.candidates
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("n", [9, 12, 16])
+@pytest.mark.parametrize("kind", ["regular", "random", "elongated"])
+def test_pruned_search_equals_exhaustive(kind, n):
+    rng = np.random.default_rng(100 * n + len(kind))
+    v = {"regular": lambda: regular_polygon(n), "random": lambda: random_convex_polygon(rng, n),
+         "elongated": lambda: _elongated_polygon(rng, n)}[kind]()
+    _compare_pruned_exhaustive(v, top=5)
+
+
+def test_pruned_search_concave_l_plate():
+    _compare_pruned_exhaustive(L_PLATE, top=3)
+
+
+def test_audit_flags_a_wrong_bound(monkeypatch):
+    """A bound made wrong (the winner's set below its own ε and the runner-up) prunes the optimum: the
+    check's independent sampling audit of the best-bounded pruned multisets must report it (exit 1).
+    (The audit samples the best-bounded pruned sets only; a bound wrong by far more can escape it.)"""
+    from optigrip.formulations.force_closure import bounds
+
+    v = random_convex_polygon(np.random.default_rng(21), 12)
+    good = solve_problem(make_problem("force-closure", v), Settings(progress=False, top=1))
+    assert good.ok and good.check.details["search"]["audit"]["ok"]
+    real, real_cq = bounds.quadruple_bounds, bounds.candidate_quadruples
+    seen = {}
+
+    def record(ed, *a, **k):
+        quads, ranked, total = real_cq(ed, *a, **k)
+        seen["ranked"] = ranked
+        return quads, ranked, total
+
+    winner = tuple(sorted(good.extra["edges"]))
+
+    def halved(table, quads, chunk=200_000):
+        b, cell = real(table, quads, chunk)
+        edges = np.sort(seen["ranked"][quads], axis=1)
+        hit = np.all(edges == winner, axis=1)
+        b = b.copy()
+        b[hit] = 0.99 * good.objective.value  # below its own ε, under the runner-up: pruned by a wrong bound
+        return b, cell
+
+    from optigrip.formulations import backend
+
+    monkeypatch.setattr(backend, "STACK_K", 8)  # small batches, so the first one does not reach the winner
+    monkeypatch.setattr(bounds, "candidate_quadruples", record)
+    monkeypatch.setattr(bounds, "quadruple_bounds", halved)
+    bad = solve_problem(make_problem("force-closure", v), Settings(progress=False, top=1))
+    assert bad.objective.value < good.objective.value * (1 - 1e-6)  # the wrong pruning lost the optimum
+    assert not bad.check.agrees and bad.exit_code == 1
+    assert not bad.check.details["search"]["audit"]["ok"]
+
+
+def test_failed_candidate_is_reported(monkeypatch):
+    """An NLP that fails on one multiset (stacked, single and LP-start routes alike): the search lists it in
+    failed_candidates and SearchStats, and keeps solving the rest."""
+    from optigrip.formulations import backend
+    from optigrip.formulations.force_closure import search as fsearch
+
+    v = regular_polygon(9)
+    bad_p = {}
+    real_stacked, real_single = backend.solve_stacked, fsearch.nlp_solve
+
+    def poisoned(sol, inst):
+        if bad_p and np.allclose(inst.p, bad_p["p"]):
+            return replace(sol, status="failed", raw_status="poisoned")
+        return sol
+
+    def stacked(nlp, insts, k=backend.STACK_K, options=None, **kw):
+        if not bad_p:
+            bad_p["p"] = insts[0].p.copy()
+        return [poisoned(s, i) for s, i in zip(real_stacked(nlp, insts, k, options, **kw), insts)]
+
+    monkeypatch.setattr(backend, "solve_stacked", stacked)
+    monkeypatch.setattr(fsearch, "nlp_solve", lambda nlp, inst, *a, **k: poisoned(real_single(nlp, inst, *a, **k),
+                                                                                  inst))
+    res = solve_problem(make_problem("force-closure", v), Settings(progress=False))
+    assert res.search.failed == 1 and len(res.search.failed_candidates) == 1
+    assert res.check.details["search"]["failed"] == 1
+    assert res.status == "optimal" and "failed_nlp_certified" in res.check.details

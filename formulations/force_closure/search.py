@@ -1,16 +1,23 @@
 """Numeric passes around the ε NLP: the closure sign test per orientation (the start point), the solve of
-one finger assignment in both orientations, and the search over every 4-multiset of edges."""
+one finger assignment in both orientations, the exhaustive search over every 4-multiset of edges, and
+the best-first search pruned by the rigorous bounds of :mod:`.bounds`."""
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import time
+from dataclasses import dataclass, field, replace
 
 import numpy as np
+
+from optigrip.formulations import backend
 from optigrip.formulations.backend import Solution
 from optigrip.formulations.backend import solve as nlp_solve
-from optigrip.formulations.force_closure import grip
+from optigrip.formulations.force_closure import bounds, grip
 from optigrip.formulations.force_closure.nlp import epsilon_nlp
-from optigrip.models.closure import closure_lp, directions_can_close, multisets
+from optigrip.models.closure import FingerLine, closure_lp, directions_can_close, multisets
 from optigrip.reporting.progress import track
+
+#: How many of the best-bounded pruned multisets the check re-solves by the exhaustive route.
+AUDIT = 10
 
 #: A sign-test margin below this is no closure (the LP's dets are O(1) for unit wrenches).
 CLOSURE_TOL = 1e-9
@@ -117,3 +124,129 @@ def search_edges(poly, center, margin: float, torque_weight: float, solver: str,
             solved.append(res)
     ranked = sorted(solved, key=lambda a: (a.value is None, 0.0 if a.value is None else -a.value))
     return SearchOutcome(tuple(ranked), len(sets), pruned_dir, pruned_lp, failed)
+
+
+@dataclass(frozen=True)
+class BoundedOutcome(SearchOutcome):
+    """A best-first search's outcome: :class:`SearchOutcome` plus what the bounds proved."""
+
+    pruned_by_bound: int = 0
+    bound_gap: float | None = None
+    solved_nlps: int = 0
+    failed_candidates: tuple[str, ...] = ()
+    seconds: float = 0.0
+    certified_no_closure: int = 0
+    pruned_top: tuple[tuple[tuple[int, ...], float], ...] = ()  # the best-bounded pruned multisets
+
+
+def _fingers(ed: bounds.EdgeData, rows, edge_ids) -> grip.Fingers:
+    """All four fingers free on edges ``edge_ids``, built from the search's per-edge arrays (rows ``rows``
+    of ``ed``) instead of recomputing the polygon's normals and torque lines per candidate."""
+    lines = tuple(FingerLine(ed.d[r], float(ed.tau0[r]), float(ed.tau1[r]), float(ed.lo[r]), float(ed.hi[r]))
+                  for r in rows)
+    return grip.Fingers(lines, (False,) * 4, tuple(int(e) for e in edge_ids), ed.torque_weight)
+
+
+def _sorted_assignment(ed, edges, at, s, value, status, sol, solves) -> Assignment:
+    """An assignment with its fingers in increasing edge order (the exhaustive search's order)."""
+    e, a, s2 = bounds.sorted_by_edge(edges, at if at is not None else np.zeros(4), s)
+    return Assignment(_fingers(ed, e, e), status, None if at is None else a, value, s2, sol, tuple(solves))
+
+
+def _rescue(fingers: grip.Fingers, s: int, solver: str, options) -> tuple[Solution | None, bool]:
+    """A start from the sign-test LP for orientation ``s`` when the bound's start did not reach closure:
+    returns the re-solve (or None) and whether the LP proved that ``s`` admits no closure."""
+    test = closure_lp(fingers.lines, fingers.torque_weight, tol=CLOSURE_TOL, orientations=(s,))
+    if not test.feasible:
+        return None, True
+    return nlp_solve(epsilon_nlp(), grip.instance(fingers, s, test.witness), solver, options), False
+
+
+def _value(er, q, fingers, sol, s) -> float:
+    if not sol.ok:
+        return -np.inf
+    return float(bounds.epsilon(er, q, np.clip(sol.x[:4], *fingers.box()), orientation=s))
+
+
+def search_bounded(poly, center, margin: float, torque_weight: float, solver: str, options=None,
+                   top: int = 1, grid: int = 2) -> BoundedOutcome:
+    """Best-first search over all 4-multisets of edges, pruned by the rigorous bounds of :mod:`.bounds`.
+
+    Candidates (multiset, orientation) are solved in decreasing order of their bound, in stacked Ipopt
+    batches (single solves for other plugins), each from its best cell's centre with ``t0 = ε(x0)``
+    (a feasible start of the epigraph NLP, no LP needed).  The search stops when the next bound is
+    ``≤`` the incumbent, the ``top``-th best value found: nothing left can enter the top ``top``.
+    A solve that fails, or ends outside closure although the bound allows closure, is retried from the
+    sign-test LP's witness; one that still fails is reported in ``failed_candidates``, never dropped.
+    """
+    t_start = time.perf_counter()
+    ed = bounds.EdgeData.from_polygon(poly, center, margin, torque_weight)
+    quads, ranked, total = bounds.candidate_quadruples(ed)
+    er = ed.take(ranked)
+    qb, qcell = bounds.quadruple_bounds(bounds.TripleTable(er, grid), quads)
+    qi, si = np.nonzero(qb > 0)
+    order = np.argsort(-qb[qi, si], kind="stable")
+    qi, si, bnd = qi[order], si[order], qb[qi[order], si[order]]
+    nlp = epsilon_nlp()
+    best_val: dict[int, float] = {}
+    results: dict[int, list] = {}
+    failed_names, fail_rows, no_closure, nlps = [], [], 0, 0
+    pos = 0
+
+    def incumbent() -> float:
+        vals = sorted(best_val.values(), reverse=True)
+        return vals[top - 1] if len(vals) >= top else 0.0
+
+    while pos < len(bnd) and bnd[pos] > incumbent():
+        stop = pos + int(np.searchsorted(-bnd[pos:pos + backend.STACK_K], -incumbent(), side="left"))
+        ks = np.arange(pos, max(stop, pos + 1))
+        pos = ks[-1] + 1
+        q, sg = quads[qi[ks]], np.where(si[ks] == 0, 1, -1)
+        at0 = bounds.cell_centre(er, q, qcell[qi[ks], si[ks]], grid)
+        t0 = bounds.epsilon(er, q, at0, orientation=sg)
+        t0 = np.where(np.isfinite(t0), t0, -1.0)  # a flat face at the start: any finite t is feasible
+        fingers = [_fingers(er, row, ranked[row]) for row in q]
+        insts = [replace(inst, x0=np.r_[inst.x0[:4], t]) for inst, t in
+                 ((grip.instance(f, int(s), a), t) for f, s, a, t in zip(fingers, sg, at0, t0))]
+        sols = (backend.solve_stacked(nlp, insts, backend.STACK_K, options) if solver == "ipopt"
+                else [nlp_solve(nlp, i, solver, options) for i in insts])
+        nlps += len(sols)
+        xs = np.clip(np.array([sol.x[:4] for sol in sols]), er.lo[q], er.hi[q])
+        vals = np.where([sol.ok for sol in sols], bounds.epsilon(er, q, xs, orientation=sg), -np.inf)
+        for k, row, s, fg, sol, val in zip(ks, q, sg, fingers, sols, vals):
+            s, solves, val = int(s), [sol], float(val)
+            if val <= 0:
+                again, proven = _rescue(fg, s, solver, options)
+                if proven:
+                    no_closure += 1
+                    continue
+                nlps += 1
+                solves.append(again)
+                sol, val = again, _value(er, row, fg, again, s)
+            if val <= 0:
+                failed_names.append("+".join(str(e) for e in sorted(ranked[row])) + f" (s={s})")
+                fail_rows.append(_sorted_assignment(ed, ranked[row], None, s, None, "failed", sol, solves))
+                continue
+            key = int(qi[k])
+            results.setdefault(key, []).append((val, s, np.clip(sol.x[:4], *fg.box()), sol, solves))
+            best_val[key] = max(best_val.get(key, 0.0), val)
+    ranked_out = []
+    for key, rows in results.items():
+        val, s, at, sol, _ = max(rows, key=lambda r: r[0])
+        ranked_out.append(_sorted_assignment(ed, ranked[quads[key]], at, s, val, "optimal", sol,
+                                             [x for r in rows for x in r[4]]))
+    ranked_out.sort(key=lambda a: -a.value)
+    gap = float(bnd[pos] - incumbent()) if pos < len(bnd) else None
+    solved_quads = len(set(int(qi[k]) for k in range(pos)))
+    seen, pruned_top = set(int(qi[k]) for k in range(pos)), []
+    for k in range(pos, len(bnd)):
+        if len(pruned_top) >= AUDIT:
+            break
+        if int(qi[k]) not in seen:
+            seen.add(int(qi[k]))
+            pruned_top.append((tuple(sorted(int(e) for e in ranked[quads[qi[k]]])), float(bnd[k])))
+    return BoundedOutcome(tuple(ranked_out) + tuple(fail_rows), total, total - len(quads), no_closure,
+                          len(fail_rows), pruned_by_bound=total - solved_quads, bound_gap=gap,
+                          solved_nlps=nlps, failed_candidates=tuple(failed_names),
+                          seconds=time.perf_counter() - t_start, certified_no_closure=no_closure,
+                          pruned_top=tuple(pruned_top))

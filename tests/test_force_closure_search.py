@@ -149,7 +149,7 @@ def test_fourth_finger_out_of_range_is_infeasible():
                                                      {"angle": 2.7744, "torque": 1.0}],
                            free={"angle": 4.1123, "torque_range": [-1.5, 0.5]})
     res = solve_problem(problem, Settings())
-    assert res.status == "infeasible" and res.objective.value is None and res.check.agrees and res.exit_code == 0
+    assert res.status == "infeasible" and res.objective.value is None and res.check.agrees and res.ok
     assert res.check.details["R_fc"][1] == pytest.approx(-1.7568, abs=1e-4)
 
 
@@ -247,14 +247,19 @@ def test_audit_flags_a_wrong_bound(monkeypatch):
         seen["ranked"] = ranked
         return quads, ranked, total
 
-    winner = tuple(sorted(good.extra["edges"]))
+    # every multiset that reaches the optimum (ties exist: a finger on a shared vertex), by the exhaustive route
+    full = solve_problem(make_problem("force-closure", v), Settings(progress=False, top=50, exhaustive=True))
+    winners = np.array([sorted(r["edges"]) for r in full.extra["ranking"]
+                        if r["value"] is not None and r["value"] >= good.objective.value * (1 - 1e-6)])
+    runner_up = max(r["value"] for r in full.extra["ranking"]
+                    if r["value"] is not None and r["value"] < good.objective.value * (1 - 1e-6))
 
     def halved(table, quads, chunk=200_000):
         b, cell = real(table, quads, chunk)
         edges = np.sort(seen["ranked"][quads], axis=1)
-        hit = np.all(edges == winner, axis=1)
+        hit = np.any(np.all(edges[:, None, :] == winners[None, :, :], axis=2), axis=1)
         b = b.copy()
-        b[hit] = 0.99 * good.objective.value  # below its own ε, under the runner-up: pruned by a wrong bound
+        b[hit] = 0.99 * runner_up  # below its own ε and under the runner-up: pruned by a wrong bound
         return b, cell
 
     from optigrip.formulations import backend
@@ -264,7 +269,7 @@ def test_audit_flags_a_wrong_bound(monkeypatch):
     monkeypatch.setattr(bounds, "quadruple_bounds", halved)
     bad = solve_problem(make_problem("force-closure", v), Settings(progress=False, top=1))
     assert bad.objective.value < good.objective.value * (1 - 1e-6)  # the wrong pruning lost the optimum
-    assert not bad.check.agrees and bad.exit_code == 1
+    assert not bad.check.agrees and not bad.ok
     assert not bad.check.details["search"]["audit"]["ok"]
 
 

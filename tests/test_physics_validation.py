@@ -118,7 +118,7 @@ def test_absurd_epsilon_is_never_optimal(monkeypatch, bad):
 
     monkeypatch.setattr(search, "solve_assignment", broken)
     res = solve_problem(make_problem("fourth-finger", HEXAGON, fingers=HEX_FINGERS), SETTINGS)
-    assert res.status == "failed" and not res.check.agrees and res.exit_code == 1
+    assert res.status == "failed" and not res.check.agrees and not res.ok
     assert res.to_json()["objective"]["value"] is None
 
 

@@ -264,7 +264,7 @@ def test_directions_that_cannot_span_are_proven_infeasible():
     # three edges of the L-plate: normals +y, -x, -y never positively span
     res = solve_problem(make_problem("prehension", L_PLATE, contacts=[{"edge": 0}, {"edge": 1}, {"edge": 2}]))
     assert res.status == "infeasible" and res.objective.value is None and res.check.agrees
-    assert res.check.method == "direction-test" and res.exit_code == 0
+    assert res.check.method == "direction-test" and res.ok
 
 
 @pytest.mark.parametrize("path", sorted(PROBLEMS_DIR.glob("prehension-*.yaml")), ids=lambda p: p.stem)

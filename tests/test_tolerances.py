@@ -86,7 +86,7 @@ def test_case3_large_torque_weight(lam):
     """Case 3 with λ = 1000: NLP 0.22915470 = qhull, and Proposition 3 now finds it (agrees)."""
     res = _solve("fourth-finger", torque_weight=lam, **CASE3)
     ref = dense_raw(CASE3, lam)
-    assert res.status == "optimal" and res.check.agrees and res.exit_code == 0
+    assert res.status == "optimal" and res.check.agrees and res.ok
     assert res.objective.value == pytest.approx(ref, rel=1e-6)
     assert res.check.value == pytest.approx(ref, rel=1e-6)
     if lam == 1000.0:

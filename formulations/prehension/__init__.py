@@ -85,13 +85,13 @@ def solve(problem, settings) -> Result:
     frame = frame_for(poly, problem.center)
     ctx = _ctx(problem, settings)
     name, sense = objective_for("prehension", spec.objective)
-    stats = {}
+    stats = None
     if spec.contacts is not None:
         ranking = (solve_candidate(_from_contacts(problem, frame), ctx),)
     else:
         edges, vertices = all_features(poly, frame, spec.margin)
-        cands = candidates(edges, vertices, poly.anti_parallel_pairs)
-        outcome = search(cands, ctx, settings.top, settings.progress)
+        outcome = search(edges, vertices, poly.anti_parallel_pairs, ctx, settings.top,
+                         exhaustive=settings.exhaustive)
         ranking, stats = outcome.ranking, outcome.stats
     sols = [sol for s in ranking for sol in s.solutions] + (list(outcome.other_solutions)
                                                            if spec.contacts is None else [])
@@ -116,12 +116,27 @@ def solve(problem, settings) -> Result:
         check = Check("none", None, True, {"reason": "no feature triple or anti-parallel pair"})
     if spec.contacts is None:
         extra["ranking"] = [_row(k + 1, s, ctx) for k, s in enumerate(ranking)]
-        extra["search"] = stats
+        extra["search_details"] = outcome.details
+        check = _search_check(check, outcome)
     chosen = best.grip.solution if best is not None and best.grip is not None else None
     info = SolverInfo(settings.solver, chosen.raw_status if chosen is not None else "not run",
                       sum(s.iterations for s in sols), time.perf_counter() - t0, len(sols))
     return Result(name=problem.name, problem="prehension", status=status, objective=Objective(name, sense, value),
-                  fingers=fingers, check=check, solver=info, extra=extra)
+                  fingers=fingers, check=check, solver=info, extra=extra, search=stats)
+
+
+def _search_check(check: Check, outcome) -> Check:
+    """The winner's check extended by the search's certificate: the counts, and whether any candidate
+    that failed to solve has a lower bound that could beat the answer (then the check disagrees)."""
+    st, d = outcome.stats, outcome.details
+    details = {**check.details, "search": {"candidates": st.candidates, "pruned_by_bound": st.pruned_by_bound,
+                                            "solved": st.solved, "failed": st.failed, "bound_gap": st.bound_gap,
+                                            "exhaustive": st.exhaustive, "certified": d["certified"],
+                                            "verified": d.get("verified")}}
+    if st.failed_candidates:
+        details["search"]["failed_candidates"] = list(st.failed_candidates)
+    agrees = check.agrees and d["certified"] and d.get("verified", True) is not False
+    return Check(check.method, check.value, agrees, details)
 
 
 def nlps(problem):

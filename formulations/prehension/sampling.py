@@ -16,6 +16,10 @@ from scipy.optimize import minimize
 from optigrip.formulations.prehension.analytic import Analytic, region, triple_quality
 
 
+#: Half-width of the near box sampled besides the whole region (local frame: the part's diameter is 1).
+NEAR = 1.5
+
+
 def lattice(m: int) -> np.ndarray:
     """Barycentric lattice points of a triangle, ``(m+1)(m+2)/2`` rows of 3 weights."""
     i, j = np.meshgrid(np.arange(m + 1), np.arange(m + 1))
@@ -44,10 +48,12 @@ def seeds(features, objective: str = "total", m: int = 8, G=(0.0, 0.0)) -> list[
     """Best sample of every (side pattern, sign pattern of lambda) cell, best first: ``[(score, H)]``."""
     out = []
     for sides in side_patterns(features):
-        poly = region(features, sides)
-        if not poly:
+        # the whole region (clipped far away) and its part near the plate: a region reaching far out
+        # would otherwise put every lattice point far from the plate, where the optimum rarely is
+        polys = [p for p in (region(features, sides), region(features, sides, box=NEAR)) if p]
+        if not polys:
             continue
-        H = region_points(poly, m)
+        H = np.vstack([region_points(p, m) for p in polys])
         Q, _, sigma, lam, *_ = triple_quality(features, H, G)
         sc = score(Q, sigma, objective)
         ok = sc > 0

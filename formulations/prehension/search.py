@@ -1,13 +1,15 @@
 """Solving a candidate (multi-start NLP + independent check) and the whole-polygon search with
 pruning and ranking (SPEC §2).
 
-Pruning happens before any NLP: the direction test (can the force directions positively span?), the
-empty H-region, the closed form (an edge triple whose ``H*`` projects onto its edges reaches the bound
-``W/mu`` exactly), and the bound itself (a candidate whose lower bound on the force exceeds the
-``top``-th best value found so far cannot enter the ranking).
+The search (:func:`search`) is best-first over certified lower bounds (:mod:`bounds`): exact values
+first (edge triples whose closed-form ``H*`` lands on its edges, anti-parallel pairs), then the other
+candidates in order of their bound, stopping when the next bound cannot beat the ``top``-th best value
+found.  Candidates with no grip are ruled out by proofs (normals or direction arcs in one closed
+half-plane, an empty strip region).  ``exhaustive`` solves every candidate.
 """
 from __future__ import annotations
 
+import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cmp_to_key
@@ -16,7 +18,7 @@ from itertools import combinations, product
 import numpy as np
 
 from optigrip.formulations.backend import Solution
-from optigrip.formulations.prehension import analytic, sampling
+from optigrip.formulations.prehension import analytic, bounds, sampling
 from optigrip.formulations.prehension.grips import (
     Candidate,
     Grip,
@@ -26,8 +28,7 @@ from optigrip.formulations.prehension.grips import (
     solve_nlp,
     triple_instance,
 )
-from optigrip.models.result import Check
-from optigrip.reporting.progress import track
+from optigrip.models.result import Check, SearchStats
 
 #: Relative tolerance for "same objective value" (ties) and for NLP/check agreement.
 TIE_TOL = 1e-7
@@ -187,26 +188,20 @@ def solve_candidate(cand: Candidate, ctx: Ctx) -> Solved:
 
 # --- the whole polygon -----------------------------------------------------------------------------
 def candidates(edges, vertices, anti_parallel) -> list[Candidate]:
-    """Every feature triple (edges first) and every anti-parallel pair in both assignments."""
+    """Every feature triple (edges first) and every anti-parallel pair in both assignments (a list of
+    objects: for small polygons and tests; :func:`search` works on index arrays instead)."""
     feats = list(edges) + list(vertices)
     out = [Candidate("triple", c) for c in combinations(feats, 3)]
+    return out + _pairs(edges, anti_parallel)
+
+
+def _pairs(edges, anti_parallel) -> list[Candidate]:
     by_index = {f.index: f for f in edges}
+    out = []
     for i, j in anti_parallel:
         if i in by_index and j in by_index:
             out += [Candidate("pair", (by_index[i], by_index[j])), Candidate("pair", (by_index[j], by_index[i]))]
     return out
-
-
-def _lower_bound(cand: Candidate, ctx: Ctx) -> float:
-    """A cheap lower bound on the candidate's force (the W/mu bound, scaled by max sigma for `max`)."""
-    bound = ctx.weight / ctx.mu
-    if cand.kinds == "EEE" and ctx.objective == "max":
-        cf = analytic.edge_closed_form(cand.features)
-        return bound * max(cf[2]) if cf else np.inf
-    if cand.kind == "pair":
-        ub = analytic.antiparallel_bound(*cand.features)
-        return bound / ub * (0.5 if ctx.objective == "max" else 1.0)
-    return bound if ctx.objective == "total" else bound / 3.0
 
 
 def rank_key(ctx: Ctx):
@@ -221,85 +216,137 @@ def rank_key(ctx: Ctx):
 
 @dataclass(frozen=True)
 class SearchOutcome:
+    """The ranked, checked top of a search, its statistics and its certificate."""
+
     ranking: tuple[Solved, ...]
-    stats: dict = field(default_factory=dict)
-    other_solutions: tuple[Solution, ...] = ()  # NLP solves spent on candidates outside the ranking
+    stats: SearchStats
+    details: dict = field(default_factory=dict)     # counts by reason, the stop, the verification
+    other_solutions: tuple[Solution, ...] = ()      # NLP solves spent on candidates outside the ranking
 
 
 def _kth(values: list, k: int) -> float:
     return sorted(values)[k - 1] if len(values) >= k else np.inf
 
 
-def search(cands: list[Candidate], ctx: Ctx, top: int, progress=None) -> SearchOutcome:
-    """Evaluate every candidate cheaply (pruning first), rank, then NLP-solve and check the top."""
+def _vertex_value(cand: Candidate, ctx: Ctx) -> tuple[Grip | None, tuple[Solution, ...], str]:
+    """A triple with a reflex vertex solved by two routes: multi-start NLP, and dense sampling with
+    local refinement when the NLP finds nothing; the better admissible grip (re-evaluated) wins."""
+    g, sols = nlp_grip(cand, ctx)
+    if g is not None:
+        return g, sols, "nlp"
+    ref = sampling.dense_sampling(cand.features, ctx.objective, m=24)
+    rg = reference_grip(cand, ref)
+    return rg, sols, ("dense-sampling" if rg is not None else "none")
+
+
+def _edge_grip(cand: Candidate, H, method: str) -> Grip | None:
+    return grip_at(cand, H=np.asarray(H, dtype=float), method=method, tol=1e-7)
+
+
+def search(edges, vertices, anti_parallel, ctx: Ctx, top: int, exhaustive: bool = False,
+           progress=None) -> SearchOutcome:
+    """Best-first search over every edge triple, triple with reflex vertices, and anti-parallel pair.
+
+    Exact values first (closed forms of edge triples whose ``H*`` lands, anti-parallel pairs); then the
+    other candidates in order of a certified lower bound (:mod:`bounds`), stopping when the next bound
+    cannot beat the ``top``-th best value: every remaining candidate is pruned by its bound.  With
+    ``exhaustive`` every candidate is solved.  A candidate whose solves find no grip, and that no proof
+    rules out, is reported as failed.
+    """
+    t0 = time.perf_counter()
     top = max(1, top)
-    stats = {"candidates": len(cands), "direction_test": 0, "empty_region": 0, "closed_form": 0,
-             "bound_pruned": 0, "enumerated": 0, "vertex_nlp": 0}
-    grips: list[Grip] = []
-    solved_v: dict[int, Solved] = {}
-    deferred = []
-    # pass 1: closed forms and pairs (cheap, exact)
-    for cand in cands:
-        if cand.kinds == "EEE":
-            cf = analytic.edge_closed_form(cand.features)
-            if cf is None:
-                stats["direction_test"] += 1
-                continue
-            H, fr, _ = cf
-            if all(f.lo - 1e-9 <= x <= f.hi + 1e-9 for f, x in zip(cand.features, fr)):
-                stats["closed_form"] += 1
-                g = grip_at(cand, H=np.array(H), method="closed-form", tol=1e-7)
-                if g is not None:
-                    grips.append(g)
-                continue
-            deferred.append(cand)
-        elif cand.kind == "pair":
-            ref = analytic.antiparallel(*cand.features)
-            g = reference_grip(cand, ref)
-            if g is None:
-                stats["empty_region"] += 1
-            else:
-                grips.append(g)
-        elif not directions_can_span(cand):
-            stats["direction_test"] += 1
-        else:
-            deferred.append(cand)
-    # pass 2: the rest, cheapest lower bound first, skipped when it cannot enter the top
-    deferred.sort(key=lambda c: _lower_bound(c, ctx))
-    for cand in track(deferred, len(deferred), "prehension search", enabled=progress):
-        kth = _kth([ctx.value(g) for g in grips], top)
-        # an edge triple whose H* left its edges has Q < 1 strictly: it cannot tie at the bound W/mu
-        strict = cand.kinds == "EEE" and ctx.objective == "total"
-        lb = _lower_bound(cand, ctx)
-        if lb > kth * (1 + TIE_TOL) or (strict and lb >= kth * (1 - TIE_TOL)):
-            stats["bound_pruned"] += 1
-            continue
-        if cand.kinds == "EEE":
-            stats["enumerated"] += 1
-            g = reference_grip(cand, analytic.edge_triple(cand.features))
-        else:
-            stats["vertex_nlp"] += 1
-            g, sols = nlp_grip(cand, ctx)
-            if g is not None:
-                solved_v[id(g)] = Solved(cand, g, analytic.Analytic(0.0, "pending"), Check("pending", None, True),
-                                         sols)
+    unit = ctx.weight / ctx.mu
+    feats = list(edges) + list(vertices)
+    counts = {"edge_triples": 0, "vertex_triples": 0, "pairs": 0, "no_grip_proof": 0, "closed_form": 0,
+              "enumerated": 0, "vertex_solved": 0}
+    known: list[Grip] = []
+    solved_v: dict[int, tuple[Solution, ...]] = {}
+    failed: list[tuple[str, float]] = []
+    # edge triples, all at once
+    E = bounds.EdgeArrays.of(edges)
+    et = bounds.edge_triples(E, bounds.index_triples(len(edges)))
+    counts["edge_triples"] = len(et.idx)
+    counts["no_grip_proof"] += int((~et.spans).sum())
+    lb_e = et.lower_bound(ctx.objective)
+    land = np.flatnonzero(et.lands)
+    counts["closed_form"] = len(land)
+    if len(land):
+        val = lb_e[land]
+        other = et.sigma[land].max(axis=1) if ctx.objective == "total" else np.ones(len(land))
+        fr = et.fractions[land]
+        lengths = np.array([f.length for f in edges])[et.idx[land]]
+        clear = (np.minimum(fr, 1 - fr) * lengths).min(axis=1)
+        pick = land[np.lexsort((-clear, other, val))[:4 * top]]
+        known += [g for g in (_edge_grip(Candidate("triple", tuple(edges[i] for i in et.idx[m])), et.H[m],
+                                         "closed-form") for m in pick) if g is not None]
+    # anti-parallel pairs: exact optimum each
+    for cand in _pairs(edges, anti_parallel):
+        counts["pairs"] += 1
+        g = reference_grip(cand, analytic.antiparallel(*cand.features))
         if g is None:
-            stats["empty_region"] += 1
+            counts["no_grip_proof"] += 1
         else:
-            grips.append(g)
-    grips.sort(key=rank_key(ctx))
-    # pass 3: NLP + independent check for the ranked top
+            known.append(g)
+    # the rest, with their lower bounds
+    opened: list[tuple[float, int, object]] = []
+    for m in np.flatnonzero(et.spans & ~et.lands):
+        opened.append((float(lb_e[m]), 0, int(m)))
+    ne = len(edges)
+    for combo in combinations(range(len(feats)), 3):
+        if combo[2] < ne:
+            continue
+        counts["vertex_triples"] += 1
+        fs = tuple(feats[k] for k in combo)
+        if bounds.halfplane_proof(fs):
+            counts["no_grip_proof"] += 1
+            continue
+        opened.append((bounds.vertex_lower_bound(fs, ctx.objective), 1, fs))
+    opened.sort(key=lambda r: r[0])
+    pruned, stop_bound = 0, None
+    for k, (lb, kind, item) in enumerate(opened):
+        kth = _kth([ctx.value(g) for g in known], top) / unit
+        if not exhaustive and lb >= kth * (1 - TIE_TOL):
+            pruned, stop_bound = len(opened) - k, lb
+            break
+        if kind == 0:
+            cand = Candidate("triple", tuple(edges[i] for i in et.idx[item]))
+            counts["enumerated"] += 1
+            g = reference_grip(cand, analytic.edge_triple(cand.features))
+            if g is None:
+                counts["no_grip_proof"] += 1  # the enumeration is exact: an empty strip region
+        else:
+            cand = Candidate("triple", item)
+            counts["vertex_solved"] += 1
+            g, sols, _how = _vertex_value(cand, ctx)
+            if g is None:
+                failed.append((cand.label, lb))
+            else:
+                solved_v[id(g)] = sols
+        if g is not None:
+            known.append(g)
+    known.sort(key=rank_key(ctx))
     ranking = []
-    for g in grips[:top]:
-        if id(g) in solved_v:
-            pre = solved_v[id(g)]
-            ref = reference(g.candidate, ctx.objective)
-            ranking.append(Solved(g.candidate, g, ref, compare(g.candidate, g, ref, ctx), pre.solutions))
-        else:
-            ranking.append(solve_candidate(g.candidate, ctx))
-    top_ids = {id(g) for g in grips[:top]}
-    others = tuple(sol for k, v in solved_v.items() if k not in top_ids for sol in v.solutions)
+    for g in known[:top]:
+        sols = solved_v.get(id(g), ())
+        s = solve_candidate(g.candidate, ctx)
+        if s.grip is None or ctx.value(g) < ctx.value(s.grip) * (1 - TIE_TOL):
+            # the search's grip is better than the NLP's: keep it, checked against the same reference
+            s = Solved(g.candidate, g, s.reference, compare(g.candidate, g, s.reference, ctx), s.solutions + sols)
+        ranking.append(s)
     key = rank_key(ctx)
     ranking = sorted((s for s in ranking if s.grip is not None), key=lambda s: key(s.grip)) + [
         s for s in ranking if s.grip is None]
-    return SearchOutcome(tuple(ranking), stats, others)
+    top_ids = {id(g) for g in known[:top]}
+    others = tuple(sol for k, v in solved_v.items() if k not in top_ids for sol in v)
+    best = ctx.value(ranking[0].grip) / unit if ranking and ranking[0].grip is not None else np.inf
+    n_cand = counts["edge_triples"] + counts["vertex_triples"] + counts["pairs"]
+    n_solved = counts["closed_form"] + counts["pairs"] + counts["enumerated"] + counts["vertex_solved"] - len(failed)
+    beaten_by_failed = [lab for lab, lb in failed if lb < best * (1 - TIE_TOL)]
+    gap = None if stop_bound is None else float((stop_bound - _kth([ctx.value(g) for g in known], top) / unit) * unit)
+    stats = SearchStats(candidates=n_cand, pruned_by_bound=pruned + counts["no_grip_proof"],
+                        solved=n_solved, failed=len(failed), seconds=time.perf_counter() - t0, bound_gap=gap,
+                        exhaustive=exhaustive, failed_candidates=tuple(lab for lab, _ in failed))
+    details = {**counts, "pruned_by_bound_at_stop": pruned, "stop_bound": None if stop_bound is None else
+               stop_bound * unit, "failed_could_win": beaten_by_failed,
+               "certified": not beaten_by_failed}
+    return SearchOutcome(tuple(ranking), stats, details, others)

@@ -1,0 +1,158 @@
+"""Vectorised bounds of the prehension search (SPEC §2): closed forms over all edge triples at once,
+certified lower bounds on the force of every candidate, and proofs that a candidate has no grip.
+
+Everything here is numpy over arrays of candidates, in the local frame of :mod:`geometry` (G at the
+origin, lengths divided by the part's diameter), so the numbers do not depend on where the part is or
+how large it is.  Forces are in units of ``W / mu``.
+
+Bounds used (all theorems, hence certificates):
+
+* ``Q <= 1`` for every grip, so ``total >= 1`` (units ``W / mu``), with equality iff ``lambda = sigma``;
+* ``max = max(sigma) / Q >= max(sigma)``; for an edge triple ``sigma`` is fixed by the normals;
+* every finger carries ``|w_i| = W |lambda_i| <= mu F_i``: ``total >= sum |lambda_i|`` and
+  ``max >= max |lambda_i|`` — exact numbers when the contacts are fixed (three vertices);
+* ``max >= 1/3`` (the largest of three shares summing to one).
+
+A candidate has no grip when its directions lie in one closed half-plane (:func:`halfplane_proof`):
+then no choice of them can positively span the plane.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Sign tolerance of unit-normal cross products (dimensionless: the normals are unit vectors).
+SPAN_TOL = 1e-9
+#: Fraction tolerance of the closed form landing on its edges (fractions are dimensionless).
+FRACTION_TOL = 1e-9
+
+
+@dataclass(frozen=True)
+class EdgeArrays:
+    """Per-edge arrays of the features: start ``a``, vector ``e``, inward normal ``n``, ``[lo, hi]``."""
+
+    a: np.ndarray
+    e: np.ndarray
+    n: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+
+    @classmethod
+    def of(cls, edges) -> EdgeArrays:
+        if not edges:
+            z = np.zeros((0, 2))
+            return cls(z, z, z, np.zeros(0), np.zeros(0))
+        return cls(np.array([f.a for f in edges]), np.array([f.e for f in edges]),
+                   np.array([f.n for f in edges]), np.array([f.lo for f in edges]), np.array([f.hi for f in edges]))
+
+
+def index_triples(n: int) -> np.ndarray:
+    """All ``i < j < k`` below ``n`` as an ``(C(n, 3), 3)`` array, built row block by row block."""
+    blocks = []
+    for i in range(n - 2):
+        j, k = np.triu_indices(n - i - 1, 1)
+        blocks.append(np.c_[np.full(len(j), i), j + i + 1, k + i + 1])
+    return np.vstack(blocks) if blocks else np.zeros((0, 3), dtype=int)
+
+
+def _cross(u, v):
+    return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+
+@dataclass(frozen=True)
+class EdgeTriples:
+    """Closed form of every edge triple: spanning mask, shares, ``H*``, and whether ``H*`` lands."""
+
+    idx: np.ndarray        # (M, 3) edge positions in the features list
+    spans: np.ndarray      # normals positively span (else: no grip, a proof)
+    sigma: np.ndarray      # (M, 3) Lami shares
+    H: np.ndarray          # (M, 2) closed-form H* (meaningful where spans)
+    fractions: np.ndarray  # (M, 3) edge fractions of H*'s projections
+    lands: np.ndarray      # H* projects onto all three edges: the optimum, total = W/mu exactly
+
+    def lower_bound(self, objective: str) -> np.ndarray:
+        """Certified lower bound on the force (units ``W/mu``); exact where ``lands``; inf: no grip."""
+        lb = np.ones(len(self.idx)) if objective == "total" else self.sigma.max(axis=1)
+        return np.where(self.spans, lb, np.inf)
+
+
+def edge_triples(E: EdgeArrays, idx: np.ndarray) -> EdgeTriples:
+    """The closed form ``H* = M^-1 (G - sum sigma_i n_i n_i^T a_i)`` (SPEC §2) over all triples."""
+    N = E.n[idx]                                          # (M, 3, 2)
+    c = np.stack([_cross(N[:, 1], N[:, 2]), _cross(N[:, 2], N[:, 0]), _cross(N[:, 0], N[:, 1])], axis=1)
+    spans = (c > SPAN_TOL).all(axis=1) | (c < -SPAN_TOL).all(axis=1)
+    s = np.abs(c)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        sigma = s / s.sum(axis=1, keepdims=True)
+    U = np.stack([-N[..., 1], N[..., 0]], axis=-1)
+    M = np.einsum("mi,mij,mik->mjk", sigma, U, U)
+    A = E.a[idx]
+    r = -np.einsum("mi,mij,mi->mj", sigma, N, np.einsum("mij,mij->mi", N, A))
+    det = M[:, 0, 0] * M[:, 1, 1] - M[:, 0, 1] * M[:, 1, 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        H = np.stack([M[:, 1, 1] * r[:, 0] - M[:, 0, 1] * r[:, 1],
+                      M[:, 0, 0] * r[:, 1] - M[:, 1, 0] * r[:, 0]], axis=1) / det[:, None]
+        e = E.e[idx]
+        fr = np.einsum("mij,mij->mi", H[:, None, :] - A, e) / np.einsum("mij,mij->mi", e, e)
+    lands = spans & np.isfinite(fr).all(axis=1) & (fr >= E.lo[idx] - FRACTION_TOL).all(axis=1) & (
+        fr <= E.hi[idx] + FRACTION_TOL).all(axis=1)
+    return EdgeTriples(idx, spans, np.where(spans[:, None], sigma, np.nan), H, fr, lands)
+
+
+def shares_by_nullspace(normals: np.ndarray) -> np.ndarray:
+    """Lami shares by another route: the null vector of the 2x3 matrix of normals (SVD), normalised.
+
+    Used by the search's check to re-derive, independently of :func:`edge_triples`, the bounds that
+    pruned candidates.  ``normals`` has shape ``(M, 3, 2)``; rows whose null vector changes sign are nan.
+    """
+    _, _, vt = np.linalg.svd(np.swapaxes(normals, 1, 2))
+    v = vt[:, -1, :]
+    v = v * np.sign(v.sum(axis=1, keepdims=True))
+    ok = (v > 0).all(axis=1)
+    return np.where(ok[:, None], v / v.sum(axis=1, keepdims=True), np.nan)
+
+
+# --- directions of any feature triple ---------------------------------------------------------------
+def direction_arcs(features) -> list[tuple[float, float]]:
+    """Each feature's admissible force directions as an angle arc ``(start, width)``, width in [0, pi)."""
+    out = []
+    for f in features:
+        if f.kind == "E":
+            out.append((float(np.arctan2(f.n[1], f.n[0])), 0.0))
+        else:
+            a0 = float(np.arctan2(f.na[1], f.na[0]))
+            w = float(np.arctan2(_cross(f.na, f.nb), f.na @ f.nb))  # cross(na, nb) > 0: counter-clockwise
+            out.append((a0, w))
+    return out
+
+
+def halfplane_proof(features) -> bool:
+    """True when every admissible direction lies in one closed half-plane: no grip can exist.
+
+    The arcs lie in one closed half-circle iff, for some arc k, every arc lifted to start in
+    ``[s_k, s_k + 2 pi)`` ends by ``s_k + pi`` (a half-circle containing them can start at an arc's start).
+    """
+    arcs = [(s % (2 * np.pi), w) for s, w in direction_arcs(features)]
+    for sk, _ in arcs:
+        reach = max((sj - sk) % (2 * np.pi) + wj for sj, wj in arcs)
+        if reach <= np.pi + SPAN_TOL:
+            return True
+    return False
+
+
+def fixed_contact_bound(features, objective: str) -> float:
+    """Lower bound (units ``W/mu``) for three vertex contacts: ``sum |lambda|`` or ``max |lambda|``."""
+    P = np.array([f.a for f in features])
+    A = _cross(P[1] - P[0], P[2] - P[0])
+    if abs(A) <= 1e-12 * max(1.0, float(np.abs(P).max()) ** 2):
+        return np.inf  # collinear contacts: lambda does not exist, no grip
+    lam = np.array([_cross(P[1], P[2]), _cross(P[2], P[0]), _cross(P[0], P[1])]) / A
+    return float(np.abs(lam).sum()) if objective == "total" else float(max(np.abs(lam).max(), np.abs(lam).sum() / 3))
+
+
+def vertex_lower_bound(features, objective: str) -> float:
+    """Certified lower bound on the force of a triple with a reflex vertex (units ``W/mu``)."""
+    if all(f.kind == "V" for f in features):
+        return fixed_contact_bound(features, objective)
+    return 1.0 if objective == "total" else 1.0 / 3.0

@@ -156,3 +156,72 @@ def vertex_lower_bound(features, objective: str) -> float:
     if all(f.kind == "V" for f in features):
         return fixed_contact_bound(features, objective)
     return 1.0 if objective == "total" else 1.0 / 3.0
+
+
+def _affine_direction(f, side):
+    """A finger's unnormalised force direction as ``alpha * H + b`` (edge: ``0, n``; vertex: ``s, -s V``)."""
+    if f.kind == "E":
+        return 0.0, np.asarray(f.n, dtype=float)
+    return float(side), -float(side) * np.asarray(f.a, dtype=float)
+
+
+def spanning_halfplanes(features, sides, o: float):
+    """The spanning conditions ``o * cross(d_j, d_k) >= 0`` as half-planes in H, or None if a constant
+    one fails.  Every cross product is affine in H (the ``H x H`` term vanishes)."""
+    sides = iter(sides)
+    dirs = [_affine_direction(f, next(sides) if f.kind == "V" else 0) for f in features]
+    out = []
+    for i in range(3):
+        (al, b), (be, c) = dirs[(i + 1) % 3], dirs[(i + 2) % 3]
+        w = al * c - be * b
+        normal, const = np.array([w[1], -w[0]]), float(_cross(b, c))
+        if not np.any(normal):
+            if o * const <= SPAN_TOL:
+                return None
+            continue
+        out.append((o * normal, -o * const))
+    return out
+
+
+def _clip(poly, normal, offset):
+    out = []
+    for k in range(len(poly)):
+        p, q = poly[k], poly[(k + 1) % len(poly)]
+        fp, fq = normal @ p - offset, normal @ q - offset
+        if fp >= 0:
+            out.append(p)
+        if fp * fq < 0:
+            out.append(p + fp / (fp - fq) * (q - p))
+    return out
+
+
+def _area(poly) -> float:
+    P = np.array(poly)
+    return 0.5 * abs(float(_cross(P, np.roll(P, -1, axis=0)).sum()))
+
+
+def region_proof(features, halfplanes_of) -> bool:
+    """True when, for every side pattern and orientation, the admissible and spanning H form an empty
+    (or zero-area) set, clipped to boxes of half-width 2, 1e4 and 1e8 part diameters (the area test is
+    relative to each box; grips with H beyond 1e8 diameters are not considered).  ``halfplanes_of(features, sides)`` gives the admissibility half-planes."""
+    from itertools import product
+
+    nv = sum(f.kind == "V" for f in features)
+    for sides in product((1.0, -1.0), repeat=nv):
+        base = halfplanes_of(features, sides)
+        for o in (1.0, -1.0):
+            span = spanning_halfplanes(features, sides, o)
+            if span is None:
+                continue
+            for box in (2.0, 1e4, 1e8):
+                poly = [np.array(v, dtype=float) for v in ((-box, -box), (box, -box), (box, box), (-box, box))]
+                for normal, offset in list(base) + span:
+                    scale = float(np.linalg.norm(normal))
+                    if scale == 0:
+                        continue
+                    poly = _clip(poly, np.asarray(normal, dtype=float) / scale, offset / scale)
+                    if len(poly) < 3:
+                        break
+                if len(poly) >= 3 and _area(poly) > 1e-14 * box * box:
+                    return False
+    return True

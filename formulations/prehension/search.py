@@ -297,7 +297,7 @@ def search(edges, vertices, anti_parallel, ctx: Ctx, top: int, exhaustive: bool 
             continue
         counts["vertex_triples"] += 1
         fs = tuple(feats[k] for k in combo)
-        if bounds.halfplane_proof(fs):
+        if bounds.halfplane_proof(fs) or bounds.region_proof(fs, analytic.halfplanes):
             counts["no_grip_proof"] += 1
             continue
         opened.append((bounds.vertex_lower_bound(fs, ctx.objective), 1, fs))

@@ -1,7 +1,8 @@
-"""Prehension benchmarks (issue 3): edge-triple NLP per instance after compiling, the closed form,
+"""Prehension benchmarks (issues 3 and 9): edge-triple NLP per instance after compiling, the closed form,
 whole-polygon searches, and the same triangle NLP with SciPy SLSQP from the same starting points.
 
-``python benchmarks/bench_prehension.py`` prints the table; :func:`rows` returns it for the suite runner.
+``python benchmarks/bench_prehension.py`` prints the table (``--growth``: the search growth table,
+pruned against ``--exhaustive`` side by side); :func:`rows` returns it for the suite runner.
 """
 from __future__ import annotations
 
@@ -175,7 +176,89 @@ def rows() -> list[dict]:
     ]
 
 
+def _concave(rng, n, reflex):
+    a = np.linspace(0, 2 * np.pi, n + 1)[:-1]
+    r = 1 + 0.05 * rng.uniform(-1, 1, n)
+    r[np.linspace(0, n, reflex, endpoint=False).astype(int) + 1] = 0.55
+    return np.c_[r * np.cos(a), r * np.sin(a)]
+
+
+def _one_search(vertices, objective, exhaustive):
+    pb = parse_problem({"problem": "prehension", "object": {"vertices": vertices.tolist()},
+                        "objective": objective}, "bench.yaml")
+    solve_problem(pb, Settings(progress=False, top=1))  # compile once
+    t0 = time.process_time()
+    res = solve_problem(pb, Settings(progress=False, top=1, exhaustive=exhaustive))
+    return time.process_time() - t0, res
+
+
+_CHILD = """
+import sys, json, numpy as np
+sys.path.insert(0, {root!r})
+from benchmarks.bench_prehension import _one_search
+t, r = _one_search(np.array(json.loads(sys.argv[1])), sys.argv[2], True)
+print(json.dumps([t, r.objective.value, r.search.solved]))
+"""
+
+
+def _exhaustive_child(vertices, objective, timeout=60.0):
+    """The exhaustive search in a child process (CPU seconds, value, solved), None past ``timeout``."""
+    import json
+    import subprocess
+
+    try:
+        out = subprocess.run([sys.executable, "-c", _CHILD.format(root=str(ROOT)), json.dumps(vertices.tolist()),
+                              objective], capture_output=True, text=True, timeout=timeout, check=True)
+    except (subprocess.TimeoutExpired, subprocess.CalledProcessError):
+        return None
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def growth_rows(sizes=(8, 12, 16, 24, 32, 48, 64, 100, 200), objectives=("total", "max")) -> list[dict]:
+    """Search growth: pruned (this code) against --exhaustive, side by side in one run (CPU seconds)."""
+    rng = np.random.default_rng(7)
+    polys = []
+    for n in sizes:
+        polys += [("regular", n, np.c_[np.cos(0.1 + 2 * np.pi * np.arange(n) / n),
+                                        np.sin(0.1 + 2 * np.pi * np.arange(n) / n)]),
+                  ("random", n, _random_convex(rng, n)),
+                  ("elongated 3:1", n, _random_convex(rng, n) * [3.0 / 1.2, 1.0 / 0.8])]
+    polys += [("concave 40 (8 reflex)", 40, _concave(rng, 40, 8)), ("concave 40 (3 reflex)", 40, _concave(rng, 40, 3))]
+    out = []
+    for kind, n, V in polys:
+        for objective in objectives:
+            t, res = _one_search(V, objective, False)
+            ex = _exhaustive_child(V, objective) if n <= 64 else None
+            out.append({"polygon": kind, "n": n, "objective": objective, "candidates": res.search.candidates,
+                        "solved": res.search.solved, "pruned": res.search.pruned_by_bound,
+                        "failed": res.search.failed, "seconds": t, "value": res.objective.value,
+                        "agrees": res.check.agrees,
+                        "exhaustive_seconds": None if ex is None else ex[0],
+                        "exhaustive_solved": None if ex is None else ex[2],
+                        "same_optimum": None if ex is None else abs(ex[1] - res.objective.value) <= 1e-7 * ex[1]})
+    return out
+
+
+def print_growth() -> int:
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title="prehension search growth (CPU s; exhaustive in a child, 60 s cap)", title_justify="left")
+    cols = ("polygon", "n", "objective", "candidates", "solved", "pruned", "failed", "seconds",
+            "exhaustive_seconds", "exhaustive_solved", "same_optimum", "agrees")
+    for col in cols:
+        table.add_column(col)
+    rows_ = growth_rows()
+    for r in rows_:
+        table.add_row(*[("-" if r[c] is None else f"{r[c]:.3g}" if isinstance(r[c], float) else str(r[c]))
+                        for c in cols])
+    Console().print(table)
+    return 0 if all(r["agrees"] and r["same_optimum"] is not False for r in rows_) else 1
+
+
 def main() -> int:
+    if "--growth" in sys.argv:
+        return print_growth()
     from rich.console import Console
     from rich.table import Table
 

@@ -234,7 +234,7 @@ def _vertex_value(cand: Candidate, ctx: Ctx) -> tuple[Grip | None, tuple[Solutio
     g, sols = nlp_grip(cand, ctx)
     if g is not None:
         return g, sols, "nlp"
-    ref = sampling.dense_sampling(cand.features, ctx.objective, m=24)
+    ref = sampling.dense_sampling(cand.features, ctx.objective, m=24, refine_best=1)
     rg = reference_grip(cand, ref)
     return rg, sols, ("dense-sampling" if rg is not None else "none")
 

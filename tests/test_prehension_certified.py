@@ -171,3 +171,33 @@ def test_rotated_t_and_l_reach_the_bound(theta):
                             Settings(top=1, progress=False))
         assert res.check.agrees and res.search.failed == 0
         assert res.objective.value == pytest.approx(2.0, rel=1e-7)      # W/mu, the certificate
+
+
+# --- degenerate centres of mass (issue 8 item 6) --------------------------------------------------------
+def test_g_on_a_vertex_is_refused_with_the_infimum(tmp_path):
+    import subprocess
+    import sys
+
+    from tests.conftest import ROOT
+    f = tmp_path / "corner.yaml"
+    f.write_text("problem: prehension\nobject: {vertices: [[0,0],[2,0],[1,1.7]], center_of_mass: [0,0]}\n")
+    out = subprocess.run([sys.executable, str(ROOT / "solve.py"), "solve", str(f)], capture_output=True, text=True)
+    assert out.returncode == 2 and "Traceback" not in out.stderr + out.stdout
+    msg = out.stdout + out.stderr
+    assert "corner.yaml" in msg and "object.center_of_mass" in msg and "vertex 0" in msg
+    # the infimum reported in issue 8 (found there by an independent sampling campaign) is about 1.4965
+    assert "1.4965" in msg
+
+
+@pytest.mark.parametrize("vertices,center", [
+    ([[0, 0], [3, 0], [3.6, 1.5], [2.2, 2.6], [0.4, 2.2]], [1.5, 0.0]),        # G on an edge
+    (L_PLATE, [3.0, 2.4]),                                                    # inside the hull, outside the L
+])
+def test_g_on_an_edge_or_outside_a_concave_part_matches_brute_force(vertices, center):
+    from tests.test_prehension_search import brute_force
+    pb = make_problem("prehension", vertices, object={"center_of_mass": center})
+    res = solve_problem(pb, Settings(top=1, progress=False))
+    best = 1.0 / max(brute_force(pb, n=121, zoom=5).values())
+    assert res.status == "optimal" and res.check.agrees and res.search.failed == 0
+    assert res.objective.value <= best * (1 + 1e-7)
+    assert res.objective.value >= best * (1 - 0.02)

@@ -17,10 +17,13 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
+
 from optigrip.formulations.prehension.geometry import all_features, canonical, edge_feature, frame_for, vertex_feature
 from optigrip.formulations.prehension.grips import Candidate, pair_instance, pair_start, structure, triple_instance
 from optigrip.formulations.prehension.sampling import seeds
 from optigrip.formulations.prehension.search import Ctx, Solved, candidates, nlp_options, search, solve_candidate
+from optigrip.models.errors import InputError
 from optigrip.models.result import Check, Finger, Objective, Result, SolverInfo, objective_for
 
 __all__ = ["solve", "nlps"]
@@ -78,9 +81,51 @@ def _row(rank: int, s: Solved, ctx: Ctx) -> dict:
             "clearance": g.clearance() if g is not None else None}
 
 
+#: G closer than this to a vertex (relative to the part's diameter) counts as on the vertex.
+ON_VERTEX = 1e-9
+
+
+def _refuse_g_on_vertex(problem) -> None:
+    """G on a vertex of the part has no optimal grip: the force only approaches its infimum as the
+    contacts close in on that corner, where the contact triangle (and lambda) degenerates.  Reporting
+    any attained value there would be wrong (issue 8 item 6), so the input is refused, saying why."""
+    poly = problem.polygon
+    d = [float(np.linalg.norm(poly.vertex(j) - np.asarray(problem.center, dtype=float))) for j in range(poly.n)]
+    j = int(np.argmin(d))
+    if d[j] <= ON_VERTEX * poly.diameter:
+        inf = _corner_infimum(problem, j)
+        about = f" (about {inf:.5g}, sampled on a ring of radius 1e-7 part diameters)" if inf else ""
+        raise InputError(f"the centre of mass lies on vertex {j} of the part: a three-finger grip has no "
+                         f"minimum force there; the total force's infimum{about} is only approached as the "
+                         "contacts close in on that corner; give a centre of mass off the part's vertices",
+                         key="object.center_of_mass")
+
+
+def _corner_infimum(problem, j: int) -> float | None:
+    """Least total force of edge triples with both edges at vertex j, H on a tiny ring
+    around G: an estimate of the infimum reported with the refusal (None: no such triple)."""
+    from optigrip.formulations.prehension.analytic import triple_quality
+
+    poly, spec = problem.polygon, problem.spec
+    frame = frame_for(poly, problem.center)
+    edges, _ = all_features(poly, frame, spec.margin)
+    at = {f.index: f for f in edges}
+    a, b = (j - 1) % poly.n, j
+    if a not in at or b not in at:
+        return None
+    phi = np.linspace(0.0, 2 * np.pi, 20001)
+    H = 1e-7 * np.c_[np.cos(phi), np.sin(phi)]
+    best = 0.0
+    for f in edges:
+        if f.index not in (a, b):
+            best = max(best, float(triple_quality((at[a], at[b], f), H)[0].max()))
+    return spec.weight / (spec.friction * best) if best > 0 else None
+
+
 def solve(problem, settings) -> Result:
     """Solve a prehension problem: fixed contacts or the whole-polygon search; cross-checked."""
     t0 = time.perf_counter()
+    _refuse_g_on_vertex(problem)
     poly, spec = problem.polygon, problem.spec
     frame = frame_for(poly, problem.center)
     ctx = _ctx(problem, settings)

@@ -203,7 +203,8 @@ def _area(poly) -> float:
 def region_proof(features, halfplanes_of) -> bool:
     """True when, for every side pattern and orientation, the admissible and spanning H form an empty
     (or zero-area) set, clipped to boxes of half-width 2, 1e4 and 1e8 part diameters (the area test is
-    relative to each box; grips with H beyond 1e8 diameters are not considered).  ``halfplanes_of(features, sides)`` gives the admissibility half-planes."""
+    relative to each box; grips with H beyond 1e8 diameters are not considered).
+    ``halfplanes_of(features, sides)`` gives the admissibility half-planes."""
     from itertools import product
 
     nv = sum(f.kind == "V" for f in features)

@@ -141,11 +141,11 @@ def test_bounds_never_above_sampled_forces(V, objective):
     assert checked > 0
 
 
-def test_shares_by_nullspace_agree_with_the_closed_form():
+def test_shares_by_solve_agree_with_the_closed_form():
     pb = make_problem("prehension", random_convex_polygon(np.random.default_rng(5), 9))
     edges, _ = all_features(pb.polygon, frame_for(pb.polygon, pb.center))
     et = bounds.edge_triples(bounds.EdgeArrays.of(edges), bounds.index_triples(len(edges)))
-    other = bounds.shares_by_nullspace(bounds.EdgeArrays.of(edges).n[et.idx])
+    other = bounds.shares_by_solve(bounds.EdgeArrays.of(edges).n[et.idx])
     assert np.array_equal(np.isfinite(other).all(1), et.spans)
     assert np.allclose(other[et.spans], et.sigma[et.spans], atol=1e-12)
 

@@ -16,9 +16,12 @@ says whether any finger uses the far side.
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 
 import numpy as np
 
+from optigrip.formulations.prehension import certify
+from optigrip.formulations.prehension.bounds import anti_parallel
 from optigrip.formulations.prehension.geometry import all_features, canonical, edge_feature, frame_for, vertex_feature
 from optigrip.formulations.prehension.grips import Candidate, pair_instance, pair_start, structure, triple_instance
 from optigrip.formulations.prehension.sampling import seeds
@@ -135,7 +138,7 @@ def solve(problem, settings) -> Result:
         ranking = (solve_candidate(_from_contacts(problem, frame), ctx),)
     else:
         edges, vertices = all_features(poly, frame, spec.margin)
-        outcome = search(edges, vertices, poly.anti_parallel_pairs, ctx, settings.top,
+        outcome = search(edges, vertices, anti_parallel(edges), ctx, settings.top,
                          exhaustive=settings.exhaustive)
         ranking, stats = outcome.ranking, outcome.stats
     sols = [sol for s in ranking for sol in s.solutions] + (list(outcome.other_solutions)
@@ -161,6 +164,9 @@ def solve(problem, settings) -> Result:
         check = Check("none", None, True, {"reason": "no feature triple or anti-parallel pair"})
     if spec.contacts is None:
         extra["ranking"] = [_row(k + 1, s, ctx) for k, s in enumerate(ranking)]
+        best_value = value if value is not None else np.inf
+        outcome = replace(outcome, details={**outcome.details, **certify.verify(
+            edges, vertices, outcome, spec.objective, best_value, spec.weight / spec.friction)})
         extra["search_details"] = outcome.details
         check = _search_check(check, outcome)
     chosen = best.grip.solution if best is not None and best.grip is not None else None
@@ -180,7 +186,7 @@ def _search_check(check: Check, outcome) -> Check:
                                             "verified": d.get("verified")}}
     if st.failed_candidates:
         details["search"]["failed_candidates"] = list(st.failed_candidates)
-    agrees = check.agrees and d["certified"] and d.get("verified", True) is not False
+    agrees = check.agrees and d["certified"] and d.get("verified") is not False
     return Check(check.method, check.value, agrees, details)
 
 

@@ -78,39 +78,75 @@ class EdgeTriples:
 
 
 def edge_triples(E: EdgeArrays, idx: np.ndarray) -> EdgeTriples:
-    """The closed form ``H* = M^-1 (G - sum sigma_i n_i n_i^T a_i)`` (SPEC §2) over all triples."""
-    N = E.n[idx]                                          # (M, 3, 2)
-    c = np.stack([_cross(N[:, 1], N[:, 2]), _cross(N[:, 2], N[:, 0]), _cross(N[:, 0], N[:, 1])], axis=1)
-    spans = (c > SPAN_TOL).all(axis=1) | (c < -SPAN_TOL).all(axis=1)
-    s = np.abs(c)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        sigma = s / s.sum(axis=1, keepdims=True)
-    U = np.stack([-N[..., 1], N[..., 0]], axis=-1)
-    M = np.einsum("mi,mij,mik->mjk", sigma, U, U)
-    A = E.a[idx]
-    r = -np.einsum("mi,mij,mi->mj", sigma, N, np.einsum("mij,mij->mi", N, A))
-    det = M[:, 0, 0] * M[:, 1, 1] - M[:, 0, 1] * M[:, 1, 0]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        H = np.stack([M[:, 1, 1] * r[:, 0] - M[:, 0, 1] * r[:, 1],
-                      M[:, 0, 0] * r[:, 1] - M[:, 1, 0] * r[:, 0]], axis=1) / det[:, None]
-        e = E.e[idx]
-        fr = np.einsum("mij,mij->mi", H[:, None, :] - A, e) / np.einsum("mij,mij->mi", e, e)
-    lands = spans & np.isfinite(fr).all(axis=1) & (fr >= E.lo[idx] - FRACTION_TOL).all(axis=1) & (
-        fr <= E.hi[idx] + FRACTION_TOL).all(axis=1)
-    return EdgeTriples(idx, spans, np.where(spans[:, None], sigma, np.nan), H, fr, lands)
+    """The closed form ``H* = M^-1 (G - sum sigma_i n_i n_i^T a_i)`` (SPEC §2) over all triples.
 
-
-def shares_by_nullspace(normals: np.ndarray) -> np.ndarray:
-    """Lami shares by another route: the null vector of the 2x3 matrix of normals (SVD), normalised.
-
-    Used by the search's check to re-derive, independently of :func:`edge_triples`, the bounds that
-    pruned candidates.  ``normals`` has shape ``(M, 3, 2)``; rows whose null vector changes sign are nan.
+    Only the triples whose normals span are carried through the closed form (plain array arithmetic,
+    no einsum: this runs over ~1.3 million triples of a 200-gon).
     """
-    _, _, vt = np.linalg.svd(np.swapaxes(normals, 1, 2))
-    v = vt[:, -1, :]
-    v = v * np.sign(v.sum(axis=1, keepdims=True))
-    ok = (v > 0).all(axis=1)
-    return np.where(ok[:, None], v / v.sum(axis=1, keepdims=True), np.nan)
+    M = len(idx)
+    n = E.n
+    i, j, k = idx[:, 0], idx[:, 1], idx[:, 2]
+    c1 = n[j, 0] * n[k, 1] - n[j, 1] * n[k, 0]
+    c2 = n[k, 0] * n[i, 1] - n[k, 1] * n[i, 0]
+    c3 = n[i, 0] * n[j, 1] - n[i, 1] * n[j, 0]
+    spans = ((c1 > SPAN_TOL) & (c2 > SPAN_TOL) & (c3 > SPAN_TOL)) | (
+        (c1 < -SPAN_TOL) & (c2 < -SPAN_TOL) & (c3 < -SPAN_TOL))
+    sigma = np.full((M, 3), np.nan)
+    H = np.full((M, 2), np.nan)
+    fr = np.full((M, 3), np.nan)
+    sel = np.flatnonzero(spans)
+    s = np.abs(np.c_[c1[sel], c2[sel], c3[sel]])
+    sg = s / s.sum(axis=1, keepdims=True)
+    sigma[sel] = sg
+    ii = idx[sel]
+    nx, ny = n[ii, 0], n[ii, 1]                       # (S, 3)
+    m00 = (sg * ny * ny).sum(axis=1)                  # u = (-ny, nx)
+    m01 = (-sg * ny * nx).sum(axis=1)
+    m11 = (sg * nx * nx).sum(axis=1)
+    na = nx * E.a[ii, 0] + ny * E.a[ii, 1]
+    r0 = -(sg * nx * na).sum(axis=1)
+    r1 = -(sg * ny * na).sum(axis=1)
+    det = m00 * m11 - m01 * m01
+    hx, hy = (m11 * r0 - m01 * r1) / det, (m00 * r1 - m01 * r0) / det
+    ex, ey = E.e[ii, 0], E.e[ii, 1]
+    f = ((hx[:, None] - E.a[ii, 0]) * ex + (hy[:, None] - E.a[ii, 1]) * ey) / (ex * ex + ey * ey)
+    H[sel] = np.c_[hx, hy]
+    fr[sel] = f
+    lands = np.zeros(M, dtype=bool)
+    lands[sel] = np.isfinite(f).all(axis=1) & (f >= E.lo[ii] - FRACTION_TOL).all(axis=1) & (
+        f <= E.hi[ii] + FRACTION_TOL).all(axis=1)
+    return EdgeTriples(idx, spans, sigma, H, fr, lands)
+
+
+def anti_parallel(edges, tol: float = 1e-9) -> list[tuple[int, int]]:
+    """Pairs of edge *indices* ``(i, j)``, ``i < j``, whose inward normals are opposite (vectorised:
+    the polygon's own double loop is quadratic in Python)."""
+    if len(edges) < 2:
+        return []
+    n = np.array([f.n for f in edges])
+    cross = n[:, None, 0] * n[None, :, 1] - n[:, None, 1] * n[None, :, 0]
+    dot = n @ n.T
+    a, b = np.nonzero(np.triu((np.abs(cross) <= tol) & (dot < 0), 1))
+    return [(edges[p].index, edges[q].index) for p, q in zip(a, b)]
+
+
+def shares_by_solve(normals: np.ndarray) -> np.ndarray:
+    """Lami shares by another route: solve ``[n1 n2] x = -n3`` (then ``sigma ~ (x1, x2, 1)``).
+
+    Used by the search's check to re-derive, independently of the cross products of
+    :func:`edge_triples`, the bounds that pruned candidates.  ``normals`` has shape ``(M, 3, 2)``; rows
+    whose normals do not positively span are nan.
+    """
+    A = np.stack([normals[:, 0], normals[:, 1]], axis=2)          # columns n1, n2
+    det = A[:, 0, 0] * A[:, 1, 1] - A[:, 0, 1] * A[:, 1, 0]
+    ok = np.abs(det) > 1e-12
+    x = np.full((len(normals), 2), np.nan)
+    if ok.any():
+        x[ok] = np.linalg.solve(A[ok], -normals[ok, 2][..., None])[..., 0]
+    v = np.c_[x, np.ones(len(normals))]
+    good = ok & (x > SPAN_TOL).all(axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(good[:, None], v / v.sum(axis=1, keepdims=True), np.nan)
 
 
 # --- directions of any feature triple ---------------------------------------------------------------

@@ -222,6 +222,9 @@ class SearchOutcome:
     stats: SearchStats
     details: dict = field(default_factory=dict)     # counts by reason, the stop, the verification
     other_solutions: tuple[Solution, ...] = ()      # NLP solves spent on candidates outside the ranking
+    edge_triples: object = None                     # the (M, 3) edge positions of every edge triple
+    edge_solved: object = None                      # (M,) which edge triples were solved
+    vertex_done: frozenset = frozenset()             # feature keys of triples with a vertex solved or failed
 
 
 def _kth(values: list, k: int) -> float:
@@ -268,6 +271,8 @@ def search(edges, vertices, anti_parallel, ctx: Ctx, top: int, exhaustive: bool 
     counts["edge_triples"] = len(et.idx)
     counts["no_grip_proof"] += int((~et.spans).sum())
     lb_e = et.lower_bound(ctx.objective)
+    edge_solved = et.lands.copy()
+    vertex_done: set = set()
     land = np.flatnonzero(et.lands)
     counts["closed_form"] = len(land)
     if len(land):
@@ -311,6 +316,7 @@ def search(edges, vertices, anti_parallel, ctx: Ctx, top: int, exhaustive: bool 
         if kind == 0:
             cand = Candidate("triple", tuple(edges[i] for i in et.idx[item]))
             counts["enumerated"] += 1
+            edge_solved[item] = True
             g = reference_grip(cand, analytic.edge_triple(cand.features))
             if g is None:
                 counts["no_grip_proof"] += 1  # the enumeration is exact: an empty strip region
@@ -318,6 +324,7 @@ def search(edges, vertices, anti_parallel, ctx: Ctx, top: int, exhaustive: bool 
             cand = Candidate("triple", item)
             counts["vertex_solved"] += 1
             g, sols, _how = _vertex_value(cand, ctx)
+            vertex_done.add(tuple((f.kind, f.index) for f in item))
             if g is None:
                 failed.append((cand.label, lb))
             else:
@@ -349,4 +356,4 @@ def search(edges, vertices, anti_parallel, ctx: Ctx, top: int, exhaustive: bool 
     details = {**counts, "pruned_by_bound_at_stop": pruned, "stop_bound": None if stop_bound is None else
                stop_bound * unit, "failed_could_win": beaten_by_failed,
                "certified": not beaten_by_failed}
-    return SearchOutcome(tuple(ranking), stats, details, others)
+    return SearchOutcome(tuple(ranking), stats, details, others, et.idx, edge_solved, frozenset(vertex_done))

@@ -11,7 +11,8 @@ Bounds used (all theorems, hence certificates):
 * ``max = max(sigma) / Q >= max(sigma)``; for an edge triple ``sigma`` is fixed by the normals;
 * every finger carries ``|w_i| = W |lambda_i| <= mu F_i``: ``total >= sum |lambda_i|`` and
   ``max >= max |lambda_i|`` — exact numbers when the contacts are fixed (three vertices);
-* ``max >= 1/3`` (the largest of three shares summing to one).
+* ``max >= 1/3`` (the largest of three shares summing to one), and for two fixed edge normals
+  ``max >= c / (1 + c)``, ``c = cos(gamma / 2)`` (:func:`two_normal_share_bound`).
 
 A candidate has no grip when its directions lie in one closed half-plane (:func:`halfplane_proof`):
 then no choice of them can positively span the plane.
@@ -187,11 +188,28 @@ def fixed_contact_bound(features, objective: str) -> float:
     return float(np.abs(lam).sum()) if objective == "total" else float(max(np.abs(lam).max(), np.abs(lam).sum() / 3))
 
 
+def two_normal_share_bound(n1, n2) -> float:
+    """Lower bound on the largest share when two directions are the fixed normals ``n1, n2``.
+
+    With gamma the angle between them, the third direction splits ``2 pi - gamma`` into alpha + beta,
+    and ``sigma_3 = sin(gamma) / (sin(gamma) + sin(alpha) + sin(beta)) >= c / (1 + c)``, ``c = cos(gamma/2)``
+    (``sin(alpha) + sin(beta) <= 2 sin(gamma / 2)`` by concavity).
+    """
+    gamma = float(np.arccos(np.clip(n1 @ n2, -1.0, 1.0)))
+    c = np.cos(gamma / 2)
+    return float(c / (1 + c))
+
+
 def vertex_lower_bound(features, objective: str) -> float:
     """Certified lower bound on the force of a triple with a reflex vertex (units ``W/mu``)."""
     if all(f.kind == "V" for f in features):
         return fixed_contact_bound(features, objective)
-    return 1.0 if objective == "total" else 1.0 / 3.0
+    if objective == "total":
+        return 1.0
+    edges = [f for f in features if f.kind == "E"]
+    if len(edges) == 2:
+        return max(1.0 / 3.0, two_normal_share_bound(edges[0].n, edges[1].n))
+    return 1.0 / 3.0
 
 
 def _affine_direction(f, side):

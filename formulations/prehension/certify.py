@@ -25,7 +25,13 @@ REL = 1e-7
 
 def _vertex_bound(features, objective: str) -> float:
     if not all(f.kind == "V" for f in features):
-        return 1.0 if objective == "total" else 1.0 / 3.0
+        if objective == "total":
+            return 1.0
+        E = [f.n for f in features if f.kind == "E"]
+        if len(E) == 2:  # sigma_3 >= sin(g) / (sin(g) + 2 sin(g/2)) by the half-angle identity
+            g = float(np.arctan2(abs(E[0][0] * E[1][1] - E[0][1] * E[1][0]), E[0] @ E[1]))
+            return max(1.0 / 3.0, np.sin(g) / (np.sin(g) + 2 * np.sin(g / 2))) if g > 0 else 0.5
+        return 1.0 / 3.0
     P = np.array([f.a for f in features])
     M = np.vstack([P.T, np.ones(3)])
     try:

@@ -302,10 +302,7 @@ def search(edges, vertices, anti_parallel, ctx: Ctx, top: int, exhaustive: bool 
             continue
         counts["vertex_triples"] += 1
         fs = tuple(feats[k] for k in combo)
-        if bounds.halfplane_proof(fs) or bounds.region_proof(fs, analytic.halfplanes):
-            counts["no_grip_proof"] += 1
-            continue
-        opened.append((bounds.vertex_lower_bound(fs, ctx.objective), 1, fs))
+        opened.append((bounds.vertex_lower_bound(fs, ctx.objective), 1, fs))  # proofs: when popped
     opened.sort(key=lambda r: r[0])
     pruned, stop_bound = 0, None
     for k, (lb, kind, item) in enumerate(opened):
@@ -320,6 +317,9 @@ def search(edges, vertices, anti_parallel, ctx: Ctx, top: int, exhaustive: bool 
             g = reference_grip(cand, analytic.edge_triple(cand.features))
             if g is None:
                 counts["no_grip_proof"] += 1  # the enumeration is exact: an empty strip region
+        elif bounds.halfplane_proof(item) or bounds.region_proof(item, analytic.halfplanes):
+            counts["no_grip_proof"] += 1
+            continue
         else:
             cand = Candidate("triple", item)
             counts["vertex_solved"] += 1

@@ -176,11 +176,18 @@ def rows() -> list[dict]:
     ]
 
 
-def _concave(rng, n, reflex):
+def _concave(rng, n, reflex, jitter=0.002):
+    """n-gon with ``reflex`` vertices pulled in; a radial ``jitter`` of 5 % makes a noisy outline with
+    many more reflex vertices (like a scanned contour)."""
     a = np.linspace(0, 2 * np.pi, n + 1)[:-1]
-    r = 1 + 0.05 * rng.uniform(-1, 1, n)
+    r = 1 + jitter * rng.uniform(-1, 1, n)
     r[np.linspace(0, n, reflex, endpoint=False).astype(int) + 1] = 0.55
     return np.c_[r * np.cos(a), r * np.sin(a)]
+
+
+def _reflex(vertices):
+    from optigrip.models.polygon import Polygon
+    return Polygon.from_vertices(vertices).reflex_vertices
 
 
 def _one_search(vertices, objective, exhaustive):
@@ -223,13 +230,15 @@ def growth_rows(sizes=(8, 12, 16, 24, 32, 48, 64, 100, 200), objectives=("total"
                                         np.sin(0.1 + 2 * np.pi * np.arange(n) / n)]),
                   ("random", n, _random_convex(rng, n)),
                   ("elongated 3:1", n, _random_convex(rng, n) * [3.0 / 1.2, 1.0 / 0.8])]
-    polys += [("concave 40 (8 reflex)", 40, _concave(rng, 40, 8)), ("concave 40 (3 reflex)", 40, _concave(rng, 40, 3))]
+    polys += [("concave 40", 40, _concave(rng, 40, 8)), ("concave 40", 40, _concave(rng, 40, 3)),
+              ("noisy concave 40", 40, _concave(rng, 40, 3, jitter=0.05))]
     out = []
     for kind, n, V in polys:
         for objective in objectives:
             t, res = _one_search(V, objective, False)
-            ex = _exhaustive_child(V, objective) if n <= 64 else None
-            out.append({"polygon": kind, "n": n, "objective": objective, "candidates": res.search.candidates,
+            ex = _exhaustive_child(V, objective) if n <= 48 else None
+            out.append({"polygon": kind, "n": n, "reflex": len(_reflex(V)), "objective": objective,
+                        "candidates": res.search.candidates,
                         "solved": res.search.solved, "pruned": res.search.pruned_by_bound,
                         "failed": res.search.failed, "seconds": t, "value": res.objective.value,
                         "agrees": res.check.agrees,
@@ -244,7 +253,7 @@ def print_growth() -> int:
     from rich.table import Table
 
     table = Table(title="prehension search growth (CPU s; exhaustive in a child, 60 s cap)", title_justify="left")
-    cols = ("polygon", "n", "objective", "candidates", "solved", "pruned", "failed", "seconds",
+    cols = ("polygon", "n", "reflex", "objective", "candidates", "solved", "pruned", "failed", "seconds",
             "exhaustive_seconds", "exhaustive_solved", "same_optimum", "agrees")
     for col in cols:
         table.add_column(col)

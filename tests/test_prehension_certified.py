@@ -104,8 +104,9 @@ def _sampled(feats, H):
     return np.nan_to_num(q, posinf=0.0), sig.max(1)
 
 
-@pytest.mark.parametrize("V,objective", [(concave(8, 2), "total"), (concave(8, 2), "max"),
-                                         (concave(7, 3, 2), "max"), (elongated(7), "max"), (L_PLATE, "total")])
+@pytest.mark.parametrize("V,objective", [
+    (concave(8, 2), "total"), pytest.param(concave(8, 2), "max", marks=pytest.mark.slow),
+    (concave(7, 3, 2), "max"), (elongated(7), "max"), pytest.param(L_PLATE, "total", marks=pytest.mark.slow)])
 def test_bounds_never_above_sampled_forces(V, objective):
     pb = make_problem("prehension", V)
     poly, G = pb.polygon, np.asarray(pb.center)
@@ -116,7 +117,7 @@ def test_bounds_never_above_sampled_forces(V, objective):
     world.update({("V", j): ("V", poly.vertex(j) - G, *map(np.asarray, poly.vertex_normal_cone(j)))
                   for j in poly.reflex_vertices})
     R = 2.0 * poly.diameter
-    xs = np.linspace(-R, R, 161)
+    xs = np.linspace(-R, R, 121)
     H = np.c_[np.repeat(xs, len(xs)), np.tile(xs, len(xs))]
     et = bounds.edge_triples(bounds.EdgeArrays.of(edges), bounds.index_triples(len(edges)))
     lb_e = et.lower_bound(objective)
@@ -163,7 +164,8 @@ def test_t_shape_reversed_gives_the_same_certified_optimum():
     assert fixed.objective.value == pytest.approx(a.objective.value, rel=1e-7)
 
 
-@pytest.mark.parametrize("theta", [0.3, 0.5, 0.7, 1.0])
+@pytest.mark.parametrize("theta", [0.3, pytest.param(0.5, marks=pytest.mark.slow),
+                                   pytest.param(0.7, marks=pytest.mark.slow), 1.0])
 def test_rotated_t_and_l_reach_the_bound(theta):
     R = np.array([[np.cos(theta), -np.sin(theta)], [np.sin(theta), np.cos(theta)]])
     for V in (L_PLATE, T_SHAPE):

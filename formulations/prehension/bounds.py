@@ -1,0 +1,282 @@
+"""Vectorised bounds of the prehension search (SPEC §2): closed forms over all edge triples at once,
+certified lower bounds on the force of every candidate, and proofs that a candidate has no grip.
+
+Everything here is numpy over arrays of candidates, in the local frame of :mod:`geometry` (G at the
+origin, lengths divided by the part's diameter), so the numbers do not depend on where the part is or
+how large it is.  Forces are in units of ``W / mu``.
+
+Bounds used (all theorems, hence certificates):
+
+* ``Q <= 1`` for every grip, so ``total >= 1`` (units ``W / mu``), with equality iff ``lambda = sigma``;
+* ``max = max(sigma) / Q >= max(sigma)``; for an edge triple ``sigma`` is fixed by the normals;
+* every finger carries ``|w_i| = W |lambda_i| <= mu F_i``: ``total >= sum |lambda_i|`` and
+  ``max >= max |lambda_i|`` — exact numbers when the contacts are fixed (three vertices);
+* ``max >= 1/3`` (the largest of three shares summing to one), and for two fixed edge normals
+  ``max >= c / (1 + c)``, ``c = cos(gamma / 2)`` (:func:`two_normal_share_bound`).
+
+A candidate has no grip when its directions lie in one closed half-plane (:func:`halfplane_proof`):
+then no choice of them can positively span the plane.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Sign tolerance of unit-normal cross products (dimensionless: the normals are unit vectors).
+SPAN_TOL = 1e-9
+#: Fraction tolerance of the closed form landing on its edges (fractions are dimensionless).
+FRACTION_TOL = 1e-9
+
+
+@dataclass(frozen=True)
+class EdgeArrays:
+    """Per-edge arrays of the features: start ``a``, vector ``e``, inward normal ``n``, ``[lo, hi]``."""
+
+    a: np.ndarray
+    e: np.ndarray
+    n: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+
+    @classmethod
+    def of(cls, edges) -> EdgeArrays:
+        if not edges:
+            z = np.zeros((0, 2))
+            return cls(z, z, z, np.zeros(0), np.zeros(0))
+        return cls(np.array([f.a for f in edges]), np.array([f.e for f in edges]),
+                   np.array([f.n for f in edges]), np.array([f.lo for f in edges]), np.array([f.hi for f in edges]))
+
+
+def index_triples(n: int) -> np.ndarray:
+    """All ``i < j < k`` below ``n`` as an ``(C(n, 3), 3)`` array, built row block by row block."""
+    blocks = []
+    for i in range(n - 2):
+        j, k = np.triu_indices(n - i - 1, 1)
+        blocks.append(np.c_[np.full(len(j), i), j + i + 1, k + i + 1])
+    return np.vstack(blocks) if blocks else np.zeros((0, 3), dtype=int)
+
+
+def _cross(u, v):
+    return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+
+@dataclass(frozen=True)
+class EdgeTriples:
+    """Closed form of every edge triple: spanning mask, shares, ``H*``, and whether ``H*`` lands."""
+
+    idx: np.ndarray        # (M, 3) edge positions in the features list
+    spans: np.ndarray      # normals positively span (else: no grip, a proof)
+    sigma: np.ndarray      # (M, 3) Lami shares
+    H: np.ndarray          # (M, 2) closed-form H* (meaningful where spans)
+    fractions: np.ndarray  # (M, 3) edge fractions of H*'s projections
+    lands: np.ndarray      # H* projects onto all three edges: the optimum, total = W/mu exactly
+
+    def lower_bound(self, objective: str) -> np.ndarray:
+        """Certified lower bound on the force (units ``W/mu``); exact where ``lands``; inf: no grip."""
+        lb = np.ones(len(self.idx)) if objective == "total" else self.sigma.max(axis=1)
+        return np.where(self.spans, lb, np.inf)
+
+
+def edge_triples(E: EdgeArrays, idx: np.ndarray) -> EdgeTriples:
+    """The closed form ``H* = M^-1 (G - sum sigma_i n_i n_i^T a_i)`` (SPEC §2) over all triples.
+
+    Only the triples whose normals span are carried through the closed form (plain array arithmetic,
+    no einsum: this runs over ~1.3 million triples of a 200-gon).
+    """
+    M = len(idx)
+    n = E.n
+    i, j, k = idx[:, 0], idx[:, 1], idx[:, 2]
+    c1 = n[j, 0] * n[k, 1] - n[j, 1] * n[k, 0]
+    c2 = n[k, 0] * n[i, 1] - n[k, 1] * n[i, 0]
+    c3 = n[i, 0] * n[j, 1] - n[i, 1] * n[j, 0]
+    spans = ((c1 > SPAN_TOL) & (c2 > SPAN_TOL) & (c3 > SPAN_TOL)) | (
+        (c1 < -SPAN_TOL) & (c2 < -SPAN_TOL) & (c3 < -SPAN_TOL))
+    sigma = np.full((M, 3), np.nan)
+    H = np.full((M, 2), np.nan)
+    fr = np.full((M, 3), np.nan)
+    sel = np.flatnonzero(spans)
+    s = np.abs(np.c_[c1[sel], c2[sel], c3[sel]])
+    sg = s / s.sum(axis=1, keepdims=True)
+    sigma[sel] = sg
+    ii = idx[sel]
+    nx, ny = n[ii, 0], n[ii, 1]                       # (S, 3)
+    m00 = (sg * ny * ny).sum(axis=1)                  # u = (-ny, nx)
+    m01 = (-sg * ny * nx).sum(axis=1)
+    m11 = (sg * nx * nx).sum(axis=1)
+    na = nx * E.a[ii, 0] + ny * E.a[ii, 1]
+    r0 = -(sg * nx * na).sum(axis=1)
+    r1 = -(sg * ny * na).sum(axis=1)
+    det = m00 * m11 - m01 * m01
+    hx, hy = (m11 * r0 - m01 * r1) / det, (m00 * r1 - m01 * r0) / det
+    ex, ey = E.e[ii, 0], E.e[ii, 1]
+    f = ((hx[:, None] - E.a[ii, 0]) * ex + (hy[:, None] - E.a[ii, 1]) * ey) / (ex * ex + ey * ey)
+    H[sel] = np.c_[hx, hy]
+    fr[sel] = f
+    lands = np.zeros(M, dtype=bool)
+    lands[sel] = np.isfinite(f).all(axis=1) & (f >= E.lo[ii] - FRACTION_TOL).all(axis=1) & (
+        f <= E.hi[ii] + FRACTION_TOL).all(axis=1)
+    return EdgeTriples(idx, spans, sigma, H, fr, lands)
+
+
+def anti_parallel(edges, tol: float = 1e-9) -> list[tuple[int, int]]:
+    """Pairs of edge *indices* ``(i, j)``, ``i < j``, whose inward normals are opposite (vectorised:
+    the polygon's own double loop is quadratic in Python)."""
+    if len(edges) < 2:
+        return []
+    n = np.array([f.n for f in edges])
+    cross = n[:, None, 0] * n[None, :, 1] - n[:, None, 1] * n[None, :, 0]
+    dot = n @ n.T
+    a, b = np.nonzero(np.triu((np.abs(cross) <= tol) & (dot < 0), 1))
+    return [(edges[p].index, edges[q].index) for p, q in zip(a, b)]
+
+
+def shares_by_solve(normals: np.ndarray) -> np.ndarray:
+    """Lami shares by another route: solve ``[n1 n2] x = -n3`` (then ``sigma ~ (x1, x2, 1)``).
+
+    Used by the search's check to re-derive, independently of the cross products of
+    :func:`edge_triples`, the bounds that pruned candidates.  ``normals`` has shape ``(M, 3, 2)``; rows
+    whose normals do not positively span are nan.
+    """
+    A = np.stack([normals[:, 0], normals[:, 1]], axis=2)          # columns n1, n2
+    det = A[:, 0, 0] * A[:, 1, 1] - A[:, 0, 1] * A[:, 1, 0]
+    ok = np.abs(det) > 1e-12
+    x = np.full((len(normals), 2), np.nan)
+    if ok.any():
+        x[ok] = np.linalg.solve(A[ok], -normals[ok, 2][..., None])[..., 0]
+    v = np.c_[x, np.ones(len(normals))]
+    good = ok & (x > SPAN_TOL).all(axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(good[:, None], v / v.sum(axis=1, keepdims=True), np.nan)
+
+
+# --- directions of any feature triple ---------------------------------------------------------------
+def direction_arcs(features) -> list[tuple[float, float]]:
+    """Each feature's admissible force directions as an angle arc ``(start, width)``, width in [0, pi)."""
+    out = []
+    for f in features:
+        if f.kind == "E":
+            out.append((float(np.arctan2(f.n[1], f.n[0])), 0.0))
+        else:
+            a0 = float(np.arctan2(f.na[1], f.na[0]))
+            w = float(np.arctan2(_cross(f.na, f.nb), f.na @ f.nb))  # cross(na, nb) > 0: counter-clockwise
+            out.append((a0, w))
+    return out
+
+
+def halfplane_proof(features) -> bool:
+    """True when every admissible direction lies in one closed half-plane: no grip can exist.
+
+    The arcs lie in one closed half-circle iff, for some arc k, every arc lifted to start in
+    ``[s_k, s_k + 2 pi)`` ends by ``s_k + pi`` (a half-circle containing them can start at an arc's start).
+    """
+    arcs = [(s % (2 * np.pi), w) for s, w in direction_arcs(features)]
+    for sk, _ in arcs:
+        reach = max((sj - sk) % (2 * np.pi) + wj for sj, wj in arcs)
+        if reach <= np.pi + SPAN_TOL:
+            return True
+    return False
+
+
+def fixed_contact_bound(features, objective: str) -> float:
+    """Lower bound (units ``W/mu``) for three vertex contacts: ``sum |lambda|`` or ``max |lambda|``."""
+    P = np.array([f.a for f in features])
+    A = _cross(P[1] - P[0], P[2] - P[0])
+    if abs(A) <= 1e-12 * max(1.0, float(np.abs(P).max()) ** 2):
+        return np.inf  # collinear contacts: lambda does not exist, no grip
+    lam = np.array([_cross(P[1], P[2]), _cross(P[2], P[0]), _cross(P[0], P[1])]) / A
+    return float(np.abs(lam).sum()) if objective == "total" else float(max(np.abs(lam).max(), np.abs(lam).sum() / 3))
+
+
+def two_normal_share_bound(n1, n2) -> float:
+    """Lower bound on the largest share when two directions are the fixed normals ``n1, n2``.
+
+    With gamma the angle between them, the third direction splits ``2 pi - gamma`` into alpha + beta,
+    and ``sigma_3 = sin(gamma) / (sin(gamma) + sin(alpha) + sin(beta)) >= c / (1 + c)``, ``c = cos(gamma/2)``
+    (``sin(alpha) + sin(beta) <= 2 sin(gamma / 2)`` by concavity).
+    """
+    gamma = float(np.arccos(np.clip(n1 @ n2, -1.0, 1.0)))
+    c = np.cos(gamma / 2)
+    return float(c / (1 + c))
+
+
+def vertex_lower_bound(features, objective: str) -> float:
+    """Certified lower bound on the force of a triple with a reflex vertex (units ``W/mu``)."""
+    if all(f.kind == "V" for f in features):
+        return fixed_contact_bound(features, objective)
+    if objective == "total":
+        return 1.0
+    edges = [f for f in features if f.kind == "E"]
+    if len(edges) == 2:
+        return max(1.0 / 3.0, two_normal_share_bound(edges[0].n, edges[1].n))
+    return 1.0 / 3.0
+
+
+def _affine_direction(f, side):
+    """A finger's unnormalised force direction as ``alpha * H + b`` (edge: ``0, n``; vertex: ``s, -s V``)."""
+    if f.kind == "E":
+        return 0.0, np.asarray(f.n, dtype=float)
+    return float(side), -float(side) * np.asarray(f.a, dtype=float)
+
+
+def spanning_halfplanes(features, sides, o: float):
+    """The spanning conditions ``o * cross(d_j, d_k) >= 0`` as half-planes in H, or None if a constant
+    one fails.  Every cross product is affine in H (the ``H x H`` term vanishes)."""
+    sides = iter(sides)
+    dirs = [_affine_direction(f, next(sides) if f.kind == "V" else 0) for f in features]
+    out = []
+    for i in range(3):
+        (al, b), (be, c) = dirs[(i + 1) % 3], dirs[(i + 2) % 3]
+        w = al * c - be * b
+        normal, const = np.array([w[1], -w[0]]), float(_cross(b, c))
+        if not np.any(normal):
+            if o * const <= SPAN_TOL:
+                return None
+            continue
+        out.append((o * normal, -o * const))
+    return out
+
+
+def _clip(poly, normal, offset):
+    out = []
+    for k in range(len(poly)):
+        p, q = poly[k], poly[(k + 1) % len(poly)]
+        fp, fq = normal @ p - offset, normal @ q - offset
+        if fp >= 0:
+            out.append(p)
+        if fp * fq < 0:
+            out.append(p + fp / (fp - fq) * (q - p))
+    return out
+
+
+def _area(poly) -> float:
+    P = np.array(poly)
+    return 0.5 * abs(float(_cross(P, np.roll(P, -1, axis=0)).sum()))
+
+
+def region_proof(features, halfplanes_of) -> bool:
+    """True when, for every side pattern and orientation, the admissible and spanning H form an empty
+    (or zero-area) set, clipped to boxes of half-width 2, 1e4 and 1e8 part diameters (the area test is
+    relative to each box; grips with H beyond 1e8 diameters are not considered).
+    ``halfplanes_of(features, sides)`` gives the admissibility half-planes."""
+    from itertools import product
+
+    nv = sum(f.kind == "V" for f in features)
+    for sides in product((1.0, -1.0), repeat=nv):
+        base = halfplanes_of(features, sides)
+        for o in (1.0, -1.0):
+            span = spanning_halfplanes(features, sides, o)
+            if span is None:
+                continue
+            for box in (2.0, 1e4, 1e8):
+                poly = [np.array(v, dtype=float) for v in ((-box, -box), (box, -box), (box, box), (-box, box))]
+                for normal, offset in list(base) + span:
+                    scale = float(np.linalg.norm(normal))
+                    if scale == 0:
+                        continue
+                    poly = _clip(poly, np.asarray(normal, dtype=float) / scale, offset / scale)
+                    if len(poly) < 3:
+                        break
+                if len(poly) >= 3 and _area(poly) > 1e-14 * box * box:
+                    return False
+    return True

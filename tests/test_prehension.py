@@ -155,7 +155,7 @@ def _brute_pair(one, two, n1=401, n2=201):
     return best
 
 
-@pytest.mark.parametrize("G", [(4.6, 0.5), (0.3, 1.5), (2.5, 0.15), (5.5, 1.0)])
+@pytest.mark.parametrize("G", [(4.6, 0.5), (0.8, 1.5), (2.5, 0.15), (4.45, 1.0)])  # G inside the hull (input rule)
 def test_antiparallel_boundary_case_against_brute_force_and_nlp(G):
     V = [[0, 0], [5, 0], [4, 2], [1, 2]]
     for contacts in ([{"edge": 2}, {"edge": 0}, {"edge": 0}], [{"edge": 0}, {"edge": 2}, {"edge": 2}]):

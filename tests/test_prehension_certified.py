@@ -193,7 +193,7 @@ def test_g_on_a_vertex_is_refused_with_the_infimum(tmp_path):
 
 @pytest.mark.parametrize("vertices,center", [
     ([[0, 0], [3, 0], [3.6, 1.5], [2.2, 2.6], [0.4, 2.2]], [1.5, 0.0]),        # G on an edge
-    (L_PLATE, [3.0, 2.4]),                                                    # inside the hull, outside the L
+    (L_PLATE, [2.5, 1.8]),                                                    # inside the hull, outside the L
 ])
 def test_g_on_an_edge_or_outside_a_concave_part_matches_brute_force(vertices, center):
     from tests.test_prehension_search import brute_force

@@ -1,0 +1,94 @@
+"""Wrench-space panels: the 3-D hull of the unit wrenches with its largest inscribed ball (what ε is), and
+paper 001's ε(τ4) curve for a fourth finger.  Both recompute their geometry with :mod:`.geometry`.
+"""
+from __future__ import annotations
+
+from itertools import combinations
+
+import numpy as np
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
+
+from optigrip.models.result import Result
+from optigrip.models.spec import Problem
+from optigrip.reporting.plots.geometry import closes, epsilon_curve, face_distances, interval
+
+
+def draw_hull(ax, problem: Problem, result: Result) -> list[str]:
+    """conv{ω} of the four unit wrenches (a tetrahedron) and the ball of radius ε about the origin."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    w = np.array(result.extra["wrenches"], dtype=float)
+    eps = float(face_distances(w).min()) if closes(w) else 0.0
+    faces = [w[list(c)] for c in combinations(range(len(w)), 3)]
+    ax.add_collection3d(Poly3DCollection(faces, facecolor="#5dade2", edgecolor="#1b4f72", alpha=0.18, lw=0.8))
+    ax.scatter(w[:, 0], w[:, 1], w[:, 2], color="#c0392b", s=18, depthshade=False)
+    for k, p in enumerate(w):
+        ax.text(*(1.12 * p), f"ω{k + 1}", fontsize=8, color="#c0392b")
+    if eps > 0:
+        uu, vv = np.mgrid[0:2 * np.pi:24j, 0:np.pi:13j]
+        ax.plot_surface(eps * np.cos(uu) * np.sin(vv), eps * np.sin(uu) * np.sin(vv), eps * np.cos(vv),
+                        color="#f5b041", alpha=0.55, linewidth=0)
+    ax.scatter([0], [0], [0], color="black", s=10)
+    r = float(np.abs(w).max()) * 1.15
+    for set_lim in (ax.set_xlim, ax.set_ylim, ax.set_zlim):
+        set_lim(-r, r)
+    ax.set_box_aspect((1, 1, 1))
+    ax.set_xlabel("force x", fontsize=8)
+    ax.set_ylabel("force y", fontsize=8)
+    ax.set_zlabel("λ·torque", fontsize=8)
+    ax.tick_params(labelsize=6)
+    ax.view_init(elev=22, azim=-58)
+    ax.set_title(f"wrench hull conv{{ω}} and the inscribed ball ε = {eps:.4g}", fontsize=9)
+    return [f"Right: the hull of the unit wrenches ω = (n_x, n_y, λτ), λ = {problem.spec.torque_weight:g}; the "
+            f"orange ball of radius ε = {eps:.4g} (recomputed from the faces) is the largest about the origin "
+            "inside it."]
+
+
+def hull_handles() -> list:
+    return [Patch(facecolor="#5dade2", alpha=0.4, label="conv{ω}: wrenches the grip can resist"),
+            Patch(facecolor="#f5b041", alpha=0.7, label="largest ball inside: radius ε")]
+
+
+def draw_curve(ax, problem: Problem, result: Result) -> list:
+    """Paper 001's Fig. 4/5: D_m(τ4), ε(τ4), R_fc, the edge range R4, R4 ∩ R_fc below the axis, the optimum."""
+    ex = result.extra
+    free = int(ex["free_finger"])
+    rng = interval(ex.get("torque_range"))
+    rfc = interval(ex.get("R_fc"))
+    tau_opt = ex.get("tau_opt")
+    weight = float(problem.spec.torque_weight)
+    lo, hi = rng if rng is not None else (-3.0, 3.0)
+    pad = 0.6 * max(hi - lo, 1.0)
+    finite = [x for x in (rfc or ()) if np.isfinite(x)]
+    a, b = min([lo - pad, *finite]), max([hi + pad, *finite])
+    taus = np.linspace(a, b, 1201)
+    dist, eps = epsilon_curve(ex["wrenches"], free, taus, weight)
+    for m in range(4):
+        style = ":" if m == free else "-"
+        ax.plot(taus, dist[:, m], style, linewidth=1, label=f"D{m + 1}: face opposite finger {m + 1}"
+                + (" (the fixed fingers' face)" if m == free else ""))
+    ax.plot(taus, eps, color="black", linewidth=2.2, label="ε(τ4) = min D (0 outside R_fc)")
+    top = float(np.nanmax(dist[np.isfinite(dist)])) if np.isfinite(dist).any() else 1.0
+    band = 0.07 * top  # R4 ∩ R_fc sits in its own strip below ε = 0, never on the curve
+    if rfc is not None:
+        ax.axvspan(max(rfc[0], a), min(rfc[1], b), color="#2ecc71", alpha=0.12, label="R_fc: τ4 that close")
+    if rng is not None:
+        ax.axvline(lo, color="#7f8c8d", linestyle="--", linewidth=1)
+        ax.axvline(hi, color="#7f8c8d", linestyle="--", linewidth=1, label="R4: τ4 reachable on the edge")
+        if rfc is not None and max(lo, rfc[0]) <= min(hi, rfc[1]):
+            ax.fill_between([max(lo, rfc[0]), min(hi, rfc[1])], -1.6 * band, -0.4 * band, color="black",
+                            label="R4 ∩ R_fc (strip below ε = 0)")
+    if tau_opt is not None:
+        w = np.array(ex["wrenches"], dtype=float)
+        w[free, 2] = weight * float(tau_opt)
+        q = face_distances(w).min() if closes(w) else 0.0
+        ax.plot([tau_opt], [q], marker="o", markersize=9, markerfacecolor="white", markeredgecolor="black",
+                zorder=9, linestyle="none", label=f"optimum τ4 = {float(tau_opt):.4g}, ε = {q:.4g}")
+    ax.axhline(0, color="#555555", linewidth=0.6)
+    ax.set_ylim(-2.2 * band, 1.1 * top)
+    ax.set_xlim(a, b)
+    ax.set_xlabel("τ4: torque of the free finger about G (per unit force)")
+    ax.set_ylabel("distance from the origin to the face")
+    ax.set_title("fourth finger: ε(τ4)", fontsize=10)
+    return ax.get_legend_handles_labels()[0]

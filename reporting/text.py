@@ -4,11 +4,10 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
+from optigrip.models.result import Result
 from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
-
-from optigrip.models.result import Result
 
 
 def _num(value, digits: int = 6) -> str:

@@ -7,13 +7,11 @@ they must avoid, and :mod:`.labels` places them once the layout is fixed.
 """
 from __future__ import annotations
 
-import textwrap
 from dataclasses import dataclass, field
 
 import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.patches import FancyArrowPatch, Patch
-
 from optigrip.models.result import Result
 from optigrip.models.spec import Problem
 from optigrip.reporting.plots.geometry import interval
@@ -111,19 +109,19 @@ def _title(result: Result) -> str:
 
 
 def _no_grip(ax, result: Result, panel: Panel) -> None:
-    """Say on the figure that there is no grip and why, in the cross-check's own words."""
+    """Say that there is no grip and why, in the cross-check's own words (title and notes, not over the part)."""
     details = dict(result.check.details or {})
     why = details.get("proof") or details.get("error") or details.get("reason") or result.solver.status
-    text = f"{result.status.upper()}: no grip drawn.\nWhy ({result.check.method}): {why}"
-    ax.text(0.5, 0.04, "\n".join(textwrap.wrap(text, 60, replace_whitespace=False)), transform=ax.transAxes,
-            ha="center", va="bottom", fontsize=8, color="#922b21", gid="verdict",
-            bbox={"boxstyle": "round", "facecolor": "#fdedec", "edgecolor": "#922b21"})
-    panel.notes.append(text)
+    panel.notes.append(f"{result.status.upper()}: no grip to draw. Why ({result.check.method}): {why}")
+    if panel.obstacles.points:  # G, drawn before
+        panel.labels.append(Label("G", panel.obstacles.points[0], "black", 9, (-1, -1), gid="g-label"))
 
 
 def _fingers(ax, problem: Problem, result: Result, panel: Panel, size: float, bounds: list) -> None:
     forces = [f.force for f in result.fingers if f.force is not None and np.isfinite(f.force)]
-    fmax = max(forces) if forces else 0.0
+    fmax = max(forces, default=0.0)
+    if result.problem == "semiclosure" and (result.extra or {}).get("worst_direction") is not None:
+        fmax = max(fmax, 1.0)  # one scale for the fingers and the unit push they answer
     panel.handles.append(Line2D([], [], color=FORCE, lw=2, marker=">", label="finger force (length ∝ magnitude; "
                                 "label: finger: force)"))
     for k, f in enumerate(result.fingers):
@@ -197,7 +195,8 @@ def _semiclosure(ax, problem: Problem, result: Result, panel: Panel, size: float
     if u is None:
         return
     u = np.asarray(u, float) / (np.linalg.norm(u) or 1.0)
-    tip = g + ARROW * size * u
+    fmax = max([f.force for f in result.fingers if f.force is not None] + [1.0])
+    tip = g + ARROW * size * u / fmax  # the unit push on the fingers' scale
     _arrow(ax, g, tip, PUSH, lw=2.5, gid="push-arrow")
     panel.obstacles.segment(g, tip)
     bounds.append(tip[None])
@@ -247,7 +246,7 @@ def _fourth(ax, problem: Problem, result: Result, panel: Panel, size: float, bou
     edge = result.fingers[free].edge
     tau0, tau1 = problem.polygon.torque_line(edge, problem.center)
     ats = np.clip(sorted([(lo - tau0) / tau1, (hi - tau0) / tau1]), 0.0, 1.0)
-    out = -np.asarray(problem.polygon.inward_normal(edge), float) * 0.03 * size  # beside the edge, not on it
+    out = np.asarray(problem.polygon.inward_normal(edge), float) * 0.03 * size  # just inside the edge, not on it
     pts = np.array([problem.polygon.point(edge, a) for a in ats]) + out
     ax.plot(pts[:, 0], pts[:, 1], color="black", linewidth=5, solid_capstyle="butt", zorder=4, gid="range")
     panel.obstacles.segment(pts[0], pts[1])

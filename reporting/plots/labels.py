@@ -97,7 +97,6 @@ def place(ax, labels: Sequence[Label], obstacles: Obstacles, renderer, taken: li
     pts = to_px(np.array(obstacles.points)) if obstacles.points else np.empty((0, 2))
     point_r = 4.0 * renderer.points_to_pixels(1.0)
     inner = ax.get_window_extent(renderer).padded(-PAD)
-    px_per_pt = renderer.points_to_pixels(1.0)
     out = []
     for lab in labels:
         ann = ax.annotate(lab.text, lab.anchor, xytext=(0, 0), textcoords="offset points", fontsize=lab.size,

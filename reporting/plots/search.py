@@ -6,7 +6,6 @@ from __future__ import annotations
 import re
 
 import numpy as np
-
 from optigrip.models.result import Result
 from optigrip.models.spec import Problem
 
@@ -80,4 +79,7 @@ def draw_bars(ax, result: Result) -> None:
     ax.set_xlim(0, 1.25 * max(vals))
     for k, val in enumerate(vals):
         ax.text(val, k, f" {val:.4g}", va="center", ha="left", fontsize=7, gid="bar-value")
-    ax.set_title(f"all {len(vals)} ranked candidates", fontsize=9)
+    stats = (result.extra or {}).get("search") or (result.extra or {}).get("quadruples") or {}
+    searched = getattr(result.search, "candidates", None) or stats.get("candidates")
+    of = f" of {searched} candidates searched" if searched else ""
+    ax.set_title(f"the {len(vals)} ranked grips{of}", fontsize=9)

@@ -6,9 +6,7 @@ from __future__ import annotations
 from itertools import combinations
 
 import numpy as np
-from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
-
 from optigrip.models.result import Result
 from optigrip.models.spec import Problem
 from optigrip.reporting.plots.geometry import closes, epsilon_curve, face_distances, interval

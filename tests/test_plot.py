@@ -70,7 +70,8 @@ def test_svg_and_fourth_finger_has_curve_and_polygon(tmp_path):
     problem, result = _solved("fourth-finger-hexagon.yaml")
     assert plot.has_curve(result)
     fig = plot.figure_for(problem, result)
-    assert len(fig.axes) == 2  # the grip and the ε(τ4) curve side by side
+    titles = [ax.get_title() for ax in fig.axes]
+    assert any(t.startswith("fourth-finger-hexagon") for t in titles) and "fourth finger: ε(τ4)" in titles
     text = plot.save(problem, result, tmp_path / "grip.svg").read_text()
     assert "<svg" in text
 
@@ -87,13 +88,15 @@ def test_cli_plot_names_one_file_per_problem(tmp_path):
 
 
 def test_prehension_figure_marks_h_and_scales_arrows(tmp_path):
+    from matplotlib.patches import FancyArrowPatch
+
     problem, result = _solved("prehension-l-plate.yaml")
     h = result.extra["H"]
-    (ax,) = plot.figure_for(problem, result).axes
+    ax = next(a for a in plot.figure_for(problem, result).axes if a.get_xlabel().startswith("x ["))
     xs = [(tuple(line.get_xdata()), tuple(line.get_ydata())) for line in ax.get_lines()]
     assert ((h[0],), (h[1],)) in xs  # H drawn as a marker where the family reports it
-    arrows = [a for a in ax.texts if getattr(a, "arrow_patch", None) is not None]
-    lengths = [np.hypot(*np.subtract(a.xy, a.xyann)) for a in arrows]
+    arrows = [p for p in ax.patches if isinstance(p, FancyArrowPatch)]
+    lengths = [np.hypot(*np.subtract(p._posA_posB[1], p._posA_posB[0])) for p in arrows]
     forces = [f.force for f in result.fingers]
     assert len(arrows) == 3
     assert np.allclose(np.array(lengths) / max(lengths), np.array(forces) / max(forces))  # arrow ∝ force

@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+from matplotlib.patches import FancyArrowPatch
 from matplotlib.path import Path
 from matplotlib.transforms import Bbox
 
@@ -72,6 +73,28 @@ def _hits(box: Bbox, segs_px: Sequence[np.ndarray], pts_px: np.ndarray, point_r:
     return False
 
 
+def _on_path(box: Bbox, path: Path) -> bool:
+    if path.intersects_bbox(box, filled=False):
+        return True
+    return any(box.contains(v[-2], v[-1]) for v, code in path.iter_segments(simplify=False) if code != Path.CLOSEPOLY)
+
+
+def _on_marker(box: Bbox, p, r: float) -> bool:
+    near = box.padded(r)
+    return near.x0 <= p[0] <= near.x1 and near.y0 <= p[1] <= near.y1
+
+
+def _markers(ax, renderer) -> list[tuple[np.ndarray, float]]:
+    out = []
+    for line in ax.get_lines():
+        if line.get_marker() in (None, "None", "", " "):
+            continue
+        xy = ax.transData.transform(np.c_[line.get_xdata(), line.get_ydata()])
+        r = renderer.points_to_pixels(line.get_markersize() / 2)
+        out += [(p, r) for p in xy]
+    return out
+
+
 def _offsets(prefer) -> list[tuple[float, float]]:
     base = math.atan2(prefer[1], prefer[0])
     order = sorted(range(ANGLES), key=lambda k: min(k, ANGLES - k))  # nearest the preferred angle first
@@ -94,6 +117,9 @@ def place(ax, labels: Sequence[Label], obstacles: Obstacles, renderer, taken: li
     to_px = ax.transData.transform
     hard = [to_px(np.array(s)) for s in obstacles.segments]
     soft = [to_px(np.array(s)) for s in obstacles.soft]
+    # what is drawn, as drawn: arrow outlines (heads included) and markers (with their size)
+    arrows = [p.get_transform().transform_path(p.get_path()) for p in ax.patches if isinstance(p, FancyArrowPatch)]
+    markers = _markers(ax, renderer)
     pts = to_px(np.array(obstacles.points)) if obstacles.points else np.empty((0, 2))
     point_r = 4.0 * renderer.points_to_pixels(1.0)
     inner = ax.get_window_extent(renderer).padded(-PAD)
@@ -108,7 +134,8 @@ def place(ax, labels: Sequence[Label], obstacles: Obstacles, renderer, taken: li
             box = ann.get_window_extent(renderer).padded(PAD)
             if not (inner.x0 <= box.x0 and box.x1 <= inner.x1 and inner.y0 <= box.y0 and box.y1 <= inner.y1):
                 continue
-            if any(box.overlaps(t) for t in taken) or _hits(box, hard, pts, point_r):
+            if (any(box.overlaps(t) for t in taken) or _hits(box, hard, pts, point_r)
+                    or any(_on_path(box, a) for a in arrows) or any(_on_marker(box, m, r) for m, r in markers)):
                 continue
             if not _hits(box, soft, np.empty((0, 2)), 0):
                 best = off

@@ -77,12 +77,12 @@ def _cell(path: str, solver: str, repeat: int, quiet_stderr: bool = False) -> di
                 t0 = time.perf_counter()
                 result = solve_problem(problem, settings)
                 runs.append((result, time.perf_counter() - t0))
-        return {"runs": runs}
+        return {"runs": runs, "counts_iterations": counts_iterations(solver)}
     except InputError as exc:
         status = "unavailable" if exc.key == "solver.name" else "input error"
         return {"error": str(exc), "status": status}
     except Exception as exc:  # a plugin raising is a row, not an aborted report
-        return {"error": f"{type(exc).__name__}: {exc}".splitlines()[0][:300]}
+        return {"error": f"{type(exc).__name__}: {exc}".strip()}  # whole: the cause is often past line 1
 
 
 def _portable(out: dict) -> dict:
@@ -127,6 +127,51 @@ def run_cell(path: str, solver: str, repeat: int, timeout: float | None) -> dict
     return {"error": f"worker crashed (exit code {code})", "status": "crashed"}
 
 
+def counts_iterations(solver: str) -> bool:
+    """Whether ``solver`` reports an iteration count (``iter_count``/``n_iter`` in its stats).
+
+    Probed on a one-variable NLP, because a plugin that reports none would otherwise show 0 iterations.
+    SciPy SLSQP always reports ``nit``.  Runs inside the cell's worker, so a crashing plugin costs a row.
+    """
+    if solver == "slsqp":
+        return True
+    import casadi
+
+    from optigrip.reporting.quiet import solver_output
+
+    try:
+        x = casadi.SX.sym("x")
+        with solver_output(stderr=True):
+            fn = casadi.nlpsol("probe", solver, {"x": x, "f": (x - 1) ** 2}, {"print_time": False})
+            fn(x0=0)
+        stats = fn.stats()
+    except Exception:
+        return True  # cannot tell: keep the backend's count
+    return "iter_count" in stats or "n_iter" in stats
+
+
+def why(r: Result, gap: float | None, reference: float | None, close: bool) -> str:
+    """Why a solved cell is not a success, in words ("local optimum 2.45 vs certified 2"); "" if it is one."""
+    reasons = []
+    if r.status == "failed":
+        reasons.append(str((r.check.details or {}).get("error", r.solver.status)))
+    elif r.status not in ("optimal", "infeasible"):
+        reasons.append(f"status {r.status} ({r.solver.status})")
+    if not close and gap is not None:
+        worse = (gap > 0) == (r.objective.sense == "min")
+        if worse:
+            reasons.append(f"local optimum {r.objective.value:.6g} vs certified {reference:.6g} "
+                           f"(gap {gap:+.2e})")
+        else:
+            reasons.append(f"objective {r.objective.value:.6g} beats the certified {reference:.6g} "
+                           f"(gap {gap:+.2e}): the point is infeasible or the reference is wrong")
+    if r.status != "failed" and not r.check.agrees:
+        reasons.append(f"cross-check {r.check.method} disagrees (check value {r.check.value})")
+    if r.expect is not None and not r.expect.met and close:  # a gap already says why the value is off
+        reasons.append(f"expectation missed: {r.expect.reason}")
+    return "; ".join(reasons)
+
+
 def _row(name: str, kind: str, solver: str, cell: dict, reference: float | None) -> Row:
     if "error" in cell:
         return Row(name, kind, solver, cell.get("status", "error"), None, reference, None, None, None, None,
@@ -137,13 +182,14 @@ def _row(name: str, kind: str, solver: str, cell: dict, reference: float | None)
     gap = None if obj is None or reference is None else obj - reference
     close = gap is None or abs(gap) <= GAP_TOL * max(1.0, abs(reference))
     status_ok = r.status in ("optimal", "infeasible")
-    if r.status == "failed":  # the plugin's own words; the cross-check has nothing to compare then
-        note = str((r.check.details or {}).get("error", r.solver.status))[:200]
-    else:
-        note = "" if r.check.agrees else f"check disagrees ({r.check.method})"
-    return Row(name, kind, solver, r.status, obj, reference, gap, r.solver.iterations,
+    success = bool(r.ok and status_ok and close)
+    note = why(r, gap, reference, close)
+    if not success and not note:
+        note = f"not a success: status {r.status}, check {r.check.method} agrees={r.check.agrees}"
+    iterations = r.solver.iterations if cell.get("counts_iterations", True) else None
+    return Row(name, kind, solver, r.status, obj, reference, gap, iterations,
                _median([x.solver.seconds for x, _ in runs]), _median([w for _, w in runs]),
-               bool(r.ok and status_ok and close), r.solver.status, note)
+               success, r.solver.status, note)
 
 
 def _reference(cells: dict[str, dict]) -> tuple[str | None, float | None, str | None, Result | None]:

@@ -100,3 +100,16 @@ def test_prehension_figure_marks_h_and_scales_arrows(tmp_path):
     forces = [f.force for f in result.fingers]
     assert len(arrows) == 3
     assert np.allclose(np.array(lengths) / max(lengths), np.array(forces) / max(forces))  # arrow ∝ force
+
+
+def test_importing_and_drawing_leaves_the_backend_alone():
+    """A notebook user's backend stays theirs: no matplotlib.use(), no pyplot figure registered."""
+    code = ("import matplotlib; from optigrip.reporting import plot; from optigrip.models.spec import load_problem;"
+            "from optigrip.formulations import Settings, solve_problem;"
+            "p = load_problem('problems/force-closure-l-plate.yaml'); plot.figure_for(p, solve_problem(p, "
+            "Settings(progress=False))); import sys; sys.modules.get('matplotlib.pyplot') is None or sys.exit(3);"
+            "print(matplotlib.get_backend())")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=ROOT,
+                          env={**__import__("os").environ, "MPLBACKEND": "svg"})
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "svg"

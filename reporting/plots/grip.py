@@ -150,9 +150,9 @@ def _fingers(ax, problem: Problem, result: Result, panel: Panel, size: float, bo
 def _prehension(ax, problem: Problem, result: Result, panel: Panel, size: float, bounds: list) -> None:
     spec = problem.spec
     g = problem.center
-    ax.plot(g[0], g[1], marker="o", markersize=14, markerfacecolor="none", markeredgecolor="black", zorder=8,
+    ax.plot(g[0], g[1], marker="o", markersize=11, markerfacecolor="none", markeredgecolor="black", zorder=8,
             gid="point", linestyle="none")
-    ax.plot(g[0], g[1], marker="x", markersize=8, color="black", zorder=8, linestyle="none")
+    ax.plot(g[0], g[1], marker="x", markersize=6, color="black", zorder=8, linestyle="none")
     panel.handles.append(Line2D([], [], marker="$\\otimes$", markersize=10, color="black", linestyle="none",
                                 label=f"weight W = {spec.weight:g} at G, into the page"))
     panel.labels.append(Label(f"G, W = {spec.weight:g}", tuple(g), "black", 8, (1, -1), gid="g-label"))

@@ -81,5 +81,5 @@ def draw_bars(ax, result: Result) -> None:
         ax.text(val, k, f" {val:.4g}", va="center", ha="left", fontsize=7, gid="bar-value")
     stats = (result.extra or {}).get("search") or (result.extra or {}).get("quadruples") or {}
     searched = getattr(result.search, "candidates", None) or stats.get("candidates")
-    of = f" of {searched} candidates searched" if searched else ""
-    ax.set_title(f"the {len(vals)} ranked grips{of}", fontsize=9)
+    of = f" of {searched} candidates" if searched else " ranked grips"
+    ax.set_title(f"top {len(vals)}{of}", fontsize=9)

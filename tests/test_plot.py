@@ -113,3 +113,17 @@ def test_importing_and_drawing_leaves_the_backend_alone():
                           env={**__import__("os").environ, "MPLBACKEND": "svg"})
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == "svg"
+
+
+@pytest.mark.parametrize("cone", [np.arctan(0.5), {"mu": 0.5}, {"half_angle": np.arctan(0.5)},
+                                  [[-0.5, 1.0], [0.5, 1.0]]])
+def test_friction_cone_edges_make_the_friction_angle(cone):
+    from optigrip.reporting.plots.grip import cone_edges
+
+    d = np.array([0.0, 1.0])
+    edges = cone_edges(cone, d)
+    assert len(edges) == 2
+    for e in edges:  # tan(angle to the normal) = μ = 0.5, one edge on each side
+        assert np.arccos(e @ d) == pytest.approx(np.arctan(0.5), abs=1e-12)
+    assert np.sign(edges[0][0]) == -np.sign(edges[1][0])
+    assert cone_edges("nonsense", d) == [] and cone_edges(None, d) == []

@@ -124,6 +124,7 @@ def _fingers(ax, problem: Problem, result: Result, panel: Panel, size: float, bo
         fmax = max(fmax, 1.0)  # one scale for the fingers and the unit push they answer
     panel.handles.append(Line2D([], [], color=FORCE, lw=2, marker=">", label="finger force (length ∝ magnitude; "
                                 "label: finger: force)"))
+    cones = False
     for k, f in enumerate(result.fingers):
         if f.point is None or f.direction is None:
             continue
@@ -143,8 +144,45 @@ def _fingers(ax, problem: Problem, result: Result, panel: Panel, size: float, bo
             panel.obstacles.segment(tail, p)
         ax.plot(*p, marker="o", color=colour, markersize=5, zorder=7, gid="point", linestyle="none")
         panel.obstacles.point(p)
+        for e in cone_edges((f.extras or {}).get("cone"), d):  # friction grasps: the cone's two edges
+            q = p - e * 0.18 * size
+            ax.plot([q[0], p[0]], [q[1], p[1]], color=NORMAL, lw=1, linestyle="-.", zorder=5, gid="cone")
+            panel.obstacles.segment(q, p, soft=True)
+            cones = True
         text = f"{k + 1}: {_fmt(force)}" if force is not None else f"{k + 1}"
         panel.labels.append(Label(text, tuple(0.5 * (tail + p)), colour, 8, tuple(-d), gid="finger-label"))
+    if cones:
+        panel.handles.append(Line2D([], [], color=NORMAL, lw=1, linestyle="-.", label="friction cone edges"))
+
+
+def cone_edges(cone, direction: np.ndarray) -> list[np.ndarray]:
+    """The two unit edge directions of a contact's friction cone from a finger's ``cone`` extra.
+
+    Accepted: two 2-vectors (the edges), a dict with ``edges`` or with ``half_angle``/``mu``, or a number
+    (the half-angle in radians).  Anything else draws no cone.
+    """
+    if cone is None:
+        return []
+    if isinstance(cone, dict):
+        if "edges" in cone:
+            cone = cone["edges"]
+        elif "half_angle" in cone:
+            cone = float(cone["half_angle"])
+        elif "mu" in cone:
+            cone = float(np.arctan(float(cone["mu"])))
+        else:
+            return []
+    if isinstance(cone, (int, float)):
+        c, s = np.cos(cone), np.sin(cone)
+        return [np.array([c * direction[0] - s * sign * direction[1], s * sign * direction[0] + c * direction[1]])
+                for sign in (1, -1)]
+    try:
+        edges = [np.asarray(e, float) for e in cone]
+    except (TypeError, ValueError):
+        return []
+    if len(edges) != 2 or any(e.shape != (2,) for e in edges):
+        return []
+    return [e / (np.linalg.norm(e) or 1.0) for e in edges]
 
 
 def _prehension(ax, problem: Problem, result: Result, panel: Panel, size: float, bounds: list) -> None:

@@ -247,7 +247,8 @@ def write_reports(reports: Sequence[ProblemReport], out: str | Path, repeat: int
     paths = {"markdown": out / "report.md", "html": out / "report.html", "csv": out / "results.csv",
              "json": out / "results.json"}
     paths["markdown"].write_text("\n".join(md))
-    paths["html"].write_text(_HTML.format(env=_html_env(env), summary=_html_matrix(reports), intro=html.escape(intro),
+    paths["html"].write_text(_HTML.format(env=_html_env(env), summary=_html_matrix(reports),
+                                          intro=html.escape(intro.replace("`", "")),
                                           body="\n".join(body)))
     write_csv(reports, paths["csv"], env)
     write_json(reports, paths["json"], env)
@@ -281,13 +282,17 @@ def _html_env(env: dict[str, str]) -> str:
     return f'<table class="env"><tbody>{rows}</tbody></table>'
 
 
+def _two_lines(text: str) -> str:
+    return "<br>".join(html.escape(part) for part in text.split(", ", 1))
+
+
 def _html_matrix(reports: Sequence[ProblemReport]) -> str:
     solvers, grid = matrix(reports)
     head = "<th>problem</th>" + "".join(f"<th>{html.escape(s)}</th>" for s in solvers)
     body = []
     for name, row in grid:
         tds = "".join(f'<td class="{"na" if r is None else "ok" if r.success else "bad"}" '
-                      f'title="{html.escape(r.note if r else "")}">{html.escape(cell_text(r))}</td>' for r in row)
+                      f'title="{html.escape(r.note if r else "")}">{_two_lines(cell_text(r))}</td>' for r in row)
         body.append(f'<tr><th><a href="#{_safe(name)}">{html.escape(name)}</a></th>{tds}</tr>')
     return f'<table class="matrix"><thead><tr>{head}</tr></thead><tbody>{"".join(body)}</tbody></table>'
 
@@ -302,7 +307,8 @@ th, td {{ border: 1px solid #ccc; padding: 0.25em 0.6em; text-align: right; vert
 td:first-child, td:nth-child(2), td:last-child {{ text-align: left; }}
 tr.ok td:nth-child(8) {{ color: #1e8449; }} tr.bad td:nth-child(8) {{ color: #c0392b; font-weight: bold; }}
 table.env th, table.matrix th {{ text-align: left; background: #f4f6f7; }}
-table.matrix td {{ text-align: left; white-space: nowrap; }}
+table.matrix {{ font-size: 0.8em; }} table.matrix td {{ text-align: left; white-space: nowrap; }}
+table.matrix th {{ white-space: nowrap; }} th:last-child {{ text-align: left; }}
 table.matrix td.ok {{ background: #e9f7ef; }} table.matrix td.bad {{ background: #fdedec; color: #922b21; }}
 details pre {{ white-space: pre-wrap; max-width: 60em; font-size: 0.85em; }}
 figure {{ display: inline-block; margin: 0.5em; }} img {{ max-width: 100%; }}

@@ -71,7 +71,7 @@ def test_svg_and_fourth_finger_has_curve_and_polygon(tmp_path):
     assert plot.has_curve(result)
     fig = plot.figure_for(problem, result)
     titles = [ax.get_title() for ax in fig.axes]
-    assert any(t.startswith("fourth-finger-hexagon") for t in titles) and "fourth finger: ε(τ4)" in titles
+    assert any(t.startswith("fourth-finger-hexagon") for t in titles) and any("ε(τ4)" in t for t in titles)
     text = plot.save(problem, result, tmp_path / "grip.svg").read_text()
     assert "<svg" in text
 

@@ -75,7 +75,7 @@ def draw_curve(ax, problem: Problem, result: Result) -> list:
         ax.axvline(lo, color="#7f8c8d", linestyle="--", linewidth=1)
         ax.axvline(hi, color="#7f8c8d", linestyle="--", linewidth=1, label="R4: τ4 reachable on the edge")
         if rfc is not None and max(lo, rfc[0]) <= min(hi, rfc[1]):
-            ax.fill_between([max(lo, rfc[0]), min(hi, rfc[1])], -1.6 * band, -0.4 * band, color="black",
+            ax.fill_between([max(lo, rfc[0]), min(hi, rfc[1])], -1.3 * band, -0.5 * band, color="#222222",
                             label="R4 ∩ R_fc (strip below ε = 0)")
     if tau_opt is not None:
         w = np.array(ex["wrenches"], dtype=float)
@@ -88,5 +88,5 @@ def draw_curve(ax, problem: Problem, result: Result) -> list:
     ax.set_xlim(a, b)
     ax.set_xlabel("τ4: torque of the free finger about G (per unit force)")
     ax.set_ylabel("distance from the origin to the face")
-    ax.set_title("fourth finger: ε(τ4)", fontsize=10)
+    ax.set_title(f"{result.name}: ε(τ4) of the free finger {free + 1}", fontsize=10)
     return ax.get_legend_handles_labels()[0]

@@ -73,8 +73,9 @@ def _markers(ax):
 def test_labels_overlap_nothing(rendered, name):
     problem, result, fig, renderer = rendered[name]
     ax = _grip_axes(fig)
-    if ax is None:
-        pytest.skip(f"{name}: raw wrench form, no part to draw")
+    if ax is None:  # raw wrench form: no part, only the ε(τ4) curve (its legend is checked below)
+        assert problem.polygon is None and any(a.get_xlabel().startswith("τ4") for a in fig.axes)
+        return
     labels = _labels(ax, renderer)
     assert labels
     fig_box = fig.bbox

@@ -36,16 +36,24 @@ def closes(w: np.ndarray) -> bool:
 def epsilon_curve(wrenches: Sequence[Sequence[float]], free: int, taus: np.ndarray, weight: float = 1.0):
     """Face distances D_m(τ) (shape len(taus) x 4) and ε(τ) (0 where the grip does not close).
 
-    ``weight`` is λ: the free wrench's third entry is λ·τ.
+    ``weight`` is λ: the free wrench's third entry is λ·τ.  Vectorised over τ; the same formulas as
+    :func:`face_distances` and :func:`closes`.
     """
-    w = np.array(wrenches, dtype=float)
+    taus = np.asarray(taus, dtype=float)
+    w = np.repeat(np.array(wrenches, dtype=float)[None], len(taus), axis=0)
+    w[:, free, 2] = weight * taus
     dist = np.empty((len(taus), 4))
-    eps = np.empty(len(taus))
-    for i, tau in enumerate(taus):
-        w[free, 2] = weight * tau
-        dist[i] = face_distances(w)
-        eps[i] = dist[i].min() if closes(w) else 0.0
-    return dist, eps
+    dets = np.empty((len(taus), 4))
+    for m in range(4):
+        others = [i for i in range(4) if i != m]
+        a, b, c = (w[:, i] for i in others)
+        n = np.cross(b - a, c - a)
+        norm = np.linalg.norm(n, axis=1)
+        dist[:, m] = np.where(norm > 0, np.abs(np.einsum("ij,ij->i", n, a)) / np.where(norm > 0, norm, 1), 0.0)
+        dets[:, m] = (-1) ** m * np.linalg.det(w[:, others])
+    scale = np.maximum(1.0, np.abs(dets).max(axis=1, keepdims=True))
+    close = np.all(dets > 1e-12 * scale, axis=1) | np.all(dets < -1e-12 * scale, axis=1)
+    return dist, np.where(close, dist.min(axis=1), 0.0)
 
 
 def interval(value: Any) -> tuple[float, float] | None:

@@ -129,9 +129,10 @@ def place(ax, labels: Sequence[Label], obstacles: Obstacles, renderer, taken: li
                           color=lab.color, ha="center", va="center", annotation_clip=False, zorder=20,
                           fontweight=lab.weight, gid=lab.gid)
         best, fallback = None, None
+        home = ann.get_window_extent(renderer)  # the box at offset 0; candidates are its translates
         for off in _offsets(lab.prefer):
-            ann.xyann = off
-            box = ann.get_window_extent(renderer).padded(PAD)
+            dx, dy = renderer.points_to_pixels(off[0]), renderer.points_to_pixels(off[1])
+            box = Bbox.from_extents(home.x0 + dx, home.y0 + dy, home.x1 + dx, home.y1 + dy).padded(PAD)
             if not (inner.x0 <= box.x0 and box.x1 <= inner.x1 and inner.y0 <= box.y0 and box.y1 <= inner.y1):
                 continue
             if (any(box.overlaps(t) for t in taken) or _hits(box, hard, pts, point_r)

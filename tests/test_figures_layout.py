@@ -36,8 +36,7 @@ def rendered():
     for name in FILES:
         problem = load_problem(PROBLEMS_DIR / name)
         result = solve_problem(problem, Settings(progress=False))
-        fig = plot.figure_for(problem, result)
-        fig.canvas.draw()
+        fig = plot.figure_for(problem, result)  # drawn once inside, layout then frozen: extents are final
         out[name] = (problem, result, fig, fig.canvas.get_renderer())
     return out
 

@@ -57,7 +57,8 @@ def draw_multiples(axes, problem: Problem, result: Result) -> None:
         ax.set_aspect("equal")
         ax.set_xticks([])
         ax.set_yticks([])
-        gap = "optimum" if e is ranked[0] else f"{(e['value'] - best) / abs(best) * 100:+.1f} %" if best else ""
+        rel = (e["value"] - best) / abs(best) if best else 0.0
+        gap = "optimum" if e is ranked[0] else "tie" if abs(rel) < 1e-6 else f"{rel * 100:+.1f} %"
         ax.set_title(f"#{e['rank']} {e['label']}\n{e['value']:.4g} ({gap})", fontsize=7)
     for ax in axes[len(ranked):]:
         ax.set_axis_off()

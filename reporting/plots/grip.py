@@ -265,7 +265,8 @@ def _normals(ax, problem: Problem, result: Result, panel: Panel, size: float, bo
     panel.notes.append(f"Frictionless fingers push along the inward contact normals. ε = "
                        f"{_fmt(result.objective.value)} is the radius of the largest ball about the origin inside "
                        "the hull of the four unit wrenches (right): the grip resists every wrench up to that size.")
-    panel.notes.append("Finger labels give the force each finger needs against the worst unit wrench.")
+    panel.notes.append("Finger labels: each finger's share β of a unit squeeze (Σβ = 1, Σβω = 0: the forces "
+                       "that balance each other with no load).")
 
 
 def _fourth(ax, problem: Problem, result: Result, panel: Panel, size: float, bounds: list) -> None:

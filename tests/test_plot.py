@@ -70,7 +70,8 @@ def test_svg_and_fourth_finger_has_curve_and_polygon(tmp_path):
     problem, result = _solved("fourth-finger-hexagon.yaml")
     assert plot.has_curve(result)
     fig = plot.figure_for(problem, result)
-    assert len(fig.axes) == 2  # the grip and the ε(τ4) curve side by side
+    titles = [ax.get_title() for ax in fig.axes]
+    assert any(t.startswith("fourth-finger-hexagon") for t in titles) and any("ε(τ4)" in t for t in titles)
     text = plot.save(problem, result, tmp_path / "grip.svg").read_text()
     assert "<svg" in text
 
@@ -87,13 +88,42 @@ def test_cli_plot_names_one_file_per_problem(tmp_path):
 
 
 def test_prehension_figure_marks_h_and_scales_arrows(tmp_path):
+    from matplotlib.patches import FancyArrowPatch
+
     problem, result = _solved("prehension-l-plate.yaml")
     h = result.extra["H"]
-    (ax,) = plot.figure_for(problem, result).axes
+    ax = next(a for a in plot.figure_for(problem, result).axes if a.get_xlabel().startswith("x ["))
     xs = [(tuple(line.get_xdata()), tuple(line.get_ydata())) for line in ax.get_lines()]
     assert ((h[0],), (h[1],)) in xs  # H drawn as a marker where the family reports it
-    arrows = [a for a in ax.texts if getattr(a, "arrow_patch", None) is not None]
-    lengths = [np.hypot(*np.subtract(a.xy, a.xyann)) for a in arrows]
+    arrows = [p for p in ax.patches if isinstance(p, FancyArrowPatch)]
+    lengths = [np.hypot(*np.subtract(p._posA_posB[1], p._posA_posB[0])) for p in arrows]
     forces = [f.force for f in result.fingers]
     assert len(arrows) == 3
     assert np.allclose(np.array(lengths) / max(lengths), np.array(forces) / max(forces))  # arrow ∝ force
+
+
+def test_importing_and_drawing_leaves_the_backend_alone():
+    """A notebook user's backend stays theirs: no matplotlib.use(), no pyplot figure registered."""
+    code = ("import matplotlib; from optigrip.reporting import plot; from optigrip.models.spec import load_problem;"
+            "from optigrip.formulations import Settings, solve_problem;"
+            "p = load_problem('problems/force-closure-l-plate.yaml'); plot.figure_for(p, solve_problem(p, "
+            "Settings(progress=False))); import sys; sys.modules.get('matplotlib.pyplot') is None or sys.exit(3);"
+            "print(matplotlib.get_backend())")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=ROOT,
+                          env={**__import__("os").environ, "MPLBACKEND": "svg"})
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "svg"
+
+
+@pytest.mark.parametrize("cone", [np.arctan(0.5), {"mu": 0.5}, {"half_angle": np.arctan(0.5)},
+                                  [[-0.5, 1.0], [0.5, 1.0]]])
+def test_friction_cone_edges_make_the_friction_angle(cone):
+    from optigrip.reporting.plots.grip import cone_edges
+
+    d = np.array([0.0, 1.0])
+    edges = cone_edges(cone, d)
+    assert len(edges) == 2
+    for e in edges:  # tan(angle to the normal) = μ = 0.5, one edge on each side
+        assert np.arccos(e @ d) == pytest.approx(np.arctan(0.5), abs=1e-12)
+    assert np.sign(edges[0][0]) == -np.sign(edges[1][0])
+    assert cone_edges("nonsense", d) == [] and cone_edges(None, d) == []

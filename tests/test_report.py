@@ -22,13 +22,15 @@ from tests.conftest import PROBLEMS_DIR, ROOT
 CASE3 = PROBLEMS_DIR / "fourth-finger-case3.yaml"
 PAPER_Q = 0.1674  # paper 001, Section IV, Case 3
 SOLVERS = [s for s in ("ipopt", "sqpmethod", "slsqp") if s in available_solvers()]
+#: A plugin that loads here but cannot solve these NLPs (scpgen refuses SX functions): a failed row.
+FAILING = "scpgen"
 
 
 @functools.cache
 def comparison_report():
     """Run ``compare --out`` once per test process (shared with the browser tests); (process, out dir)."""
     out = Path(tempfile.mkdtemp(prefix="optigrip-report-"))
-    solvers = ",".join(SOLVERS + ["no-such-solver"])
+    solvers = ",".join(SOLVERS + [FAILING])
     proc = subprocess.run([sys.executable, str(ROOT / "solve.py"), "compare", str(CASE3), "--solvers", solvers,
                            "--repeat", "2", "--out", str(out)], capture_output=True, text=True, timeout=300)
     return proc, out
@@ -44,14 +46,14 @@ def test_terminal_table(report):
     assert proc.returncode == 0, proc.stderr
     for s in SOLVERS:
         assert s in proc.stdout
-    assert "unavailable" in proc.stdout and "reference" in proc.stdout
+    assert FAILING in proc.stdout and "reference" in proc.stdout
 
 
 def test_csv_and_json_hold_every_row(report):
     _, out = report
     with (out / "results.csv").open() as fh:
         rows = list(csv.DictReader(fh))
-    assert [r["solver"] for r in rows][1:] == SOLVERS + ["no-such-solver"]
+    assert [r["solver"] for r in rows][1:] == SOLVERS + [FAILING]
     assert rows[0]["solver"].startswith("reference")
     assert float(rows[0]["objective"]) == pytest.approx(PAPER_Q, abs=1e-4)  # the analytic reference
     for r in rows[1:-1]:  # every real solver reaches the paper's optimum on this problem
@@ -59,8 +61,8 @@ def test_csv_and_json_hold_every_row(report):
         assert float(r["objective"]) == pytest.approx(PAPER_Q, abs=1e-4)
         assert abs(float(r["gap"])) < 1e-6
         assert float(r["time"]) >= 0 and int(r["iterations"]) >= 0
-    assert rows[-1]["status"] == "unavailable" and rows[-1]["success"] == "False"
-    assert "no-such-solver" in rows[-1]["note"]  # a failed row says why
+    assert rows[-1]["status"] not in ("optimal", "infeasible") and rows[-1]["success"] == "False"
+    assert rows[-1]["note"].strip()  # a failed row says why
     for r in rows:  # the environment record, on every row
         assert r["env_casadi"] == casadi.__version__ and r["env_python"] == platform.python_version()
         assert r["env_optigrip"] == optigrip.__version__ and r["env_ipopt"][0].isdigit() and r["env_date"]
@@ -72,8 +74,8 @@ def test_csv_and_json_hold_every_row(report):
     assert problems[0]["reference"]["value"] == pytest.approx(PAPER_Q, abs=1e-4)
     assert data["environment"]["casadi"] == casadi.__version__
     cells = data["summary"][0]["cells"]
-    assert list(cells) == SOLVERS + ["no-such-solver"]
-    assert all(cells[s]["success"] for s in SOLVERS) and not cells["no-such-solver"]["success"]
+    assert list(cells) == SOLVERS + [FAILING]
+    assert all(cells[s]["success"] for s in SOLVERS) and not cells[FAILING]["success"]
 
 
 def test_markdown_and_selfcontained_html(report):

@@ -19,6 +19,7 @@ from optigrip.models.spec import Problem
 PROBLEM_MODULES = {
     "force-closure": "optigrip.formulations.force_closure",
     "fourth-finger": "optigrip.formulations.force_closure",
+    "friction-grasp": "optigrip.formulations.friction",
     "prehension": "optigrip.formulations.prehension",
     "semiclosure": "optigrip.formulations.semiclosure",
 }

@@ -15,6 +15,7 @@ OBJECTIVES = {
     ("semiclosure", "max"): ("worst_case_max_force", "min"),
     ("force-closure", None): ("epsilon", "max"),
     ("fourth-finger", None): ("epsilon", "max"),
+    ("friction-grasp", None): ("epsilon", "max"),
 }
 
 

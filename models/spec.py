@@ -17,7 +17,7 @@ from optigrip.models.errors import InputError
 from optigrip.models.polygon import Polygon
 from optigrip.models.yamlio import load_yaml_file
 
-PROBLEM_KINDS = ("prehension", "semiclosure", "force-closure", "fourth-finger")
+PROBLEM_KINDS = ("prehension", "semiclosure", "force-closure", "fourth-finger", "friction-grasp")
 
 Num = Annotated[float, Strict(), Field(allow_inf_nan=False)]
 Int = Annotated[int, Strict()]
@@ -90,6 +90,9 @@ ALLOWED_KEYS: dict[str, frozenset[str]] = {
     "semiclosure": frozenset(_COMMON | {"object", "objective", "edges", "margin"}),
     "force-closure": frozenset(_COMMON | {"object", "torque_weight", "fingers", "margin"}),
     "fourth-finger": frozenset(_COMMON | {"object", "torque_weight", "fingers", "margin", "wrenches", "free"}),
+    # friction-grasp: the model and meaning checks live in optigrip.formulations.friction.spec
+    "friction-grasp": frozenset(_COMMON | {"object", "contacts", "friction", "quality", "torque_weight", "fingers",
+                                           "margin", "max_width"}),
 }
 _NESTED_KEYS = {"object": ObjectSpec, "free": FreeSpec, "expect": ExpectSpec, "solver": SolverSpec}
 _LIST_KEYS = {"contacts": ContactSpec, "fingers": FingerSpec, "wrenches": WrenchSpec}
@@ -304,11 +307,16 @@ def parse_problem(data: Any, source: str = "<string>") -> Problem:
         data = dict(data)
         data.setdefault("name", Path(source).stem)
         _check_keys(data)
+        if data["problem"] == "friction-grasp":  # family-owned model and meaning checks
+            from optigrip.formulations.friction import spec as friction_spec
+            model, meaning = friction_spec.FrictionGraspSpec, friction_spec.check_meaning
+        else:
+            model, meaning = ProblemSpec, _check_meaning
         try:
-            spec = ProblemSpec.model_validate(data)
+            spec = model.model_validate(data)
         except ValidationError as exc:
             raise _type_error(exc) from None
-        polygon, center = _check_meaning(spec, data)
+        polygon, center = meaning(spec, data)
     except InputError as err:
         raise err.located(file=source) from None
     return Problem(spec=spec, source=source, polygon=polygon, center=center)

@@ -1,0 +1,1 @@
+"""Friction grasps (issue 12)."""

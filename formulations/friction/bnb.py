@@ -1,0 +1,178 @@
+"""Branch and bound over fraction boxes, vectorised over every candidate edge tuple at once.
+
+A node is one candidate (edge tuple) and a box of fractions.  Its **upper bound** is rigorous: for any
+fractions ``a`` in the box and any direction ``u``, ``ε(a) ≤ h_a(u)/‖u‖`` (the inscribed ball lies in the
+half-space of ``u``), and :func:`~optigrip.formulations.friction.geometry.box_support` gives the exact
+maximum of ``h_a(u)`` over the box; the node's bound is the minimum of that over the candidate normals at
+the box centre (which contain the nearest facet's normal there, so the bound tightens as boxes shrink).
+For two contacts with a jaw limit, a box whose contacts cannot come within ``max_width`` (segment
+distance) is infeasible.  Its **lower bound** is the exact ε at the box centre (when the centre is
+feasible).  A node is discarded only when its upper bound is at most the incumbent (times ``1 + rtol``),
+so the maximum of the upper bounds of the discarded and remaining nodes bounds every grip of every
+candidate: that is the proof that nothing discarded can win.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from optigrip.formulations.friction.geometry import (Grip, _cross2, _ratio, box_support, epsilon_batch,
+                                                    normals, segment_distance_min, support)
+from optigrip.models.polygon import Polygon
+
+
+@dataclass(frozen=True)
+class Batch:
+    """Candidates of one shape (same contact count and wrenches per contact), stacked on axis 0."""
+
+    edges: np.ndarray  # C×k edge indices
+    quality: str
+    max_width: float | None
+    D: np.ndarray
+    Z0: np.ndarray
+    Z1: np.ndarray
+    LO: np.ndarray
+    HI: np.ndarray
+    S: np.ndarray  # C×k×2 edge starts
+    V: np.ndarray  # C×k×2 edge vectors
+    per: int
+    owner: np.ndarray
+
+
+def make_batch(poly: Polygon, center, edges, lo, hi, mu: float, torque_weight: float, quality: str,
+               max_width: float | None = None) -> Batch:
+    """Stack the candidates ``edges`` (C×k) with fraction boxes ``lo``/``hi`` (C×k) — the same numbers as
+    :func:`~optigrip.formulations.friction.geometry.make_grip`, vectorised."""
+    E = np.asarray(edges, dtype=int)
+    nrm = np.array([poly.inward_normal(e) for e in range(poly.n)])[E]
+    tan = np.array([poly.edge_direction(e) for e in range(poly.n)])[E]
+    S = poly.vertices[E]
+    V = np.array([poly.edge_vector(e) for e in range(poly.n)])[E]
+    signs = (1.0, -1.0) if mu > 0 else (0.0,)
+    D = np.stack([nrm + s * mu * tan for s in signs], axis=2)  # C×k×per×2
+    rel = (S - np.asarray(center, dtype=float))[:, :, None, :]
+    Z0 = torque_weight * _cross2(rel, D)
+    Z1 = torque_weight * _cross2(V[:, :, None, :], D)
+    C, k, per = D.shape[:3]
+    return Batch(E, quality, max_width, D.reshape(C, k * per, 2), Z0.reshape(C, k * per), Z1.reshape(C, k * per),
+                 np.asarray(lo, dtype=float).reshape(C, k), np.asarray(hi, dtype=float).reshape(C, k), S, V, per,
+                 np.repeat(np.arange(k), per))
+
+
+def evaluate(b: Batch, cid: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(lower, upper) bounds of the nodes ``(cid, [lo, hi])``; −inf marks infeasible."""
+    c = 0.5 * (lo + hi)
+    D, Z0, Z1 = b.D[cid], b.Z0[cid], b.Z1[cid]
+    W = np.concatenate([D, (Z0 + Z1 * c[:, b.owner])[..., None]], axis=-1)
+    U = normals(W, b.quality, b.per)
+    lb = _ratio(support(W, U, b.quality, b.per), U).min(-1)
+    ub = _ratio(box_support(D, Z0, Z1, b.owner, lo, hi, U, b.quality, b.per), U).min(-1)
+    if b.max_width is not None:
+        S, V = b.S[cid], b.V[cid]
+        p = S + c[..., None] * V
+        lb = np.where(np.linalg.norm(p[:, 0] - p[:, 1], axis=-1) <= b.max_width, lb, -np.inf)
+        s1, s2 = S[:, 0] + lo[:, :1] * V[:, 0], S[:, 1] + lo[:, 1:2] * V[:, 1]
+        v1, v2 = (hi - lo)[:, :1] * V[:, 0], (hi - lo)[:, 1:2] * V[:, 1]
+        ub = np.where(segment_distance_min(s1, v1, s2, v2) <= b.max_width, ub, -np.inf)
+    return lb, np.maximum(ub, lb)
+
+
+@dataclass(frozen=True)
+class State:
+    """Open nodes, the per-candidate bounds of everything discarded, and the best grip found."""
+
+    cid: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    ub: np.ndarray
+    closed_ub: np.ndarray  # per candidate: max upper bound of its discarded nodes (ub <= incumbent)
+    parked: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]  # within rtol of the incumbent: reopened later
+    best_lb: np.ndarray  # per candidate: best exact ε at an evaluated centre
+    best_value: float
+    best_cid: int
+    best_at: np.ndarray | None
+    evaluated: int
+    rounds: int
+
+    def upper(self) -> float:
+        """A rigorous upper bound of ε over every candidate."""
+        return float(max(self.closed_ub.max(initial=-np.inf), self.ub.max(initial=-np.inf),
+                         self.parked[3].max(initial=-np.inf), self.best_value))
+
+    def candidate_upper(self) -> np.ndarray:
+        out = self.closed_ub.copy()
+        np.maximum.at(out, self.cid, self.ub)
+        np.maximum.at(out, self.parked[0], self.parked[3])
+        return out
+
+
+def _record(state: State, cid, lo, hi, lb) -> State:
+    best_lb = state.best_lb.copy()
+    np.maximum.at(best_lb, cid, lb)
+    value, bc, at = state.best_value, state.best_cid, state.best_at
+    if len(lb) and lb.max() > value:
+        i = int(np.argmax(lb))
+        value, bc, at = float(lb[i]), int(cid[i]), 0.5 * (lo[i] + hi[i])
+    return replace(state, best_lb=best_lb, best_value=value, best_cid=bc, best_at=at)
+
+
+def start(b: Batch) -> State:
+    """The root node of every candidate, evaluated."""
+    n = len(b.edges)
+    cid = np.arange(n)
+    lb, ub = evaluate(b, cid, b.LO, b.HI)
+    k = b.LO.shape[1]
+    parked = (np.zeros(0, int), np.zeros((0, k)), np.zeros((0, k)), np.zeros(0))
+    s = State(cid=cid, lo=b.LO.copy(), hi=b.HI.copy(), ub=ub, closed_ub=np.full(n, -np.inf), parked=parked,
+              best_lb=np.full(n, -np.inf), best_value=-np.inf, best_cid=-1, best_at=None, evaluated=n, rounds=0)
+    return _record(s, cid, b.LO, b.HI, lb)
+
+
+def with_incumbent(state: State, value: float, cid: int, at) -> State:
+    """Offer an externally found grip (e.g. the NLP's, valued by qhull) as the incumbent."""
+    if value > state.best_value:
+        best_lb = state.best_lb.copy()
+        best_lb[cid] = max(best_lb[cid], value)
+        return replace(state, best_value=float(value), best_cid=int(cid), best_at=np.asarray(at, float),
+                       best_lb=best_lb)
+    return state
+
+
+def refine(b: Batch, state: State, rtol: float, max_nodes: int = 2_000_000, max_rounds: int = 400) -> State:
+    """Split open nodes (widest fraction first) until every node's bound is within ``rtol`` of the
+    incumbent or the budget is spent."""
+    pc, pl, ph, pu = state.parked
+    s = replace(state, cid=np.r_[state.cid, pc], lo=np.r_[state.lo, pl], hi=np.r_[state.hi, ph], ub=np.r_[state.ub, pu],
+                parked=(pc[:0], pl[:0], ph[:0], pu[:0]))
+    while True:
+        thr = s.best_value + rtol * max(abs(s.best_value), 1e-12)
+        width = s.hi - s.lo
+        keep = (s.ub > thr) & (width.max(-1, initial=0.0) > 1e-13)
+        dead = ~keep & (s.ub <= s.best_value)
+        park = ~keep & ~dead
+        closed = s.closed_ub.copy()
+        np.maximum.at(closed, s.cid[dead], s.ub[dead])
+        pc, pl, ph, pu = s.parked
+        parked = (np.r_[pc, s.cid[park]], np.r_[pl, s.lo[park]], np.r_[ph, s.hi[park]], np.r_[pu, s.ub[park]])
+        s = replace(s, cid=s.cid[keep], lo=s.lo[keep], hi=s.hi[keep], ub=s.ub[keep], closed_ub=closed,
+                    parked=parked)
+        if not len(s.cid) or s.evaluated >= max_nodes or s.rounds >= max_rounds:
+            return s
+        width = width[keep]
+        dim = np.argmax(width, axis=-1)
+        rows = np.arange(len(s.cid))
+        mid = 0.5 * (s.lo[rows, dim] + s.hi[rows, dim])
+        lo2, hi1 = s.lo.copy(), s.hi.copy()
+        hi1[rows, dim], lo2[rows, dim] = mid, mid
+        cid = np.concatenate([s.cid, s.cid])
+        lo = np.concatenate([s.lo, lo2])
+        hi = np.concatenate([hi1, s.hi])
+        lb, ub = evaluate(b, cid, lo, hi)
+        s = replace(s, cid=cid, lo=lo, hi=hi, ub=ub, evaluated=s.evaluated + len(cid), rounds=s.rounds + 1)
+        s = _record(s, cid, lo, hi, lb)
+
+
+def epsilon_at(grip: Grip, at, quality: str) -> float:
+    """Exact ε of one grip at fractions ``at`` (the vectorised formula, one point)."""
+    return float(epsilon_batch(grip.wrenches(at)[None], quality, grip.per)[0])

@@ -19,7 +19,7 @@ from optigrip.formulations.backend import solve as nlp_solve
 from optigrip.formulations.epigraph import SymbolicNLP
 from optigrip.formulations.force_closure.certificate import _faces
 from optigrip.formulations.friction import bnb
-from optigrip.formulations.friction.geometry import (Grip, contact, epsilon_qhull, make_grip, nguyen_closure)
+from optigrip.formulations.friction.geometry import Grip, contact, epsilon_qhull, make_grip, nguyen_closure
 from optigrip.formulations.friction.nlp import N_WIDTH, rows_nlp, support_choice, tetra_nlp
 from optigrip.formulations.friction.spec import torque_weight
 from optigrip.models.result import Check, Finger, Objective, Result, SearchStats, SolverInfo, objective_for
@@ -29,7 +29,9 @@ from optigrip.models.spec import Problem
 GAP_TOL = 1e-6
 #: Branch-and-bound tolerances: a coarse pass to find the basin, then the proof.
 RTOL_COARSE, RTOL_PROOF = 1e-3, 2e-7
-MAX_NODES = 3_000_000
+MAX_NODES = 400_000
+#: Two contacts, L1: the exact bisection certificate takes over from the bound after this many nodes.
+MAX_NODES_PAIR = 40_000
 #: NLP value vs qhull at its own grip (relative to ε's scale, the force part's size ~ 1).
 AGREE_TOL = 1e-6
 
@@ -148,6 +150,34 @@ def _width_ok(grip: Grip, at, max_width) -> bool:
     return bool(np.linalg.norm(p[0] - p[1]) <= max_width * (1 + 1e-9))
 
 
+def _certify_open(problem, st: Setup, state: bnb.State, tried: dict, solves: list, settings):
+    """Two contacts, L1: bracket every edge pair the branch and bound left open by the exact bisection
+    certificate (best bound first); a pair that beats the incumbent is polished by the NLP."""
+    from optigrip.formulations.friction.certificate import certify_pair
+    cand_up = state.candidate_upper()
+    best = max((v[3] for v in tried.values() if v[5]), default=state.best_value)
+    closed_up = np.where(cand_up <= best * (1 + GAP_TOL), cand_up, -np.inf)
+    certified = {}
+    for cid in np.argsort(-cand_up):
+        if cand_up[cid] <= best * (1 + GAP_TOL):
+            break
+        grip = grip_of(problem, st, int(cid))
+        cert = certify_pair(grip, st.max_width)
+        certified[int(cid)] = cert
+        if cert["lower"] is not None and cert["lower"] > best * (1 + GAP_TOL):
+            sol, at, sols, updates = polish(grip, st.quality, st.max_width, cert["witness"], settings.solver,
+                                            settings.options)
+            solves = solves + list(sols)
+            ok = sol.ok and _width_ok(grip, at, st.max_width)
+            q = epsilon_qhull(grip.wrenches(at), st.quality, grip.per) if ok else None
+            tried = {**tried, int(cid): (grip, sol, at, q, updates, ok)}
+            if ok:
+                best = max(best, q)
+    uppers = [c["upper"] for c in certified.values() if c["upper"] is not None]
+    upper = float(max([closed_up.max(initial=-np.inf), best] + uppers))
+    return upper, certified, tried, solves
+
+
 def solve(problem: Problem, settings) -> Result:
     """Solve a friction-grasp problem and bracket its answer (the family contract)."""
     st = setup(problem)
@@ -163,7 +193,8 @@ def solve(problem: Problem, settings) -> Result:
                       base_extra)
     batch = bnb.make_batch(problem.polygon, problem.center, st.edges, st.lo, st.hi, st.mu, st.lam, st.quality,
                            st.max_width)
-    state = bnb.refine(batch, bnb.start(batch), RTOL_COARSE, MAX_NODES)
+    budget = MAX_NODES_PAIR if k == 2 and st.quality == "l1" else MAX_NODES
+    state = bnb.refine(batch, bnb.start(batch), RTOL_COARSE, budget)
     solves: list[Solution] = []
     closure_floor = 1e-9
     if state.best_value <= closure_floor:
@@ -188,16 +219,20 @@ def solve(problem: Problem, settings) -> Result:
         tried[cid] = (grip, sol, at, q, updates, ok)
         if ok:
             state = bnb.with_incumbent(state, q, cid, at)
-        state = bnb.refine(batch, state, RTOL_PROOF, MAX_NODES)
+        state = bnb.refine(batch, state, RTOL_PROOF, budget)
+    upper, certified = state.upper(), {}
+    if k == 2 and st.quality == "l1" and upper > state.best_value * (1 + GAP_TOL):
+        # the bound did not close in budget (a jaw limit cuts the boxes): certify the open pairs exactly
+        upper, certified, tried, solves = _certify_open(problem, st, state, tried, solves, settings)
     # the reported grip: the best NLP answer (valued by qhull)
     good = {c: v for c, v in tried.items() if v[5]}
     cid = max(good, key=lambda c: good[c][3]) if good else state.best_cid
     grip, sol, at, q, updates, ok = tried.get(cid, (grip_of(problem, st, cid), None, state.best_at, None, 0, False))
-    upper = state.upper()
     lower = q if ok else bnb.epsilon_at(grip, at, st.quality)
     nlp_value = float(sol.x[-1]) if ok else None
     gap = (upper - lower) / max(abs(lower), 1e-12)
     details = {"lower": lower, "upper": upper, "gap": gap, "qhull": q, "nlp": nlp_value, "facet_updates": updates,
+               "pairs_certified_by_bisection": len(certified),
                "bnb_nodes": state.evaluated, "bnb_rounds": state.rounds, "bnb_best_centre": state.best_value}
     method = "qhull+branch-and-bound"
     agrees = ok and abs(nlp_value - q) <= AGREE_TOL * max(1.0, abs(q)) and gap <= GAP_TOL

@@ -18,7 +18,7 @@ h(u)/‖u‖`` exactly (negative when the origin is outside), with ``h = max_i u
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 from itertools import combinations
 
 import numpy as np
@@ -122,7 +122,7 @@ def make_grip(contacts, mu: float, torque_weight: float, center) -> Grip:
 
 
 # --- candidate normals ------------------------------------------------------------------------------
-@lru_cache(maxsize=None)
+@cache
 def candidate_pairs(m: int, per: int, quality: str) -> np.ndarray:
     """Index quadruples ``(a1, b1, a2, b2)`` into the points ``[ω_0 … ω_{m−1}, 0]``: the candidate normal
     is ``(P[b1] − P[a1]) × (P[b2] − P[a2])``; both signs are candidates (see the module docstring)."""

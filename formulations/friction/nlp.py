@@ -18,7 +18,7 @@ For two contacts a jaw-width row ``on·(‖p_1 − p_2‖² − W²) ≤ 0`` is 
 """
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 import casadi as ca
 import numpy as np
@@ -44,7 +44,7 @@ def _width_row(p, at, off: int):
 N_WIDTH = 10
 
 
-@lru_cache(maxsize=None)
+@cache
 def tetra_nlp() -> SymbolicNLP:
     """Two contacts, L1: the tetrahedron faces; parameters D (8), Z0 (4), Z1 (4), width (10), s."""
     m, per = 4, 2
@@ -58,7 +58,7 @@ def tetra_nlp() -> SymbolicNLP:
                 extra_lbg=[-np.inf], extra_ubg=[0.0], extra_names=["jaw_width"])
 
 
-@lru_cache(maxsize=None)
+@cache
 def rows_nlp(k: int, per: int, quality: str) -> SymbolicNLP:
     """Candidate-normal rows; parameters D (2m), Z0 (m), Z1 (m), C (R×m, row-major), width (k = 2)."""
     m = k * per

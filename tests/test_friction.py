@@ -112,8 +112,9 @@ def test_one_compiled_structure_per_contact_count():
     CACHE.clear()
     before = CACHE.builds
     for at in (0.3, 0.5):
-        solve_problem(friction(SQUARE, contacts=3, friction=0.5,
-                               fingers=[{"edge": 0}, {"edge": 1, "at": at}, {"edge": 2}]))
+        r = solve_problem(friction(SQUARE, contacts=3, friction=0.5,
+                                   fingers=[{"edge": 0, "at": 0.2}, {"edge": 1, "at": at}, {"edge": 2}]))
+        assert r.status == "optimal" and r.check.agrees
     assert CACHE.builds - before == 1
 
 

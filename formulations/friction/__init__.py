@@ -28,7 +28,7 @@ from optigrip.models.spec import Problem
 #: Relative optimality gap the bracket must reach (issue 12).
 GAP_TOL = 1e-6
 #: Branch-and-bound tolerances: a coarse pass to find the basin, then the proof.
-RTOL_COARSE, RTOL_PROOF = 1e-3, 2e-7
+RTOL_COARSE, RTOL_PROOF = 1e-3, 8e-7
 MAX_NODES = 400_000
 #: Two contacts, L1: the exact bisection certificate takes over from the bound after this many nodes.
 MAX_NODES_PAIR = 40_000

@@ -169,6 +169,7 @@ def refine(b: Batch, state: State, rtol: float, max_nodes: int = 2_000_000, max_
         lo = np.concatenate([s.lo, lo2])
         hi = np.concatenate([hi1, s.hi])
         lb, ub = evaluate(b, cid, lo, hi)
+        ub = np.maximum(np.minimum(ub, np.r_[s.ub, s.ub]), lb)  # a sub-box never exceeds its parent's bound
         s = replace(s, cid=cid, lo=lo, hi=hi, ub=ub, evaluated=s.evaluated + len(cid), rounds=s.rounds + 1)
         s = _record(s, cid, lo, hi, lb)
 

@@ -147,9 +147,15 @@ def normals(W: np.ndarray, quality: str, per: int) -> np.ndarray:
     return np.concatenate([n, -n], axis=-2)
 
 
+def _dot3(U: np.ndarray, W: np.ndarray) -> np.ndarray:
+    """``U @ Wᵀ`` over the last two axes (…, R, 3) × (…, m, 3) → (…, R, m), without einsum's overhead."""
+    Wt = W[..., None, :, :]
+    return U[..., 0:1] * Wt[..., 0] + U[..., 1:2] * Wt[..., 1] + U[..., 2:3] * Wt[..., 2]
+
+
 def support(W: np.ndarray, U: np.ndarray, quality: str, per: int) -> np.ndarray:
     """``h(u)`` for every row of ``U`` (…, R, 3) over the wrench sets ``W`` (…, m, 3)."""
-    dots = np.einsum("...rj,...mj->...rm", U, W)
+    dots = _dot3(U, W)
     if quality == "l1":
         return dots.max(-1)
     k = W.shape[-2] // per
@@ -173,9 +179,9 @@ def box_support(D, Z0, Z1, owner, lo, hi, U, quality: str, per: int) -> np.ndarr
     lo/hi: N×k, U: N×R×3): each wrench's ``u·ω`` is affine in its own fraction, so its maximum is at an
     end of that fraction's interval, and h is a max (L1) or a sum over contacts of maxima (L∞)."""
     za, zb = Z0 + Z1 * lo[:, owner], Z0 + Z1 * hi[:, owner]
-    fxy = np.einsum("nrj,nmj->nrm", U[..., :2], D)
     uz = U[..., 2:3]
-    g = fxy + np.maximum(uz * za[:, None, :], uz * zb[:, None, :])
+    g = U[..., 0:1] * D[:, None, :, 0] + U[..., 1:2] * D[:, None, :, 1]
+    g += np.maximum(uz * za[:, None, :], uz * zb[:, None, :])
     if quality == "l1":
         return g.max(-1)
     k = D.shape[1] // per

@@ -169,7 +169,8 @@ def _ratio(h: np.ndarray, U: np.ndarray, scale: float = 1.0) -> np.ndarray:
 
 
 def epsilon_batch(W: np.ndarray, quality: str, per: int) -> np.ndarray:
-    """Exact ε (signed for L1: < 0 when the origin is outside) of many wrench sets (…, m, 3) at once."""
+    """Exact ε of many wrench sets (…, m, 3) at once.  When the origin is not inside (no closure) the value
+    is ≤ 0 — for L1 then ``min_u h(u)``, which is not qhull's signed facet distance; only its sign counts."""
     U = normals(W, quality, per)
     return _ratio(support(W, U, quality, per), U).min(-1)
 

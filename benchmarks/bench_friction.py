@@ -1,0 +1,101 @@
+"""Friction-grasp benchmark: ``python benchmarks/bench_friction.py [--quick]``.
+
+Rows: the full certified search (branch and bound + Ipopt + bracket) of parallel-jaw grasps on 24-, 48-
+and 96-gons and of three-contact grasps on 12- and 24-gons (vertices on an ellipse 1.3 × 1, μ = 0.5, L1,
+auto λ), each beside a sampling baseline that gets the same wall time: uniform edge tuples and fractions,
+ε exact and vectorised, reporting the fraction of the certified optimum it reaches.  Times are wall
+medians on a shared machine (noisy).  ``rows()`` returns the table as a list of dicts.
+"""
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+import numpy as np  # noqa: E402
+
+from optigrip.formulations import solve_problem  # noqa: E402
+from optigrip.formulations.friction import bnb  # noqa: E402
+from optigrip.formulations.friction.geometry import epsilon_batch  # noqa: E402
+from optigrip.models.spec import parse_problem  # noqa: E402
+
+TARGETS_S = {(2, 48): 0.5, (2, 96): 2.0, (3, 12): 2.0, (3, 24): 10.0}
+CASES = ((2, 24), (2, 48), (2, 96), (3, 12), (3, 24))
+MU = 0.5
+
+
+def polygon(n: int) -> list[list[float]]:
+    a = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    return np.c_[1.3 * np.cos(a), np.sin(a)].tolist()
+
+
+def problem(k: int, n: int):
+    return parse_problem({"problem": "friction-grasp", "name": f"{k}-contacts-{n}-gon",
+                          "object": {"vertices": polygon(n)}, "contacts": k, "friction": MU}, "bench")
+
+
+def sampling(prob, k: int, seconds: float, seed: int = 0, chunk: int = 4096) -> tuple[float, int]:
+    """Best exact ε over uniform random grips within ``seconds`` of wall time, and how many were drawn."""
+    from optigrip.formulations.friction.spec import torque_weight
+    rng = np.random.default_rng(seed)
+    poly, g = prob.polygon, prob.center
+    lam = torque_weight(prob.spec, poly, g)
+    best, drawn, t0 = -np.inf, 0, time.perf_counter()
+    while time.perf_counter() - t0 < seconds or drawn == 0:
+        if k == 2:
+            e = np.sort(np.array([rng.choice(poly.n, 2, replace=False) for _ in range(chunk)]), axis=1)
+        else:
+            e = rng.integers(0, poly.n, (chunk, k))
+        a = rng.random((chunk, k))
+        b = bnb.make_batch(poly, g, e, a, a, MU, lam, "l1")
+        W = np.concatenate([b.D, (b.Z0 + b.Z1 * a[:, b.owner])[..., None]], axis=-1)
+        best = max(best, float(epsilon_batch(W, "l1", b.per).max()))
+        drawn += chunk
+    return best, drawn
+
+
+def rows(reps: int = 3, cases=CASES) -> list[dict]:
+    out = []
+    for k, n in cases:
+        prob = problem(k, n)
+        times, res = [], None
+        for _ in range(reps):
+            t0 = time.perf_counter()
+            res = solve_problem(prob)
+            times.append(time.perf_counter() - t0)
+        med = statistics.median(times)
+        eps = res.objective.value
+        s_best, drawn = sampling(prob, k, med)
+        out.append({"case": f"{k} contacts, {n}-gon", "candidates": res.search.candidates if res.search else None,
+                    "median_s": med, "target_s": TARGETS_S.get((k, n)), "epsilon": eps,
+                    "gap": res.check.details.get("gap"), "agrees": res.check.agrees,
+                    "bnb_nodes": res.check.details.get("bnb_nodes"), "sampling_drawn": drawn,
+                    "sampling_fraction": s_best / eps if eps else None})
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="one repetition, parallel-jaw cases only")
+    args = ap.parse_args(argv)
+    table = rows(1, CASES[:3]) if args.quick else rows(3)
+    head = f"{'case':<22}{'cands':>7}{'median s':>10}{'target':>8}{'epsilon':>11}{'gap':>10}{'agrees':>7}" \
+           f"{'nodes':>9}{'samples':>10}{'sampled/opt':>12}"
+    print(head)
+    for r in table:
+        tgt = "—" if r["target_s"] is None else f"{r['target_s']:.1f}"
+        print(f"{r['case']:<22}{r['candidates']:>7}{r['median_s']:>10.3f}{tgt:>8}{r['epsilon']:>11.6f}"
+              f"{r['gap']:>10.1e}{str(r['agrees']):>7}{r['bnb_nodes']:>9}{r['sampling_drawn']:>10}"
+              f"{r['sampling_fraction']:>12.4f}")
+    print("(wall-clock medians on a shared 2-core machine: noisy)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

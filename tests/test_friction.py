@@ -156,3 +156,19 @@ def test_input_error_cli_exit_2(tmp_path):
     out = subprocess.run([sys.executable, str(ROOT / "solve.py"), "solve", str(f)], capture_output=True, text=True,
                          timeout=300)
     assert out.returncode == 2 and "contacts" in (out.stderr + out.stdout) and "Traceback" not in out.stderr
+
+
+def test_linf_fixed_grip_equals_qhull_of_minkowski_sum_and_free_grip_is_bracketed():
+    mu, lam = 0.5, 1 / np.sqrt(2)
+    A, B = (mu, 1, lam * mu), (-mu, 1, -lam * mu)  # bottom middle (see the L1 closed form above)
+    C, D = (-mu, -1, lam * mu), (mu, -1, -lam * mu)  # top middle
+    pts = np.array([np.add(p, q) for p in ((0, 0, 0), A, B) for q in ((0, 0, 0), C, D)], dtype=float)
+    want = float(np.min(-ConvexHull(pts).equations[:, -1]))
+    r = solve_problem(friction(SQUARE, contacts=2, friction=mu, quality="linf",
+                               fingers=[{"edge": 0, "at": 0.5}, {"edge": 2, "at": 0.5}]))
+    assert r.status == "optimal" and r.check.agrees
+    assert r.objective.value == pytest.approx(want, rel=REL)
+    free = solve_problem(friction(SQUARE, contacts=2, friction=mu, quality="linf",
+                                  fingers=[{"edge": 0}, {"edge": 2}]))
+    assert free.status == "optimal" and free.check.agrees
+    assert free.objective.value >= want * (1 - 1e-9)

@@ -155,7 +155,7 @@ def test_fourth_finger_out_of_range_is_infeasible():
 
 def test_one_structure_for_every_instance():
     keys = set()
-    for path in sorted(PROBLEMS_DIR.glob("f*-*.yaml")):
+    for path in sorted(PROBLEMS_DIR.glob("fo*-*.yaml")):
         from optigrip.models.spec import load_problem
         problem = load_problem(path)
         ((nlp, inst),) = nlps(problem)

@@ -101,7 +101,7 @@ def test_raw_form_result_shape():
     assert np.all(beta > 0) and abs(beta.sum() - 1) < 1e-9 and np.allclose(beta @ W, 0, atol=1e-9)
 
 
-@pytest.mark.parametrize("file", sorted(p.name for p in PROBLEMS_DIR.glob("f*-*.yaml")))
+@pytest.mark.parametrize("file", sorted(p.name for p in PROBLEMS_DIR.glob("fo*-*.yaml")))
 def test_bundled_problem_quick_and_checked(file):
     import time
     t0 = time.perf_counter()

@@ -1,0 +1,27 @@
+"""The friction-grasp family's declaration for the registry (model and checks in :mod:`.spec`)."""
+from __future__ import annotations
+
+from optigrip.formulations.friction.spec import KIND, FrictionGraspSpec, check_meaning
+from optigrip.models.registry import Family, register
+
+#: Most vertices of a whole-polygon search (edge pairs and triples, pruned by certified bounds).
+SEARCH_LIMIT = 128
+
+
+def search_limit(data: dict) -> int | None:
+    """The vertex limit when some contact is free (a search over edges), else None."""
+    fingers = data.get("fingers")
+    fixed = isinstance(fingers, list) and all(isinstance(f, dict) and f.get("at") is not None for f in fingers)
+    return None if fixed else SEARCH_LIMIT
+
+
+FAMILY = register(Family(
+    name="friction",
+    kinds={KIND: FrictionGraspSpec},
+    objectives={(KIND, None): ("epsilon", "max")},
+    module="optigrip.formulations.friction",
+    validate=check_meaning,
+    searches={KIND: {"contacts": 2, "friction": 0.5}},
+    bench="bench_friction",
+    search_limit=search_limit,
+))

@@ -27,14 +27,14 @@ ProgressCallback = Callable[[int, int, str], None]
 class Settings:
     """How to solve: the NLP plugin and its options, how many runners-up to rank, progress reporting.
 
-    ``progress`` is ``None`` (a bar only on a terminal, the CLI's choice), ``False`` (none), ``True`` (a
-    bar), or a :data:`ProgressCallback` that a library user passes to follow a long search.
+    ``progress`` is ``None`` (no reports) or a :data:`ProgressCallback` that long searches call as they
+    advance (the CLI passes one drawing a rich bar on a terminal; a library user passes their own).
     """
 
     solver: str = DEFAULT_SOLVER
     options: Mapping[str, Any] = field(default_factory=dict)
     top: int = 5
-    progress: bool | ProgressCallback | None = None
+    progress: ProgressCallback | None = None
     exhaustive: bool = False  # searches: solve every candidate instead of pruning by bounds
 
     @classmethod

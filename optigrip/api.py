@@ -71,7 +71,11 @@ def solve(problem: Problem | str | Path, *, solver: str | None = None, options: 
 
     if not isinstance(problem, Problem):
         problem = load_problem(problem)
-    settings = Settings.for_problem(problem, solver, top=top, progress=progress, exhaustive=exhaustive)
+    if progress is True:  # a bar on stderr
+        from optigrip.reporting.progress import RichBar
+
+        progress = RichBar()
+    settings = Settings.for_problem(problem, solver, top=top, progress=progress or None, exhaustive=exhaustive)
     if options is not None:
         settings = replace(settings, options=dict(options))
     return solve_problem(problem, settings)

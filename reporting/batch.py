@@ -67,7 +67,10 @@ def solve_one(path: str, solver: str | None = None, top: int = 5, progress: bool
 
     try:
         problem = load_problem(path)
-        settings = Settings.for_problem(problem, solver, top=top, progress=progress, exhaustive=exhaustive)
+        from optigrip.reporting.progress import callback
+
+        settings = Settings.for_problem(problem, solver, top=top, progress=callback(progress),
+                                        exhaustive=exhaustive)
         check_solver(settings.solver)
         with _quiet(False):
             check_options(settings.solver, settings.options)

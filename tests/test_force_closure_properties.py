@@ -4,11 +4,11 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
 from optigrip.formulations import Settings, solve_problem
 from optigrip.formulations.force_closure import grip, search
 from optigrip.models.closure import multisets
 from optigrip.models.polygon import Polygon
+
 from tests.conftest import make_problem, random_convex_polygon
 
 SETTINGS = Settings(progress=False)

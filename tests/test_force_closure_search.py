@@ -7,13 +7,13 @@ from itertools import product
 
 import numpy as np
 import pytest
-
 from optigrip.formulations import Settings, solve_problem
 from optigrip.formulations.backend import CACHE
 from optigrip.formulations.force_closure import cross_check, grip, nlps, search
 from optigrip.formulations.force_closure.certificate import certify
 from optigrip.models.closure import multisets
 from optigrip.models.polygon import Polygon
+
 from tests.conftest import (
     HEXAGON,
     L_PLATE,

@@ -7,13 +7,13 @@ import sys
 
 import numpy as np
 import pytest
-
 from optigrip.formulations import Settings, backend, solve_problem
 from optigrip.formulations.prehension import analytic, sampling
 from optigrip.formulations.prehension.geometry import all_features, frame_for
 from optigrip.formulations.prehension.grips import Candidate
 from optigrip.formulations.prehension.search import Ctx, nlp_options, solve_candidate
 from optigrip.models.errors import InputError
+
 from tests.conftest import L_PLATE, PROBLEMS_DIR, ROOT, make_problem
 
 pytestmark = pytest.mark.filterwarnings("ignore::RuntimeWarning")

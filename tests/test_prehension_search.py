@@ -6,13 +6,13 @@ from __future__ import annotations
 from itertools import combinations
 
 import numpy as np
+import optigrip.formulations.prehension as prehension
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-import optigrip.formulations.prehension as prehension
 from optigrip.formulations import Settings, backend, solve_problem
 from optigrip.formulations.prehension.geometry import all_features, frame_for
+
 from tests.conftest import TRIANGLE, make_problem
 from tests.test_prehension import NOTCH, _brute_pair, _cross2
 

@@ -7,14 +7,13 @@ import time
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-
 from optigrip.formulations import backend
 from optigrip.formulations.backend import Solution
 from optigrip.formulations.backend import solve as nlp_solve
 from optigrip.formulations.force_closure import bounds, grip
 from optigrip.formulations.force_closure.nlp import epsilon_nlp
+from optigrip.formulations.progress import track
 from optigrip.models.closure import FingerLine, closure_lp, directions_can_close, multisets
-from optigrip.reporting.progress import track
 
 #: How many of the best-bounded pruned multisets the check re-solves by the exhaustive route.
 AUDIT = 10
@@ -106,7 +105,7 @@ def search_edges(poly, center, margin: float, torque_weight: float, solver: str,
     sets = multisets(poly.n, 4, 3)
     normals = [poly.inward_normal(e) for e in range(poly.n)]
     solved, pruned_dir, pruned_lp, failed = [], 0, 0, 0
-    for edges in track(sets, len(sets), "force-closure search", enabled=progress):
+    for edges in track(sets, len(sets), "force-closure search", progress):
         if not directions_can_close([normals[e] for e in edges]):
             pruned_dir += 1
             continue
@@ -169,7 +168,7 @@ def _value(er, q, fingers, sol, s) -> float:
 
 
 def search_bounded(poly, center, margin: float, torque_weight: float, solver: str, options=None,
-                   top: int = 1, grid: int = 2) -> BoundedOutcome:
+                   top: int = 1, grid: int = 2, progress=None) -> BoundedOutcome:
     """Best-first search over all 4-multisets of edges, pruned by the rigorous bounds of :mod:`.bounds`.
 
     Candidates (multiset, orientation) are solved in decreasing order of their bound, in stacked Ipopt
@@ -178,6 +177,7 @@ def search_bounded(poly, center, margin: float, torque_weight: float, solver: st
     ``≤`` the incumbent, the ``top``-th best value found: nothing left can enter the top ``top``.
     A solve that fails, or ends outside closure although the bound allows closure, is retried from the
     sign-test LP's witness; one that still fails is reported in ``failed_candidates``, never dropped.
+    ``progress(done, total, label)`` (optional) hears how many bounded candidates have been decided.
     """
     t_start = time.perf_counter()
     ed = bounds.EdgeData.from_polygon(poly, center, margin, torque_weight)
@@ -198,6 +198,8 @@ def search_bounded(poly, center, margin: float, torque_weight: float, solver: st
         return vals[top - 1] if len(vals) >= top else 0.0
 
     while pos < len(bnd) and bnd[pos] > incumbent():
+        if callable(progress):
+            progress(int(pos), len(bnd), "force-closure search")
         stop = pos + int(np.searchsorted(-bnd[pos:pos + backend.STACK_K], -incumbent(), side="left"))
         ks = np.arange(pos, max(stop, pos + 1))
         pos = ks[-1] + 1

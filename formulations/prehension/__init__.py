@@ -19,7 +19,6 @@ import time
 from dataclasses import replace
 
 import numpy as np
-
 from optigrip.formulations.prehension import certify
 from optigrip.formulations.prehension.bounds import anti_parallel
 from optigrip.formulations.prehension.geometry import all_features, canonical, edge_feature, frame_for, vertex_feature
@@ -139,7 +138,7 @@ def solve(problem, settings) -> Result:
     else:
         edges, vertices = all_features(poly, frame, spec.margin)
         outcome = search(edges, vertices, anti_parallel(edges), ctx, settings.top,
-                         exhaustive=settings.exhaustive)
+                         exhaustive=settings.exhaustive, progress=settings.progress)
         ranking, stats = outcome.ranking, outcome.stats
     sols = [sol for s in ranking for sol in s.solutions] + (list(outcome.other_solutions)
                                                            if spec.contacts is None else [])

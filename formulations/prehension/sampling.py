@@ -14,7 +14,6 @@ import numpy as np
 from optigrip.formulations.prehension.analytic import Analytic, region, triple_quality
 from scipy.optimize import minimize
 
-
 #: Half-width of the near box sampled besides the whole region (local frame: the part's diameter is 1).
 NEAR = 1.5
 

@@ -27,6 +27,7 @@ from optigrip.formulations.prehension.grips import (
     solve_nlp,
     triple_instance,
 )
+from optigrip.formulations.progress import MIN_TOTAL
 from optigrip.models.result import Check, SearchStats
 
 #: Relative tolerance for "same objective value" (ties) and for NLP/check agreement.
@@ -305,6 +306,8 @@ def search(edges, vertices, anti_parallel, ctx: Ctx, top: int, exhaustive: bool 
     opened.sort(key=lambda r: r[0])
     pruned, stop_bound = 0, None
     for k, (lb, kind, item) in enumerate(opened):
+        if callable(progress) and len(opened) >= MIN_TOTAL:
+            progress(k, len(opened), "prehension search")
         kth = _kth([ctx.value(g) for g in known], top) / unit
         if not exhaustive and lb >= kth * (1 - TIE_TOL):
             pruned, stop_bound = len(opened) - k, lb

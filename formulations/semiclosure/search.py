@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from optigrip.formulations.backend import Solution, compiled, run
+from optigrip.formulations.progress import track
 from optigrip.formulations.semiclosure import nlp as formulation
 from optigrip.formulations.semiclosure import through_g
 from optigrip.models.closure import (
@@ -17,7 +18,6 @@ from optigrip.models.closure import (
     signed_dets_affine,
 )
 from optigrip.models.polygon import Polygon
-from optigrip.reporting.progress import track
 
 #: Starting points: witness + mix * (box centre - witness), tried in turn until one converges.
 START_MIXES = (0.0, 0.5)
@@ -192,7 +192,7 @@ def search(polygon: Polygon, center, objective: str, solver: str, options=None, 
     are skipped (no closure possible); a fixed assignment is always sign-tested."""
     sets = edge_sets(polygon, edges)
     outcomes, skipped = [], []
-    for es in track(sets, len(sets), "semiclosure: edge quadruples", enabled=progress):
+    for es in track(sets, len(sets), "semiclosure: edge quadruples", progress):
         quad = quadruple(polygon, center, es, margin)
         if edges is None and not directions_can_close(quad.directions):
             skipped.append(es)

@@ -72,21 +72,22 @@ def _longest_word(cells: Sequence[str]) -> int:
     return max((cell_len(w) for w in words), default=1)
 
 
-def _table(title: str, columns: Sequence[tuple[str, str]], rows: Sequence[Sequence[str]]) -> Table:
+def _table(title: str, columns: Sequence[tuple], rows: Sequence[Sequence[str]]) -> Table:
     """A compact table that fits :data:`PAGE` columns.
 
-    Each column is (header, kind): ``num`` (right-aligned, never wrapped) or ``text`` (wrapped at spaces).
-    A text column is kept as wide as its longest word while the page has room, so words fold only when
-    they cannot fit; headers never fold.
+    Each column is (header, kind) or (header, kind, floor): ``num`` (right-aligned, never wrapped) or
+    ``text`` (wrapped at spaces).  A text column is kept as wide as its longest word while the page has
+    room, so words fold only when they cannot fit, and never narrower than ``floor``; headers never fold.
     """
     table = Table(title=title, title_justify="left", box=box.SIMPLE_HEAD, show_edge=False, pad_edge=False,
                   padding=(0, 1, 0, 0))
     natural = [max([cell_len(header)] + [cell_len(Text.from_markup(r[i]).plain) for r in rows])
-               for i, (header, _) in enumerate(columns)]
-    room = PAGE - 2 * (len(columns) - 1) - sum(w for w, (_, k) in zip(natural, columns) if k == "num")
-    text = [i for i, (_, k) in enumerate(columns) if k == "text"]
+               for i, (header, *_) in enumerate(columns)]
+    room = PAGE - 2 * (len(columns) - 1) - sum(w for w, (_, k, *_) in zip(natural, columns) if k == "num")
+    text = [i for i, (_, k, *_) in enumerate(columns) if k == "text"]
     # a text column may narrow down to its longest word (words stay whole), and below that to 10
-    floor = {i: max(cell_len(columns[i][0]), min(_longest_word([r[i] for r in rows]), 10)) for i in text}
+    floor = {i: max(cell_len(columns[i][0]), min(_longest_word([r[i] for r in rows]), 10),
+                    min(natural[i], *columns[i][2:3] or [0])) for i in text}
     longest = {i: max(floor[i], _longest_word([r[i] for r in rows])) for i in text}
     while text and sum(natural[i] for i in text) > room:  # first wrap at spaces, widest column first
         i = max(text, key=lambda j: natural[j] - longest[j])
@@ -98,7 +99,7 @@ def _table(title: str, columns: Sequence[tuple[str, str]], rows: Sequence[Sequen
         if natural[i] <= floor[i]:
             break
         natural[i] -= 1
-    for (header, kind), width in zip(columns, natural):
+    for (header, kind, *_), width in zip(columns, natural):
         if kind == "num":
             table.add_column(header, justify="right", no_wrap=True, min_width=width)
         else:
@@ -133,20 +134,20 @@ def _method(text: str) -> str:
 
 def summary_table(results: Sequence[Result], errors: Sequence[tuple[str, str]] = (), title: str = "optigrip"
                   ) -> Table:
-    """One row per problem: kind, objective value, whether the independent check agrees, the expectation,
-    the solve time, and the status (red, with the reasons, unless all is well).
+    """One row per problem: kind, objective value, whether the independent check agrees, the solve time,
+    and the status (red, with the reasons — solver failed, check disagrees, expect missed — unless all
+    is well).
 
     Input errors are rows too; their messages are on stderr, whole.
     """
     rows = []
     for r in results:
-        expect = "—" if r.expect is None else ("met" if r.expect.met else "missed")
-        rows.append([safe(r.name), r.problem, _num(r.objective.value), _num(r.check.agrees), expect,
+        rows.append([safe(r.name), r.problem, _num(r.objective.value), _num(r.check.agrees),
                      f"{r.solver.seconds:.2f}", _status(r)])
     for source, _message in errors:
-        rows.append([safe(Path(source).name), "—", "—", "—", "—", "—", "[red]input error[/red]"])
+        rows.append([safe(Path(source).name), "—", "—", "—", "—", "[red]input error[/red]"])
     return _table(safe(title, 200), [("problem", "text"), ("kind", "num"), ("value", "num"), ("check", "num"),
-                                     ("expect", "num"), ("s", "num"), ("status", "text")], rows)
+                                     ("s", "num"), ("status", "text", 10)], rows)
 
 
 def _pair(p, digits: int = 5) -> str:
@@ -206,20 +207,23 @@ def print_detail(console: Console, r: Result) -> None:
 
 def check_table(results: Sequence[Result], errors: Sequence[tuple[str, str]] = (), title: str = "optigrip check"
                 ) -> Table:
-    """Regression view: what each file expects, what it got, whether the check agrees, and the verdict."""
+    """Regression view: what each file got (its value, or its status when there is none), what it expects,
+    and the verdict (pass, or why not: solver failed, check disagrees, expect missed and by how much)."""
     rows = []
     for r in results:
         e = r.expect
-        expected = "—" if e is None else (_num(e.value) if e.value is not None else (e.status or "—"))
+        if e is None:
+            expected = "—"
+        else:
+            expected = f"{_num(e.value)} ± {_num(e.tolerance, 3)}" if e.value is not None else (e.status or "—")
         if e is None:
             verdict = "[green]pass[/green] (no expect)" if r.ok else _verdict(r)
         else:
             verdict = "[green]pass[/green]" if r.ok else _verdict(r) + (f" {safe(e.reason, 400)}" if e.reason else "")
-        check = "[green]yes[/green]" if r.check.agrees else "[red]no[/red]"
+        got = _num(r.objective.value) if r.status == "optimal" else r.status
         file = Path(r.source).name if r.source else r.name
-        rows.append([safe(file), r.status, _num(r.objective.value), expected,
-                     "—" if e is None else _num(e.tolerance, 3), check, verdict])
+        rows.append([safe(file), got, expected, verdict])
     for source, _message in errors:
-        rows.append([safe(Path(source).name), "error", "—", "—", "—", "—", "[red]input error[/red]"])
-    return _table(safe(title, 200), [("file", "text"), ("status", "num"), ("value", "num"), ("expected", "num"),
-                                     ("tol", "num"), ("check", "num"), ("verdict", "text")], rows)
+        rows.append([safe(Path(source).name), "error", "—", "[red]input error[/red]"])
+    return _table(safe(title, 200), [("file", "text"), ("value", "num"), ("expected", "text"),
+                                     ("verdict", "text", 16)], rows)

@@ -339,7 +339,7 @@ def test_text_tables_fit_80_columns_round_and_say_yes_no():
         tables += [finger_table(r), ranking_table(r)]
     text = _render(*tables)
     assert max(cell_len(line) for line in text.splitlines()) <= 80
-    header_words = {"problem", "kind", "value", "check", "expect", "status", "file", "expected", "tol", "verdict",
+    header_words = {"problem", "kind", "value", "check", "status", "file", "expected", "verdict",
                     "on", "at", "point", "direction", "torque", "force", "rank", "contacts", "total", "max",
                     "checked", "ok", "clearance", "edges"}
     words = set(text.split())

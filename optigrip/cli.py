@@ -103,10 +103,10 @@ class _Console(Console):
         raise BrokenPipeError
 
 
-def console(stderr: bool = False) -> Console:
-    """A rich console: a terminal's own width, else 80 columns (tables are laid out to fit 80)."""
+def console(stderr: bool = False, width: int = 80) -> Console:
+    """A rich console: a terminal's own width, else ``width`` columns (optigrip's tables fit 80)."""
     c = _Console(stderr=stderr)
-    return c if c.is_terminal else _Console(stderr=stderr, width=80)
+    return c if c.is_terminal else _Console(stderr=stderr, width=width)
 
 
 def _err(message: str) -> None:
@@ -211,7 +211,7 @@ def cmd_compare(args) -> int:
     paths = _files(args)
     if paths is None:
         return 2
-    from optigrip.formulations.backend import available_solvers
+    from optigrip.formulations.backend import KNOWN_PLUGINS, available_solvers
     from optigrip.models.spec import load_problem
     from optigrip.reporting.compare import compare
     from optigrip.reporting.report import rich_tables, write_reports
@@ -227,14 +227,16 @@ def cmd_compare(args) -> int:
     if bad:
         return 2
     solvers = [s.strip() for s in args.solvers.split(",") if s.strip()] if args.solvers else list(available_solvers())
-    unknown = [s for s in solvers if s not in available_solvers()]
+    # a real plugin that does not load here is an "unavailable" row of the report; a name that is no
+    # plugin at all (a typo) is an input error
+    unknown = [s for s in solvers if s not in available_solvers() and s not in KNOWN_PLUGINS]
     if unknown or not solvers:
-        what = f"unknown or unavailable solver(s) {', '.join(map(repr, unknown))}" if unknown else "no solver given"
+        what = f"unknown solver(s) {', '.join(map(repr, unknown))}" if unknown else "no solver given"
         _err(f"--solvers: {what}; available here: {', '.join(available_solvers())}")
         return 2
     reports = compare(paths, solvers, repeat=args.repeat, timeout=args.timeout or None)
     if not args.quiet:
-        out = console(stderr=args.json)
+        out = console(stderr=args.json, width=160)  # the comparison tables (reporting.report) are wide
         for table in rich_tables(reports):
             out.print(table)
     if args.json:

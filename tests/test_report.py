@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from optigrip.formulations.backend import available_solvers
+from optigrip.formulations.backend import KNOWN_PLUGINS, available_solvers
 from optigrip.reporting.compare import run_cell
 from tests.conftest import PROBLEMS_DIR, ROOT
 
@@ -20,7 +20,9 @@ SOLVERS = [s for s in ("ipopt", "sqpmethod", "slsqp") if s in available_solvers(
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
     out = tmp_path_factory.mktemp("report")
-    solvers = ",".join(SOLVERS + ["no-such-solver"])
+    # a real plugin that does not load here is an "unavailable" row (a name that is no plugin is exit 2)
+    missing = next(p for p in KNOWN_PLUGINS if p not in available_solvers())
+    solvers = ",".join(SOLVERS + [missing])
     proc = subprocess.run([sys.executable, str(ROOT / "solve.py"), "compare", str(CASE3), "--solvers", solvers,
                            "--repeat", "2", "--out", str(out)], capture_output=True, text=True, timeout=300)
     return proc, out
@@ -38,7 +40,7 @@ def test_csv_and_json_hold_every_row(report):
     _, out = report
     with (out / "results.csv").open() as fh:
         rows = list(csv.DictReader(fh))
-    assert [r["solver"] for r in rows][1:] == SOLVERS + ["no-such-solver"]
+    assert [r["solver"] for r in rows][1:] == SOLVERS + [next(p for p in KNOWN_PLUGINS if p not in available_solvers())]
     assert rows[0]["solver"].startswith("reference")
     assert float(rows[0]["objective"]) == pytest.approx(PAPER_Q, abs=1e-4)  # the analytic reference
     for r in rows[1:-1]:  # every real solver reaches the paper's optimum on this problem

@@ -115,20 +115,43 @@ class Certificate:
         return self.upper
 
 
-def certify(directions, torque_lo, torque_hi, orientation: int, objective: str = "total",
-            rtol: float = 1e-7, max_steps: int = 80) -> Certificate:
-    """Bisection for ``min F`` over torques in the box ``[torque_lo, torque_hi]`` in closure orientation
-    ``orientation`` (torques in any consistent unit; ``F`` is scale-free)."""
+def _load(directions, torque_lo, torque_hi, orientation: int, objective: str) -> tuple[_Program, float]:
+    """The objective's SOCP with this quadruple's maps and box set (torques rescaled to O(1))."""
     prog = program(objective)
     N, _, A = linear_maps(directions, objective)
     lo_box = np.minimum(torque_lo, torque_hi)
     hi_box = np.maximum(torque_lo, torque_hi)
     scale = max(float(np.abs(np.r_[lo_box, hi_box]).max()), 1e-300)
     prog.lo.value, prog.hi.value = lo_box / scale, hi_box / scale
-    A_s = orientation * A
-    prog.A.value = A_s
+    prog.A.value = orientation * A
     for par, mat in zip(prog.N, N):
         par.value = mat
+    return prog, scale
+
+
+#: ``r*`` below ``-R_TOL * t`` proves ``t < F*`` (the SOCP's rows are O(1) after normalising).
+R_TOL = 1e-7
+
+
+def exceeds(directions, torque_lo, torque_hi, orientation: int, objective: str, t: float) -> bool:
+    """One SOCP of the bisection at ``t``: ``True`` proves that no strict-closure grip of the box in
+    orientation ``orientation`` has ``F <= t``; ``False`` when it cannot be proven (a ray with ``r* >= 0``
+    exists, or the solver did not finish).  Flat grips lie outside the normalised cone: price them apart."""
+    prog, _ = _load(directions, torque_lo, torque_hi, orientation, objective)
+    prog.t.value = float(t)
+    prog.problem.solve(solver=cp.CLARABEL)
+    if prog.problem.status == "infeasible":
+        return True  # no ray of the box has sum s D = 1: no strict closure in this orientation
+    if prog.problem.status != "optimal":
+        return False
+    return float(prog.r.value) < -R_TOL * float(t)
+
+
+def certify(directions, torque_lo, torque_hi, orientation: int, objective: str = "total",
+            rtol: float = 1e-7, max_steps: int = 80) -> Certificate:
+    """Bisection for ``min F`` over torques in the box ``[torque_lo, torque_hi]`` in closure orientation
+    ``orientation`` (torques in any consistent unit; ``F`` is scale-free)."""
+    prog, scale = _load(directions, torque_lo, torque_hi, orientation, objective)
     # valid lower bounds: total >= |sum x d| = 1; max x >= total / 4
     lower, upper, best = (1.0 if objective == "total" else 0.25), np.inf, None
     trial, steps = 2.0 * lower, 0

@@ -5,11 +5,17 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-
 from optigrip.formulations.backend import Solution, compiled, run
 from optigrip.formulations.semiclosure import nlp as formulation
 from optigrip.formulations.semiclosure import through_g
-from optigrip.models.closure import ClosureTest, FingerLine, closure_lp, directions_can_close, multisets, signed_dets_affine
+from optigrip.models.closure import (
+    ClosureTest,
+    FingerLine,
+    closure_lp,
+    directions_can_close,
+    multisets,
+    signed_dets_affine,
+)
 from optigrip.models.polygon import Polygon
 from optigrip.reporting.progress import track
 
@@ -175,16 +181,24 @@ def _options(solver: str, options) -> tuple[dict, ...]:
     return tuple({**opts, "ipopt": {"max_iter": MAX_ITER, **extra, **user}} for extra in IPOPT_PASSES)
 
 
-def edge_sets(polygon: Polygon, edges=None) -> list[tuple[int, ...]]:
-    """The fixed assignment, or every 4-multiset of edges with at least 3 distinct edges."""
-    return [tuple(edges)] if edges is not None else multisets(polygon.n, 4, 3)
+def admissible(polygon: Polygon, margin: float = 0.0) -> list[int]:
+    """The edges that keep room for a contact after ``margin`` is kept free at both ends."""
+    return [e for e in range(polygon.n) if polygon.fraction_interval(e, margin) is not None]
+
+
+def edge_sets(polygon: Polygon, edges=None, margin: float = 0.0) -> list[tuple[int, ...]]:
+    """The fixed assignment, or every 4-multiset of admissible edges with at least 3 distinct edges."""
+    if edges is not None:
+        return [tuple(edges)]
+    keep = admissible(polygon, margin)
+    return [tuple(keep[i] for i in c) for c in multisets(len(keep), 4, 3)]
 
 
 def search(polygon: Polygon, center, objective: str, solver: str, options=None, edges=None, margin: float = 0.0,
            progress: bool | None = None) -> Search:
     """Solve every candidate quadruple.  Quadruples whose directions cannot positively span the plane
     are skipped (no closure possible); a fixed assignment is always sign-tested."""
-    sets = edge_sets(polygon, edges)
+    sets = edge_sets(polygon, edges, margin)
     outcomes, skipped = [], []
     for es in track(sets, len(sets), "semiclosure: edge quadruples", enabled=progress):
         quad = quadruple(polygon, center, es, margin)

@@ -1,0 +1,236 @@
+"""The semiclosure search as a certified branch-and-bound over edge quadruples.
+
+Stages (every discarded quadruple is discarded by a certificate, see :mod:`.bounds`):
+
+1. every 4-multiset of admissible edges (>= 3 distinct) gets ``F0``, vectorised;
+2. the incumbent is the best flat grip: four fingers at G's projections have value ``F0`` exactly
+   (``F0`` bounds every grip below and they attain it); three such fingers are the multiset repeating one;
+3. quadruples with ``F0`` below the incumbent get the torque-aware box bound, then the cell bound;
+4. survivors in ascending order of bound: stop when the next bound reaches the incumbent; else one
+   SOCP of the certificate at ``t = incumbent`` per orientation proves the quadruple cannot win, or
+   the NLP solves it (and may lower the incumbent);
+5. at the end every NLP-solved runner-up whose bound is below the answer is proven by the SOCP at
+   ``t = answer``, else by the full bisection; one that cannot be proven is reported as failed.
+
+Nothing is compared with absolute tolerances: bounds are scale-free and ``RTOL`` is relative.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from itertools import chain, combinations
+
+import cvxpy as cp
+import numpy as np
+from optigrip.formulations.semiclosure import bounds, certificate
+from optigrip.formulations.semiclosure.search import Outcome, quadruple, solve_quadruple
+from optigrip.models.polygon import Polygon
+from optigrip.reporting.progress import track
+
+#: A quadruple whose lower bound is within this relative distance of the incumbent cannot improve it
+#: by more than this: it is pruned (far below the 1e-5 agreement demanded of the answer).
+RTOL = 1e-9
+
+
+@dataclass(frozen=True)
+class Edges:
+    """Per admissible edge: inward normal, torque line ``tau0 + at * tau1`` (units of the diameter) and
+    the admissible fraction interval ``[flo, fhi]`` after the margin."""
+
+    index: np.ndarray
+    normal: np.ndarray
+    tau0: np.ndarray
+    tau1: np.ndarray
+    flo: np.ndarray
+    fhi: np.ndarray
+
+    @property
+    def through_g(self) -> np.ndarray:
+        """Edges on which a finger can push through G (torque 0 inside the admissible interval)."""
+        a, b = self.tau0 + self.flo * self.tau1, self.tau0 + self.fhi * self.tau1
+        return (np.minimum(a, b) <= 0.0) & (np.maximum(a, b) >= 0.0)
+
+
+def admissible_edges(polygon: Polygon, center, margin: float = 0.0) -> Edges:
+    """The edges that keep room for a contact after ``margin`` (all of them at margin 0)."""
+    rows = []
+    for e in range(polygon.n):
+        iv = polygon.fraction_interval(e, margin)
+        if iv is None:
+            continue
+        t0, t1 = polygon.torque_line(e, center)
+        rows.append((e, *polygon.inward_normal(e), t0 / polygon.diameter, t1 / polygon.diameter, *iv))
+    a = np.array(rows, dtype=float).reshape(-1, 7)
+    return Edges(a[:, 0].astype(int), a[:, 1:3], a[:, 3], a[:, 4], a[:, 5], a[:, 6])
+
+
+@dataclass(frozen=True)
+class Stage:
+    """Quadruples (rows of local edge indices) pruned by one bound, with their witnesses."""
+
+    name: str
+    quads: np.ndarray
+    witnesses: np.ndarray  # (m, 4) for a box, (m, cells, 4) for a cell split
+    cells: int = 1
+
+
+@dataclass(frozen=True)
+class Pruned:
+    """What the pruned search did: outcomes of the NLP-solved quadruples, the stages' certificates,
+    the SOCP proofs and the quadruples that could not be proven."""
+
+    edges: Edges
+    candidates: int
+    outcomes: tuple[Outcome, ...]
+    stages: tuple[Stage, ...]
+    socp_pruned: tuple[tuple[int, ...], ...]
+    proven_at_answer: tuple[tuple[int, ...], ...]
+    unproven: tuple[tuple[int, ...], ...]
+    bound_gap: float | None
+    seconds: float
+    flat_incumbent: float = np.inf
+    notes: dict = field(default_factory=dict)
+
+    @property
+    def ranked(self) -> list[Outcome]:
+        return sorted((o for o in self.outcomes if o.grip is not None), key=lambda o: o.grip.value)
+
+    @property
+    def pruned_by_bound(self) -> int:
+        return sum(len(s.quads) for s in self.stages) + len(self.socp_pruned)
+
+
+def quadruple_array(m: int) -> np.ndarray:
+    """All 4-multisets of ``m`` edges with at least 3 distinct, as sorted rows ``(M, 4)`` in
+    lexicographic order (the order of :func:`models.closure.multisets`), built without a Python loop
+    per row."""
+    def combos(k):
+        flat = np.fromiter(chain.from_iterable(combinations(range(m), k)), dtype=np.int64)
+        return flat.reshape(-1, k)
+    four, three = combos(4), combos(3)
+    rows = [four] + [three[:, [0, 0, 1, 2]], three[:, [0, 1, 1, 2]], three[:, [0, 1, 2, 2]]]
+    out = np.concatenate(rows) if m >= 3 else np.zeros((0, 4), dtype=np.int64)
+    return out[np.lexsort(out.T[::-1])]
+
+
+def _socp_proves(quad, objective: str, t: float) -> bool:
+    lo, hi = quad.torque_box
+    try:
+        return all(certificate.exceeds(quad.directions, lo, hi, s, objective, t) for s in (1, -1))
+    except cp.error.SolverError:
+        return False
+
+
+def _certified_lower(quad, objective: str) -> float:
+    """The bisection's global lower bound over both orientations (flat grips priced apart)."""
+    lo, hi = quad.torque_box
+    try:
+        return min(certificate.certify(quad.directions, lo, hi, s, objective).lower for s in (1, -1))
+    except cp.error.SolverError:
+        return -np.inf
+
+
+def _seed(E: Edges, Q, d, F0, objective: str, top: int = 2000, k: int = 3):
+    """The quadruple with the best grid grip among the ``top`` smallest ``F0`` (an achieved value)."""
+    cand = np.argsort(F0, kind="stable")[:top]
+    cand = cand[np.isfinite(F0[cand])]
+    if len(cand) == 0:
+        return None, np.inf
+    tau0, tau1, flo, fhi = (getattr(E, key)[Q[cand]] for key in ("tau0", "tau1", "flo", "fhi"))
+    val, _ = bounds.grid_best(d[cand], tau0, tau1, flo, fhi, objective, k)
+    j = int(np.argmin(val))
+    return (int(cand[j]), float(val[j])) if np.isfinite(val[j]) else (None, np.inf)
+
+
+def prove_runners_up(outcomes, lower_bounds, answer: float, objective: str):
+    """``(proven, unproven)`` edge tuples of the solved quadruples other than the winner whose lower bound
+    is below ``answer``: proven by one SOCP at ``t = answer`` per orientation, else by the full bisection.
+    Flat grips need no proof here: their values are ``F0`` of edges through G, never below the answer's
+    flat incumbent."""
+    ranked = sorted((o for o in outcomes if o.grip is not None), key=lambda o: o.grip.value)
+    winner = ranked[0] if ranked else None
+    proven, unproven = [], []
+    if not np.isfinite(answer):
+        return proven, unproven
+    for o, lb in zip(outcomes, lower_bounds):
+        if o is winner or lb >= answer * (1 - RTOL):
+            continue
+        if _socp_proves(o.quad, objective, answer * (1 - RTOL)) or _certified_lower(o.quad, objective) >= answer * (
+                1 - 1e-6):
+            proven.append(o.quad.edges)
+        else:
+            unproven.append(o.quad.edges)
+    return proven, unproven
+
+
+def search_pruned(polygon: Polygon, center, objective: str, solver: str, options=None, margin: float = 0.0,
+                  progress: bool | None = None, cells: int = 2) -> Pruned:
+    """Best-first search with certified pruning (module docstring)."""
+    t_start = time.perf_counter()
+    E = admissible_edges(polygon, center, margin)
+    Q = quadruple_array(len(E.index))
+    if len(Q) == 0:
+        return Pruned(E, 0, (), (), (), (), (), None, time.perf_counter() - t_start)
+    d = E.normal[Q]
+    F0, w0 = bounds.f0(d, objective)
+    flat = E.through_g[Q].all(axis=1) & np.isfinite(F0)
+    flat_best = int(np.flatnonzero(flat)[np.argmin(F0[flat])]) if flat.any() else None
+    grid_best, _ = _seed(E, Q, d, F0, objective)
+
+    # the seeds: the best flat grip (value F0, exact) and the best grid grip, solved first
+    outcomes, solved_bounds, seeds = [], [], [i for i in dict.fromkeys((flat_best, grid_best)) if i is not None]
+    incumbent = float(F0[flat_best]) if flat_best is not None else np.inf
+    for i in seeds:
+        o = solve_quadruple(quadruple(polygon, center, E.index[Q[i]], margin), objective, solver, options)
+        outcomes.append(o)
+        solved_bounds.append(float(F0[i]))
+        if o.grip is not None:
+            incumbent = min(incumbent, o.grip.value)
+
+    def cut(v):
+        return v >= incumbent * (1 - RTOL) if np.isfinite(incumbent) else ~np.isfinite(v)
+
+    stages = []
+    alive = ~cut(F0)
+    alive[seeds] = False
+    pruned0 = ~alive
+    pruned0[seeds] = False
+    stages.append(Stage("F0", E.index[Q[pruned0]], w0[pruned0]))
+    idx = np.flatnonzero(alive)
+    tau0, tau1, flo, fhi = (getattr(E, k)[Q[idx]] for k in ("tau0", "tau1", "flo", "fhi"))
+    a, b = tau0 + flo * tau1, tau0 + fhi * tau1
+    B, wB = bounds.box_bound(d[idx], np.minimum(a, b), np.maximum(a, b), objective)
+    keep = ~cut(B)
+    stages.append(Stage("box", E.index[Q[idx[~keep]]], wB[~keep]))
+    idx, tau0, tau1, flo, fhi = idx[keep], tau0[keep], tau1[keep], flo[keep], fhi[keep]
+    Bc, wC = bounds.cell_bound(d[idx], tau0, tau1, flo, fhi, objective, cells)
+    keep = ~cut(Bc)
+    stages.append(Stage(f"cells{cells}", E.index[Q[idx[~keep]]], wC[~keep], cells ** 4))
+    order = np.argsort(Bc[keep], kind="stable")
+    idx, Bc, wC = idx[keep][order], Bc[keep][order], wC[keep][order]
+
+    socp_pruned = []
+    stop = len(idx)
+    for pos in track(range(len(idx)), len(idx), "semiclosure: candidate quadruples", enabled=progress):
+        if np.isfinite(incumbent) and Bc[pos] >= incumbent * (1 - RTOL):
+            stop = pos
+            break
+        quad = quadruple(polygon, center, E.index[Q[idx[pos]]], margin)
+        if np.isfinite(incumbent) and _socp_proves(quad, objective, incumbent * (1 - RTOL)):
+            socp_pruned.append(quad.edges)
+            continue
+        o = solve_quadruple(quad, objective, solver, options)
+        outcomes.append(o)
+        solved_bounds.append(float(Bc[pos]))
+        if o.grip is not None and o.grip.value < incumbent:
+            incumbent = o.grip.value
+    if stop < len(idx):  # pruned by the stop rule: their cell bounds are certificates too
+        stages.append(Stage(f"cells{cells}-stop", E.index[Q[idx[stop:]]], wC[stop:], cells ** 4))
+
+    # runners-up solved by the NLP (a local method): prove they cannot beat the answer
+    ranked = sorted((o for o in outcomes if o.grip is not None), key=lambda o: o.grip.value)
+    answer = ranked[0].grip.value if ranked else np.inf
+    proven, unproven = prove_runners_up(outcomes, solved_bounds, answer, objective)
+    gap = float(answer - Bc[stop]) if stop < len(idx) and np.isfinite(answer) else None  # at the stop rule
+    return Pruned(E, len(Q), tuple(outcomes), tuple(stages), tuple(socp_pruned), tuple(proven), tuple(unproven),
+                  gap, time.perf_counter() - t_start, float(F0[flat_best]) if flat_best is not None else np.inf)

@@ -160,7 +160,15 @@ def cell_bound(d, tau0, tau1, flo, fhi, objective: str, k: int = 2) -> tuple[np.
     M, C = lo.shape[:2]
     dd = np.repeat(d[:, None], C, axis=1).reshape(M * C, 4, 2)
     val, wit = box_bound(dd, lo.reshape(M * C, 4), hi.reshape(M * C, 4), objective)
-    return val.reshape(M, C).min(axis=1), wit.reshape(M, C, 4)
+    val, wit = val.reshape(M, C), wit.reshape(M, C, 4)
+    # the whole box's certificate holds in every cell: where the vertex enumeration of a cell is weaker
+    # (a polyhedron unbounded in p, where the true bound is infinite), keep the whole box's
+    a, b = tau0 + flo * tau1, tau0 + fhi * tau1
+    whole, w_whole = box_bound(d, np.minimum(a, b), np.maximum(a, b), objective)
+    weaker = val < whole[:, None]
+    val = np.where(weaker, whole[:, None], val)
+    wit = np.where(weaker[..., None], w_whole[:, None, :], wit)
+    return val.min(axis=1), wit
 
 
 def _det3(a, b, c) -> np.ndarray:

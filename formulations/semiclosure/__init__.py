@@ -9,11 +9,18 @@ closed form (``closed_form``).
 from __future__ import annotations
 
 import time
-from itertools import combinations
 
 import numpy as np
 from optigrip.formulations.backend import Instance
-from optigrip.formulations.semiclosure import bounds, certificate, closed_form, primal, pruned, search_check
+from optigrip.formulations.semiclosure import (
+    bounds,
+    certificate,
+    closed_form,
+    primal,
+    pruned,
+    search_check,
+    through_g,
+)
 from optigrip.formulations.semiclosure import nlp as formulation
 from optigrip.formulations.semiclosure.search import Outcome, admissible, edge_sets, prove_infeasible, quadruple, search
 from optigrip.models.closure import closure_lp
@@ -41,15 +48,11 @@ def nlps(problem):
 
 
 def _flat_values(quad, objective: str) -> list[float]:
-    """The primal game (LPs) at the flat grips, three or four fingers at G's projections: the grips
-    the bisection cannot see (its normalisation ``sum D = 1`` excludes flat tetrahedra)."""
+    """The flat grips, three or four fingers at G's projections (the grips the bisection cannot see: its
+    normalisation ``sum D = 1`` excludes flat tetrahedra), priced by their closed form
+    (:mod:`.through_g`, tested against the primal game); the reported grip is priced by the primal game."""
     lo, hi = (np.minimum(*quad.torque_box), np.maximum(*quad.torque_box))
-    out = []
-    for fingers in [c for r in (3, 4) for c in combinations(range(4), r)]:
-        if all(lo[k] <= 0.0 <= hi[k] for k in fingers):
-            tau = np.where(np.isin(np.arange(4), fingers), 0.0, 0.5 * (lo + hi))
-            out.append(primal.game(quad.directions, tau, objective).value)
-    return out
+    return [v for v, _ in through_g.candidates(quad.directions, lo, hi, objective)]
 
 
 def _certify(outcome: Outcome, objective: str) -> certificate.Certificate | None:

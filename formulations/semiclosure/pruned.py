@@ -130,7 +130,7 @@ def _certified_lower(quad, objective: str) -> float:
         return -np.inf
 
 
-def _seed(E: Edges, Q, d, F0, objective: str, top: int = 2000, k: int = 3):
+def _seed(E: Edges, Q, d, F0, objective: str, top: int = 400, k: int = 3):
     """The quadruple with the best grid grip among the ``top`` smallest ``F0`` (an achieved value)."""
     cand = np.argsort(F0, kind="stable")[:top]
     cand = cand[np.isfinite(F0[cand])]
@@ -208,6 +208,19 @@ def search_pruned(polygon: Polygon, center, objective: str, solver: str, options
     stages.append(Stage(f"cells{cells}", E.index[Q[idx[~keep]]], wC[~keep], cells ** 4))
     order = np.argsort(Bc[keep], kind="stable")
     idx, Bc, wC = idx[keep][order], Bc[keep][order], wC[keep][order]
+
+    # a better incumbent before any SOCP: the best grid grip among the survivors, confirmed by its NLP
+    if len(idx):
+        gv, _ = bounds.grid_best(d[idx], *(getattr(E, k)[Q[idx]] for k in ("tau0", "tau1", "flo", "fhi")),
+                                 objective, 3)
+        j = int(np.argmin(gv))
+        if gv[j] < incumbent * (1 - RTOL):
+            o = solve_quadruple(quadruple(polygon, center, E.index[Q[idx[j]]], margin), objective, solver, options)
+            outcomes.append(o)
+            solved_bounds.append(float(Bc[j]))
+            if o.grip is not None:
+                incumbent = min(incumbent, o.grip.value)
+            idx, Bc, wC = np.delete(idx, j), np.delete(Bc, j), np.delete(wC, j, axis=0)
 
     socp_pruned = []
     stop = len(idx)

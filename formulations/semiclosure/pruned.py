@@ -24,6 +24,7 @@ import cvxpy as cp
 import numpy as np
 from optigrip.formulations.semiclosure import bounds, certificate
 from optigrip.formulations.semiclosure.search import Outcome, quadruple, solve_quadruple
+from optigrip.models.closure import signed_dets_affine
 from optigrip.models.polygon import Polygon
 from optigrip.reporting.progress import track
 
@@ -113,10 +114,23 @@ def quadruple_array(m: int) -> np.ndarray:
     return out[np.lexsort(out.T[::-1])]
 
 
+def _orientation_possible(quad, s: int) -> bool:
+    """Necessary for strict closure in orientation ``s``: every ``s D_m`` (affine in the fractions) is
+    positive somewhere in the fraction box; its maximum over the box sits at a corner, in closed form."""
+    A, b = signed_dets_affine(quad.lines)
+    lo = np.array([ln.lo for ln in quad.lines])
+    hi = np.array([ln.hi for ln in quad.lines])
+    best = s * b + np.maximum(s * A * lo, s * A * hi).sum(axis=1)
+    return bool(np.all(best > 0))
+
+
 def _socp_proves(quad, objective: str, t: float) -> bool:
+    """No strict-closure grip of ``quad`` has ``F <= t``: per orientation, impossible by the corner test
+    or proven by the certificate's SOCP at ``t`` (flat grips are priced by the flat incumbent)."""
     lo, hi = quad.torque_box
     try:
-        return all(certificate.exceeds(quad.directions, lo, hi, s, objective, t) for s in (1, -1))
+        return all(not _orientation_possible(quad, s) or certificate.exceeds(quad.directions, lo, hi, s, objective, t)
+                   for s in (1, -1))
     except cp.error.SolverError:
         return False
 

@@ -82,7 +82,7 @@ def rows(sizes=SIZES, objectives=("total", "max"), budget: float = 60.0, quick: 
                        "search_seconds": s.seconds, "exhaustive_seconds": None, "exhaustive_value": None,
                        "speedup": None, "rel_diff": None}
                 predicted = per_quad.get(objective, 0.0) * s.candidates
-                if predicted <= budget:
+                if budget > 0 and predicted <= budget:
                     t_old, old = _timed(prob, True)
                     per_quad[objective] = max(per_quad.get(objective, 0.0), t_old / max(old.search.candidates, 1))
                     row.update({"exhaustive_seconds": t_old, "exhaustive_value": old.objective.value,

@@ -46,7 +46,7 @@ def test_margin_ruling_out_the_short_edges_is_infeasible_not_a_crash():
     """10 x 1 rectangle, margin 0.6: only the two long (antiparallel) edges keep room, and two opposite
     normals cannot balance a sideways force: infeasible, proven by the margin rule."""
     r = solve_problem(make_problem("semiclosure", [[0, 0], [10, 0], [10, 1], [0, 1]], margin=0.6), FAST)
-    assert r.status == "infeasible" and r.check.agrees and r.exit_code == 0
+    assert r.status == "infeasible" and r.check.agrees and r.ok
     assert r.check.details["admissible_edges"] == [0, 2]
 
 
@@ -71,16 +71,22 @@ def test_margin_ruling_out_some_edges_solves_on_the_others():
         assert not short & {f.edge for f in a.fingers}
 
 
-def test_G_outside_the_triangle_the_closed_form_is_only_a_bound():
-    """Issue 8 item 7: G = (5, 5) on the triangle (0,0), (2,0), (1,1.7).  NLP, certificate and primal game
-    agreed on 15.19786; the closed form 2.01419 does not apply (G projects onto no side's interior)."""
-    v = [[0, 0], [2, 0], [1, 1.7]]
-    r = _solve(v, "total", object={"center_of_mass": [5.0, 5.0]})
+def test_G_outside_the_triangle_is_refused_and_off_side_projections_use_the_bound():
+    """Issue 8 item 7: G = (5, 5) on the triangle (0,0), (2,0), (1,1.7) lies outside the part's hull, which
+    is now an input error (issue 11). Inside an obtuse triangle, G can still project off a side: there the
+    closed form 1/sin(α_min/2) is only a lower bound, and the answer rests on the certificate and game."""
+    from optigrip.models.errors import InputError
+
+    with pytest.raises(InputError) as err:
+        _solve([[0, 0], [2, 0], [1, 1.7]], "total", object={"center_of_mass": [5.0, 5.0]})
+    assert err.value.key == "object.center_of_mass"
+    v, g = [[0, 0], [10, 0], [1, 1]], [8.0, 0.2]  # obtuse at (1, 1); G projects beyond it on side 2
+    assert not closed_form.is_optimum(v, g)
+    r = _solve(v, "total", object={"center_of_mass": g})
     assert r.check.agrees, r.check.details
-    assert r.objective.value == pytest.approx(15.19786, rel=2e-6)
-    assert not closed_form.is_optimum(v, [5, 5])
-    assert r.check.details["closed_form"] == pytest.approx(1 / np.sin(np.arctan2(1.7, 1.0) / 2), rel=1e-12)
-    assert r.objective.value > r.check.details["closed_form"]
+    alpha = min(closed_form.triangle_angles(np.array(v, dtype=float)))
+    assert r.check.details["closed_form"] == pytest.approx(1 / np.sin(alpha / 2), rel=1e-12)
+    assert r.objective.value >= r.check.details["closed_form"] * (1 - 1e-9)
 
 
 def test_closed_form_hypothesis_holds_for_acute_triangles_with_G_inside():

@@ -26,7 +26,7 @@ from optigrip.formulations.semiclosure import bounds, certificate
 from optigrip.formulations.semiclosure.search import Outcome, quadruple, solve_quadruple
 from optigrip.models.closure import signed_dets_affine
 from optigrip.models.polygon import Polygon
-from optigrip.reporting.progress import track
+from optigrip.formulations.progress import track
 
 #: A quadruple whose lower bound is within this relative distance of the incumbent cannot improve it
 #: by more than this: it is pruned (far below the 1e-5 agreement demanded of the answer).
@@ -238,7 +238,7 @@ def search_pruned(polygon: Polygon, center, objective: str, solver: str, options
 
     socp_pruned = []
     stop = len(idx)
-    for pos in track(range(len(idx)), len(idx), "semiclosure: candidate quadruples", enabled=progress):
+    for pos in track(range(len(idx)), len(idx), "semiclosure: candidate quadruples", progress):
         if np.isfinite(incumbent) and Bc[pos] >= incumbent * (1 - RTOL):
             stop = pos
             break

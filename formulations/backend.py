@@ -1,5 +1,6 @@
-"""Solver backend: a registry of CasADi NLP plugins, one compiled ``nlpsol`` per structure, and one
-small status vocabulary (optimal / infeasible / failed)."""
+"""Solver backend: compiles each NLP structure once per solver plugin (:mod:`.plugins`), solves instances
+by parameters, stacks many instances of one structure into one Ipopt problem, and runs a structure's
+ordered attempts. Statuses are :class:`~.plugins.Termination` values (``optimal`` only when converged)."""
 from __future__ import annotations
 
 import json
@@ -11,69 +12,33 @@ from typing import Any
 
 import casadi as ca
 import numpy as np
+from optigrip.formulations import plugins
 from optigrip.formulations.epigraph import SymbolicNLP
+from optigrip.formulations.plugins import merge_options
 from optigrip.models.errors import InputError
-
-_QUIET_QP = {"printLevel": "none"}
-
-#: Default options per plugin: silent, and sensible for small dense NLPs.
-PLUGIN_DEFAULTS: dict[str, dict[str, Any]] = {
-    "ipopt": {"print_time": False, "ipopt": {"print_level": 0, "sb": "yes"}},
-    "sqpmethod": {"print_time": False, "print_header": False, "print_iteration": False, "print_status": False,
-                  "qpsol": "qrqp", "qpsol_options": {"print_iter": False, "print_header": False,
-                                                     "error_on_fail": False}, "error_on_fail": False},
-    "feasiblesqpmethod": {"print_time": False, "print_header": False, "print_iteration": False,
-                          "print_status": False, "qpsol": "qrqp",
-                          "qpsol_options": {"print_iter": False, "print_header": False, "error_on_fail": False},
-                          "error_on_fail": False},
-    "blocksqp": {"print_time": False, "print_header": False, "print_iteration": False, "qpsol": "qpoases",
-                 "error_on_fail": False},
-    "bonmin": {"print_time": False, "bonmin": {"print_level": 0, "bb_log_level": 0, "nlp_log_level": 0,
-                                               "sb": "yes"}},
-    # "auto" structure detection needs a per-problem 'equality' option and fails to build without it
-    "fatrop": {"print_time": False, "structure_detection": "none", "fatrop": {"print_level": 0}},
-    "sleqp": {"print_time": False},
-    "uno": {"print_time": False, "uno": {"logger": "SILENT"}},
-    "alpaqa": {"print_time": False},
-    "scpgen": {"print_time": False, "print_header": False, "qpsol": "qrqp"},
-}
-
-#: Plugins worth listing; ``available_solvers`` keeps those whose library loads here.
-KNOWN_PLUGINS = ("ipopt", "sqpmethod", "feasiblesqpmethod", "blocksqp", "sleqp", "uno", "fatrop", "bonmin",
-                 "alpaqa", "knitro", "snopt", "worhp", "madnlp", "scpgen")
 
 DEFAULT_SOLVER = "ipopt"
 
 
-def _loads(name: str) -> bool:
-    try:
-        return bool(ca.has_nlpsol(name))
-    except Exception:  # a plugin whose shared library is broken raises instead of returning False
-        return False
-
-
-#: Non-CasADi baselines on the same symbolic formulation.
-PY_PLUGINS = ("slsqp",)
-
-_AVAILABLE = tuple(name for name in KNOWN_PLUGINS if _loads(name)) + PY_PLUGINS
-
-
 def available_solvers() -> tuple[str, ...]:
-    """CasADi NLP plugins that load on this machine, in the registry's order."""
-    return _AVAILABLE
+    """The solver plugins that load on this machine, in registration order (:mod:`.plugins`)."""
+    return plugins.available_solvers()
 
 
 def check_solver(name: str) -> str:
     """Return ``name`` if it is an available plugin, else raise :class:`InputError` listing them."""
-    if name in _AVAILABLE or _loads(name):
-        return name
-    raise InputError(f"unknown or unavailable NLP solver {name!r}; available here: {', '.join(_AVAILABLE)}",
-                     key="solver.name")
+    return plugins.plugin(name).name
+
+
+def stacks(solver: str) -> bool:
+    """Whether many instances of one structure may be solved as one stacked problem with ``solver``
+    (measured: Ipopt yes, 9.6x on force-closure candidates; the SQP plugins and SLSQP no)."""
+    return plugins.plugin(solver).stacks
 
 
 def _probe(solver: str, options: Mapping[str, Any]) -> None:
     x = ca.SX.sym("x")
-    opts = _merge(PLUGIN_DEFAULTS.get(solver, {"print_time": False}), options)
+    opts = merge_options(plugins.plugin(solver).defaults, options)
     fn = ca.nlpsol("optigrip_option_probe", solver, {"x": x, "f": (x - 1) ** 2, "g": x}, opts)
     fn(x0=0, lbg=-10, ubg=10)
 
@@ -86,7 +51,7 @@ def check_options(solver: str, options: Mapping[str, Any]) -> None:
     and without the user's options: only an error that the options alone cause is theirs.  Plugins
     may print while probed; callers silence stdout.
     """
-    if not options or solver in PY_PLUGINS:
+    if not options or not plugins.plugin(solver).casadi:
         return
     try:
         _probe(solver, options)
@@ -106,13 +71,8 @@ def check_options(solver: str, options: Mapping[str, Any]) -> None:
 
 
 def map_status(solver: str, stats: Mapping[str, Any]) -> str:
-    """Map a plugin's raw return status to ``optimal`` / ``infeasible`` / ``failed``."""
-    raw = str(stats.get("return_status", "")).lower()
-    if "infeasib" in raw:
-        return "infeasible"
-    if stats.get("success", False) or raw in ("solve_succeeded", "solved_to_acceptable_level"):
-        return "optimal"
-    return "failed"
+    """A plugin's raw stats in optigrip's words (:class:`~.plugins.Termination`, as a string)."""
+    return plugins.plugin(solver).termination(stats).value
 
 
 @dataclass(frozen=True)
@@ -144,11 +104,6 @@ class Solution:
         return self.status == "optimal"
 
 
-def _merge(base: Mapping, over: Mapping) -> dict:
-    out = dict(base)
-    for k, v in over.items():
-        out[k] = _merge(out[k], v) if isinstance(v, Mapping) and isinstance(out.get(k), Mapping) else v
-    return out
 
 
 class _Cache:
@@ -177,19 +132,7 @@ CACHE = _Cache()
 def build_solver(nlp: SymbolicNLP, solver: str = DEFAULT_SOLVER, options: Mapping[str, Any] | None = None
                  ) -> ca.Function:
     """Compile ``nlp`` with ``solver`` (no caching: the benchmark's rebuild baseline uses this)."""
-    check_solver(solver)
-    if solver == "slsqp":
-        from optigrip.formulations.scipy_backend import SlsqpFunction
-        return SlsqpFunction(nlp, options or {})
-    opts = _merge(PLUGIN_DEFAULTS.get(solver, {"print_time": False}), options or {})
-    opts.setdefault("expand", True)
-    return ca.nlpsol(_function_name(nlp.key, solver), solver, nlp.as_dict(), opts)
-
-
-def _function_name(key: str, solver: str) -> str:
-    """A valid CasADi function name (letters, digits, single underscores) for a structure key."""
-    name = re.sub(r"[^A-Za-z0-9]+", "_", f"nlp_{key}_{solver}").strip("_")
-    return re.sub(r"_+", "_", name)
+    return plugins.plugin(solver).build(nlp, options)
 
 
 def compiled(nlp: SymbolicNLP, solver: str = DEFAULT_SOLVER, options: Mapping[str, Any] | None = None
@@ -220,6 +163,22 @@ def run(fn: ca.Function, nlp: SymbolicNLP, inst: Instance, solver: str) -> Solut
     return Solution(x=x, f=float(out["f"]), g=g, status=status, raw_status=str(stats.get("return_status", "")),
                     iterations=int(stats.get("iter_count", stats.get("n_iter", 0)) or 0), seconds=seconds,
                     solver=solver, extra={"lam_g": np.asarray(out["lam_g"]).ravel()})
+
+
+def solve_attempts(nlp: SymbolicNLP, inst: Instance, attempts) -> Solution:
+    """Run a structure's ordered attempts (:class:`~.plugins.Attempt`) until one is optimal; the answer
+    names every plugin tried, in its raw status, and counts all their iterations and time."""
+    tried: list[Solution] = []
+    for attempt in attempts:
+        sol = solve(nlp, inst, attempt.solver, attempt.options)
+        tried.append(sol)
+        if sol.ok:
+            break
+    if len(tried) == 1:
+        return tried[0]
+    chain = " -> ".join(f"{s.solver}: {s.raw_status}" for s in tried)
+    return replace(tried[-1], raw_status=chain, iterations=sum(s.iterations for s in tried),
+                   seconds=sum(s.seconds for s in tried))
 
 
 def solve(nlp: SymbolicNLP, inst: Instance, solver: str = DEFAULT_SOLVER,
@@ -256,9 +215,10 @@ def _build_stacked(nlp: SymbolicNLP, k: int, options: Mapping[str, Any]) -> _Sta
     one = ca.Function("block", [nlp.x, nlp.p], [nlp.f, nlp.g])
     X, P = ca.SX.sym("X", nlp.nx, k), ca.SX.sym("P", nlp.np, k)
     f, g = one.map(k)(X, P)
-    opts = _merge(_merge(PLUGIN_DEFAULTS["ipopt"], {"ipopt": {"max_iter": STACK_MAX_ITER}}), options)
+    capped = merge_options(plugins.plugin("ipopt").defaults, {"ipopt": {"max_iter": STACK_MAX_ITER}})
+    opts = merge_options(capped, options)
     opts.setdefault("expand", True)
-    solver = ca.nlpsol(_function_name(f"{nlp.key}_stack{k}", "ipopt"), "ipopt",
+    solver = ca.nlpsol(plugins.function_name(f"{nlp.key}_stack{k}", "ipopt"), "ipopt",
                        {"x": ca.vec(X), "p": ca.vec(P), "f": ca.sum2(f), "g": ca.vec(g)}, opts)
     lam_g, lam_x = ca.SX.sym("lam_g", nlp.ng), ca.SX.sym("lam_x", nlp.nx)
     lag = nlp.f + ca.dot(lam_g, nlp.g) + ca.dot(lam_x, nlp.x)

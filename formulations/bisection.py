@@ -17,11 +17,13 @@ import numpy as np
 
 @dataclass(frozen=True)
 class Probe:
-    """The answer at one level: attained or not; the value achieved by the witness (if it has one)."""
+    """The answer at one level: attained or not, and the value achieved by a witness found on the way (it
+    tightens the attainable end even when the level itself is refuted)."""
 
     attained: bool
     value: float | None = None
     witness: Any = None
+    stop: bool = False  # the feasibility solver gave up: the level is neither proven nor refuted
 
 
 @dataclass(frozen=True)
@@ -32,7 +34,7 @@ class Bracket:
     upper: float
     witness: Any
     steps: int
-    status: str  # converged | stalled | empty (no level attained)
+    status: str  # converged | stalled (out of steps, or the solver gave up) | empty (no level attained)
 
     @property
     def gap(self) -> float:
@@ -65,14 +67,17 @@ def bisect(probe: Callable[[float], Probe], lower: float, upper: float, *, sense
             return Bracket(lower, upper, witness, steps, "converged" if attained_any else "empty")
         p = probe(trial)
         steps += 1
+        if p.stop:
+            return Bracket(lower, upper, witness, steps, "stalled" if attained_any else "empty")
+        if p.value is not None and (upper > p.value if sense == "min" else lower < p.value):
+            witness, attained_any = p.witness, True
+            upper, lower = (min(upper, p.value), lower) if sense == "min" else (upper, max(lower, p.value))
         if p.attained:
-            attained_any = True
-            if sense == "max":
-                lower, witness = max(lower, trial if p.value is None else max(trial, p.value)), p.witness
-            else:
-                upper, witness = min(upper, trial if p.value is None else min(trial, p.value)), p.witness
+            if p.value is None:
+                witness, attained_any = p.witness, True
+            lower, upper = (max(lower, trial), upper) if sense == "max" else (lower, min(upper, trial))
         elif sense == "max":
-            upper = trial
+            upper = min(upper, trial)
         else:
             lower = max(lower, trial)
         trial = 0.5 * (lower + upper) if np.isfinite(upper) else grow * trial

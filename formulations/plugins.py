@@ -60,6 +60,9 @@ class Plugin:
         True for a CasADi ``nlpsol`` plugin; False for a Python baseline built by ``factory``.
     factory
         For non-CasADi plugins: ``factory(nlp, options)`` returning a callable with ``nlpsol``'s interface.
+    stacks
+        Whether many instances of one structure are best solved as one stacked problem (Ipopt: its
+        per-call set-up dominates small NLPs; one barrier over a block-diagonal problem amortises it).
     """
 
     name: str
@@ -67,6 +70,7 @@ class Plugin:
     status_map: Mapping[str, Termination] = field(default_factory=dict)
     casadi: bool = True
     factory: Callable[..., Any] | None = None
+    stacks: bool = False
 
     def available(self) -> bool:
         """Whether the plugin loads on this machine."""
@@ -151,7 +155,7 @@ def _slsqp_factory(nlp, options):
 
 
 for _p in (
-    Plugin("ipopt", {"print_time": False, "ipopt": {"print_level": 0, "sb": "yes"}}, _IPOPT_STATUS),
+    Plugin("ipopt", {"print_time": False, "ipopt": {"print_level": 0, "sb": "yes"}}, _IPOPT_STATUS, stacks=True),
     Plugin("sqpmethod", _SQP_DEFAULTS, _SQP_STATUS),
     Plugin("feasiblesqpmethod", _SQP_DEFAULTS, _SQP_STATUS),
     Plugin("blocksqp", {"print_time": False, "print_header": False, "print_iteration": False, "qpsol": "qpoases",

@@ -8,7 +8,6 @@ import sys
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import linprog
 
 try:
     import highspy
@@ -42,6 +41,8 @@ def _margin_lp(A: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.ndarray, s: 
     directly (a sixth of ``scipy.optimize.linprog``'s per-call time on this 5-variable LP)."""
     A_ub = np.hstack([-s * A, np.ones((4, 1))])
     if highspy is None:
+        from scipy.optimize import linprog  # only without highspy: scipy.optimize is slow to import
+
         res = linprog(np.r_[np.zeros(4), -1.0], A_ub=A_ub, b_ub=s * b,
                       bounds=list(zip(lo, hi)) + [(None, 1.0)], method="highs")
         return res.status == 0, (res.x[:4] if res.status == 0 else None), (-res.fun if res.status == 0 else None)

@@ -267,7 +267,8 @@ def cmd_compare(args) -> int:
     paths = _files(args)
     if paths is None:
         return 2
-    from optigrip.formulations.backend import KNOWN_PLUGINS, available_solvers
+    from optigrip.formulations.backend import available_solvers
+    from optigrip.formulations.plugins import plugins as known_plugins
     from optigrip.models.spec import load_problem
     from optigrip.reporting.compare import compare
     from optigrip.reporting.report import rich_tables, write_reports
@@ -285,7 +286,7 @@ def cmd_compare(args) -> int:
     solvers = [s.strip() for s in args.solvers.split(",") if s.strip()] if args.solvers else list(available_solvers())
     # a real plugin that does not load here is an "unavailable" row of the report; a name that is no
     # plugin at all (a typo) is an input error
-    unknown = [s for s in solvers if s not in available_solvers() and s not in KNOWN_PLUGINS]
+    unknown = [s for s in solvers if s not in available_solvers() and s not in known_plugins()]
     if unknown or not solvers:
         what = f"unknown solver(s) {', '.join(map(repr, unknown))}" if unknown else "no solver given"
         _err(f"--solvers: {what}; available here: {', '.join(available_solvers())}")

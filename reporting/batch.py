@@ -40,10 +40,11 @@ VERBOSE_OPTIONS = {
 def _verbose(settings):
     from dataclasses import replace
 
-    from optigrip.formulations.backend import _merge
+    from optigrip.formulations import plugins
+    from optigrip.formulations.plugins import merge_options
 
-    extra = VERBOSE_OPTIONS.get(settings.solver, {"print_time": True} if settings.solver != "slsqp" else {})
-    return replace(settings, options=_merge(extra, settings.options))
+    extra = VERBOSE_OPTIONS.get(settings.solver, {"print_time": True} if plugins.plugin(settings.solver).casadi else {})
+    return replace(settings, options=merge_options(extra, settings.options))
 
 
 @contextmanager

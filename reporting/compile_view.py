@@ -96,13 +96,14 @@ def emit(nlps: Sequence[tuple[SymbolicNLP, Instance]], kind: str, out: str | Pat
          ) -> list[Path]:
     """Save each structure: ``casadi`` = the nlpsol and the NLP functions via ``Function.save``;
     ``c`` = generated C source (and header) of the NLP functions via ``CodeGenerator``."""
-    from optigrip.formulations.backend import _function_name, build_solver
+    from optigrip.formulations.backend import build_solver
+    from optigrip.formulations.plugins import function_name
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     written = []
     for i, (nlp, _) in enumerate(nlps):
-        name = _function_name(nlp.key, "").rstrip("_") or f"nlp_{i}"
+        name = function_name(nlp.key, "").rstrip("_") or f"nlp_{i}"
         funcs = derivative_functions(nlp, name)
         if kind == "casadi":
             if solver != "slsqp":

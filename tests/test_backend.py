@@ -67,20 +67,31 @@ def test_unknown_solver_is_an_input_error():
 
 
 def test_status_vocabulary():
+    """Only convergence is optimal; a relaxed stop, a local infeasibility and a limit are told apart."""
     assert map_status("ipopt", {"return_status": "Solve_Succeeded", "success": True}) == "optimal"
-    assert map_status("ipopt", {"return_status": "Solved_To_Acceptable_Level"}) == "optimal"
-    assert map_status("ipopt", {"return_status": "Infeasible_Problem_Detected"}) == "infeasible"
-    assert map_status("ipopt", {"return_status": "Maximum_Iterations_Exceeded"}) == "failed"
+    assert map_status("ipopt", {"return_status": "Solved_To_Acceptable_Level", "success": True}) == "acceptable"
+    assert map_status("ipopt", {"return_status": "Infeasible_Problem_Detected"}) == "locally_infeasible"
+    assert map_status("ipopt", {"return_status": "Maximum_Iterations_Exceeded"}) == "iteration_limit"
     assert map_status("sqpmethod", {"return_status": "Search_Direction_Becomes_Too_Small"}) == "failed"
+    assert map_status("slsqp", {"return_status": "Solve_Succeeded", "success": True}) == "optimal"
 
 
-def test_infeasible_nlp_reports_infeasible():
+def test_attempts_run_in_order_until_one_is_optimal():
+    from optigrip.formulations.plugins import Attempt, attempts
+
+    declared = attempts("sqpmethod", {"max_iter": 3}, {"sqpmethod": {"max_iter": 200, "tol": 1}},
+                        (Attempt("ipopt", {"ipopt": {"tol": 1e-12}}), Attempt("sqpmethod")))
+    assert [a.solver for a in declared] == ["sqpmethod", "ipopt"]
+    assert declared[0].options == {"max_iter": 3, "tol": 1}  # the user's options over the structure's
+
+
+def test_infeasible_nlp_reports_local_infeasibility():
     x, p = ca.SX.sym("x"), ca.SX.sym("p")
     nlp = lift("test/infeasible", x, p, [Ratio(x, ca.SX(1))], sense="max", x_names=("x",), p_names=("p",),
                extra_g=[x * x], extra_lbg=[2.0], extra_ubg=[3.0])
     sol = backend.solve(nlp, Instance(np.array([0.0]), np.array([0.5, 0.0]), np.array([0, -5.0]),
                                       np.array([1, 5.0])))
-    assert sol.status == "infeasible"
+    assert sol.status == "locally_infeasible" and not sol.ok  # an NLP solver proves nothing
 
 
 def test_signed_dets_affine_matches_numpy_determinants():

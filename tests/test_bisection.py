@@ -29,3 +29,16 @@ def test_nothing_attained_is_reported_empty():
 def test_bad_sense():
     with pytest.raises(ValueError):
         bisect(lambda t: Probe(True), 0.0, 1.0, sense="up")
+
+
+def test_a_solver_that_gives_up_keeps_the_proven_bracket():
+    opt, calls = 0.3, []
+
+    def probe(t):
+        calls.append(t)
+        if len(calls) == 3:
+            return Probe(False, stop=True)
+        return Probe(t <= opt, witness=t)
+
+    b = bisect(probe, 0.0, 1.0, sense="max", rtol=1e-12)
+    assert b.status == "stalled" and b.steps == 3 and b.lower <= opt <= b.upper

@@ -100,14 +100,21 @@ def test_every_finger_labelled_with_its_force(rendered, name):
     if ax is None or result.status != "optimal":
         assert result.status != "optimal" or problem.polygon is None
         return
-    found = {}
+    found, bare = {}, set()
     for text, _ in _labels(ax, renderer):
         m = FINGER.match(text)
         if m:
             found[int(m.group(1))] = float(m.group(2))
-    drawn = [k + 1 for k, f in enumerate(result.fingers) if f.point is not None]
+        elif text.strip().isdigit():
+            bare.add(int(text))
+    drawn = [k + 1 for k, f in enumerate(result.fingers) if f.point is not None and f.force is not None]
+    # a quality without finger forces (friction grasps: ε of the cones) labels each finger by number only
+    unforced = [k + 1 for k, f in enumerate(result.fingers) if f.point is not None and f.force is None]
     assert sorted(found) == drawn, f"{name}: finger labels {sorted(found)}, fingers {drawn}"
-    scale = max(f.force for f in result.fingers)
+    assert sorted(bare & set(unforced)) == unforced, f"{name}: unlabelled fingers among {unforced}"
+    if not drawn:
+        return
+    scale = max(f.force for f in result.fingers if f.force is not None)
     for k in drawn:
         assert found[k] == pytest.approx(result.fingers[k - 1].force, abs=1e-3 * scale)
 

@@ -10,9 +10,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import cvxpy as cp
 import numpy as np
+from optigrip.formulations.bisection import Probe, bisect
 from optigrip.formulations.force_closure.verify import epsilon_qhull
+from optigrip.formulations.lazy import cvxpy as cp
 
 
 @dataclass(frozen=True)
@@ -100,15 +101,13 @@ def certify(lines, torque_weight: float = 1.0, tol: float = 1e-8, t_max: float =
         steps += 1
         if wit is None:
             continue  # no closure with this orientation
-        a, b = 0.0, t_max
-        while b - a > tol:
-            mid = 0.5 * (a + b)
-            x = feasible(mid)
-            steps += 1
-            if x is None:
-                b = mid
-            else:
-                a, wit = mid, x
+        def probe(value: float) -> Probe:
+            x = feasible(value)
+            return Probe(x is not None, witness=x)
+
+        br = bisect(probe, 0.0, t_max, sense="max", atol=tol, rtol=0.0)
+        a, b, steps = br.lower, br.upper, steps + br.steps
+        wit = wit if br.witness is None else br.witness
         if best.lower is None or kappa * a > best.lower:
             eps = epsilon_qhull(_wrenches(dirs, tau0, tau1, lam, wit))
             best = Certificate(kappa * a, kappa * b, s, wit, eps, 0)

@@ -210,7 +210,7 @@ def search_bounded(poly, center, margin: float, torque_weight: float, solver: st
         fingers = [_fingers(er, row, ranked[row]) for row in q]
         insts = [replace(inst, x0=np.r_[inst.x0[:4], t]) for inst, t in
                  ((grip.instance(f, int(s), a), t) for f, s, a, t in zip(fingers, sg, at0, t0))]
-        sols = (backend.solve_stacked(nlp, insts, backend.STACK_K, options) if solver == "ipopt"
+        sols = (backend.solve_stacked(nlp, insts, backend.STACK_K, options) if backend.stacks(solver)
                 else [nlp_solve(nlp, i, solver, options) for i in insts])
         nlps += len(sols)
         xs = np.clip(np.array([sol.x[:4] for sol in sols]), er.lo[q], er.hi[q])

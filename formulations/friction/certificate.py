@@ -8,10 +8,10 @@ feasibility problems (cvxpy + Clarabel) brackets the global maximum of ε for th
 """
 from __future__ import annotations
 
-import cvxpy as cp
 import numpy as np
 from optigrip.formulations.force_closure.certificate import affine_faces
 from optigrip.formulations.friction.geometry import Grip
+from optigrip.formulations.lazy import cvxpy as cp
 
 
 def certify_pair(grip: Grip, max_width: float | None = None, tol: float = 1e-9,

@@ -6,12 +6,13 @@ trusted, so a grip's numbers (forces, shares, sides) never come from the NLP's o
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 from optigrip.formulations import backend
 from optigrip.formulations.prehension import analytic, nlp
 from optigrip.formulations.prehension.geometry import Feature, kinds
+from optigrip.formulations.prehension.options import nlp_attempts
 
 
 @dataclass(frozen=True, eq=False)
@@ -127,13 +128,7 @@ def structure(cand: Candidate, objective: str):
 def solve_nlp(cand: Candidate, objective: str, inst: backend.Instance, solver: str, options) -> Grip | None:
     """Solve one instance; the answer re-evaluated independently (None if not admissible)."""
     nlp = structure(cand, objective)
-    sol = backend.solve(nlp, inst, solver, options)
-    if solver == "sqpmethod" and not sol.ok:  # the fast path stalled: Ipopt from the same start
-        from optigrip.formulations.prehension.search import nlp_options
-
-        again = backend.solve(nlp, inst, "ipopt", nlp_options("ipopt", {}))
-        sol = replace(again, raw_status=f"{sol.raw_status} -> ipopt: {again.raw_status}",
-                      iterations=sol.iterations + again.iterations, seconds=sol.seconds + again.seconds)
+    sol = backend.solve_attempts(nlp, inst, nlp_attempts(solver, options))
     if not np.all(np.isfinite(sol.x)):
         return None
     if cand.kind == "pair":

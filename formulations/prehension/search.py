@@ -27,33 +27,13 @@ from optigrip.formulations.prehension.grips import (
     solve_nlp,
     triple_instance,
 )
+from optigrip.formulations.prehension.options import IPOPT_DEFAULTS, SQP_DEFAULTS, nlp_options  # noqa: F401
 from optigrip.formulations.progress import MIN_TOTAL
 from optigrip.models.result import Check, SearchStats
 
 #: Relative tolerance for "same objective value" (ties) and for NLP/check agreement.
 TIE_TOL = 1e-7
 AGREE_TOL = 1e-5
-
-#: Ipopt settings for these small, often ill-conditioned NLPs: start near the given point (small
-#: barrier), and tight constraint tolerances because contact-triangle areas can be tiny.
-IPOPT_DEFAULTS = {"ipopt": {"tol": 1e-12, "constr_viol_tol": 1e-14, "mu_init": 1e-6, "bound_push": 1e-8,
-                            "bound_frac": 1e-8}}
-
-
-#: CasADi's SQP with an L-BFGS Hessian: about 8x faster than Ipopt on these 3-variable NLPs; when it
-#: does not report success, :func:`grips.solve_nlp` re-solves the instance with Ipopt.
-SQP_DEFAULTS = {"hessian_approximation": "limited-memory", "max_iter": 200, "min_step_size": 1e-16}
-
-
-def nlp_options(solver: str, options: Mapping) -> dict:
-    """The plugin options used for prehension NLPs: these defaults under the user's options."""
-    if solver == "sqpmethod":
-        return {**SQP_DEFAULTS, **dict(options)}
-    if solver != "ipopt":
-        return dict(options)
-    user = dict(options)
-    return {**IPOPT_DEFAULTS, **user, "ipopt": {**IPOPT_DEFAULTS["ipopt"], **user.get("ipopt", {})}}
-
 
 @dataclass(frozen=True)
 class Ctx:

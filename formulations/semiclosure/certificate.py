@@ -15,8 +15,9 @@ from dataclasses import dataclass
 from functools import cache
 from itertools import combinations
 
-import cvxpy as cp
 import numpy as np
+from optigrip.formulations.bisection import Probe, bisect
+from optigrip.formulations.lazy import cvxpy as cp
 
 PAIRS = tuple(combinations(range(4), 2))
 
@@ -153,28 +154,22 @@ def certify(directions, torque_lo, torque_hi, orientation: int, objective: str =
     ``orientation`` (torques in any consistent unit; ``F`` is scale-free)."""
     prog, scale = _load(directions, torque_lo, torque_hi, orientation, objective)
     # valid lower bounds: total >= |sum x d| = 1; max x >= total / 4
-    lower, upper, best = (1.0 if objective == "total" else 0.25), np.inf, None
-    trial, steps = 2.0 * lower, 0
-    while steps < max_steps:
-        if np.isfinite(upper) and upper - lower <= rtol * upper:
-            return Certificate(lower, upper, best, steps, "converged")
+    first = 1.0 if objective == "total" else 0.25
+
+    def probe(trial: float) -> Probe:
         prog.t.value = trial
         prog.problem.solve(solver=cp.CLARABEL)
-        steps += 1
         if prog.problem.status not in ("optimal", "optimal_inaccurate"):
-            return Certificate(lower, upper, best, steps, "infeasible" if best is None else "stalled")
+            return Probe(False, stop=True)
         r = float(prog.r.value)
         tau = np.asarray(prog.tau.value, dtype=float)
         kappa = float(prog.kappa.value)
         value = game_value(directions, tau, orientation, objective) if kappa > 0 else np.inf
-        if value < upper:
-            upper, best = value, tau / kappa * scale
-        if r < -1e-9 * trial:
-            lower = max(lower, trial)
-        elif not value < trial * (1 + 1e-9):
-            lower = max(lower, trial)  # r ~ 0 within the solver's tolerance: t is the optimum there
-        if not np.isfinite(upper):
-            trial = 2.0 * trial
-        else:
-            trial = 0.5 * (lower + upper)
-    return Certificate(lower, upper, best, steps, "stalled")
+        # refuted when the slack is negative, or when r ~ 0 within the solver's tolerance but the witness
+        # does not beat t (then t is the optimum there)
+        attained = r >= -1e-9 * trial and value < trial * (1 + 1e-9)
+        return Probe(attained, value if np.isfinite(value) else None, tau / kappa * scale if kappa > 0 else None)
+
+    br = bisect(probe, first, np.inf, sense="min", rtol=rtol, max_steps=max_steps)
+    status = {"converged": "converged", "empty": "infeasible"}.get(br.status, "stalled")
+    return Certificate(br.lower, br.upper, br.witness, br.steps, status)

@@ -20,13 +20,13 @@ import time
 from dataclasses import dataclass, field
 from itertools import chain, combinations
 
-import cvxpy as cp
 import numpy as np
+from optigrip.formulations.lazy import cvxpy as cp
+from optigrip.formulations.progress import track
 from optigrip.formulations.semiclosure import bounds, certificate
 from optigrip.formulations.semiclosure.search import Outcome, quadruple, solve_quadruple
 from optigrip.models.closure import signed_dets_affine
 from optigrip.models.polygon import Polygon
-from optigrip.formulations.progress import track
 
 #: A quadruple whose lower bound is within this relative distance of the incumbent cannot improve it
 #: by more than this: it is pruned (far below the 1e-5 agreement demanded of the answer).

@@ -150,7 +150,7 @@ def test_fourth_finger_out_of_range_is_infeasible():
                            free={"angle": 4.1123, "torque_range": [-1.5, 0.5]})
     res = solve_problem(problem, Settings())
     assert res.status == "infeasible" and res.objective.value is None and res.check.agrees and res.ok
-    assert res.check.details["R_fc"][1] == pytest.approx(-1.7568, abs=1e-4)
+    assert res.check.details["R_fc"]["upper"] == pytest.approx(-1.7568, abs=1e-4)
 
 
 def test_one_structure_for_every_instance():

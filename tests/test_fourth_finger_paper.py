@@ -40,7 +40,7 @@ def test_paper_table(paper, solver):
     chk = d["check"]
     assert res.ok and d["status"] == "optimal" and chk["agrees"] and d["expect"]["met"]
     assert chk["case"] == paper["case"]
-    assert all(_digits4(x, p) for x, p in zip(chk["R_fc"], paper["R_fc"]))
+    assert all(_digits4(x, p) for x, p in zip((chk["R_fc"]["lower"], chk["R_fc"]["upper"]), paper["R_fc"]))
     assert _digits4(chk["Q_f"], paper["Q_f"]) and chk["Q_f_side"] == paper["Q_f_side"]
     assert chk["C"] == paper["C_name"] and _digits4(chk[paper["C_name"]], paper["C"])
     for q in (d["objective"]["value"], chk["value"], chk["qhull"]):
@@ -48,7 +48,7 @@ def test_paper_table(paper, solver):
     # the NLP's and Proposition 3's fourth torque
     assert abs(d["fingers"][3]["torque"] - chk["tau_opt"]) < 1e-5
     if paper is CASE1:
-        assert _digits4(chk["tau_opt"], paper["tau4"]) and chk["tau_opt_unclipped"] == "-inf"
+        assert _digits4(chk["tau_opt"], paper["tau4"]) and chk["tau_opt_unclipped"] is None and chk["R_fc"]["lower"] is None  # at the unbounded end
     else:  # see test_case3_tau_within_input_rounding
         assert abs(chk["tau_opt"] - paper["tau4"]) < 1.5e-4
 
@@ -92,8 +92,9 @@ def test_raw_form_result_shape():
         assert f["edge"] is None and f["at"] is None and f["point"] is None and f["direction"] is None
         assert f["angle"] == w.angle
     assert [f["torque"] for f in d["fingers"][:3]] == [-0.2, 0.5, 1.0]
-    assert d["free_finger"] == 3 and d["torque_range"] == pytest.approx([-2.4630, -0.1609])
-    assert d["R_fc"][0] is None and d["R_fc"][1] == pytest.approx(-1.7568, abs=1e-4)
+    assert d["free_finger"] == 3
+    assert [d["torque_range"]["lower"], d["torque_range"]["upper"]] == pytest.approx([-2.4630, -0.1609])
+    assert d["R_fc"]["lower"] is None and d["R_fc"]["upper"] == pytest.approx(-1.7568, abs=1e-4)  # (−∞, −1.7568]
     assert d["tau_opt"] == pytest.approx(-2.4630)
     W = np.array(d["wrenches"])
     assert W.shape == (4, 3) and np.allclose(W[:, 2], [f["torque"] for f in d["fingers"]])

@@ -53,7 +53,7 @@ def _assert_consistent(res, where):
     W = np.array(d["wrenches"])
     assert abs(epsilon_qhull(W) - eps) <= 1e-5 * (1 + eps), where
     tau4 = d["fingers"][d["free_finger"]]["torque"]
-    lo, hi = d["torque_range"]
+    lo, hi = d["torque_range"]["lower"], d["torque_range"]["upper"]
     assert lo - 1e-7 <= tau4 <= hi + 1e-7, where
     # the torque is unique unless the fixed face D_123 is the binding one (a plateau of ε)
     if chk["D_fixed_face"] > eps + 1e-4 and chk["case"] is not None:

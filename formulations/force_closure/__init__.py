@@ -21,7 +21,7 @@ from optigrip.formulations.force_closure.nlp import epsilon_nlp
 from optigrip.formulations.force_closure.proposition3 import enumerate_case
 from optigrip.formulations.force_closure.verify import agree, epsilon_qhull
 from optigrip.models.closure import directions_can_close, multisets
-from optigrip.models.result import Check, Finger, Objective, Result, SearchStats, SolverInfo, objective_for
+from optigrip.models.result import interval, Check, Finger, Objective, Result, SearchStats, SolverInfo, objective_for
 from optigrip.models.spec import Problem
 
 TOL = 1e-5
@@ -55,8 +55,8 @@ def cross_check(fingers: grip.Fingers, a: search.Assignment) -> tuple[Check, dic
         ref = e.Q if e.feasible and e.Q > 0.0 else None
         details.update(e.details())
         details["candidates"] = [{"equation": q, "tau": t, "Q": v, "accepted": ok} for q, t, v, ok in e.candidates]
-        extra = {"free_finger": free[0], "torque_range": list(e.R_4),
-                 "R_fc": None if e.R_fc is None else [None if not np.isfinite(x) else x for x in e.R_fc],
+        extra = {"free_finger": free[0], "torque_range": interval(*e.R_4),
+                 "R_fc": None if e.R_fc is None else interval(*e.R_fc),
                  "tau_opt": e.tau_opt}
         method = "proposition3+qhull"
     elif len(free) >= 2:

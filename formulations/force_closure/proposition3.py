@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from optigrip.models.result import interval
 import numpy as np
 
 INF = math.inf
@@ -44,14 +45,16 @@ class Enumeration:
 
     def details(self) -> dict:
         """The ``check`` block's details (SPEC §3.1: case, R_fc, Q_f, C)."""
-        return {"case": self.case, "R_fc": None if self.R_fc is None else list(self.R_fc), "Q_f": self.Q_f,
+        return {"case": self.case, "R_fc": None if self.R_fc is None else interval(*self.R_fc), "Q_f": self.Q_f,
                 "Q_f_side": self.Q_f_side, self.C_name: self.C, "C": self.C_name, "tau_opt": self.tau_opt,
                 "tau_opt_unclipped": _inf_str(self.tau_opt_free), "D_fixed_face": self.D_fixed,
-                "R_4": list(self.R_4)}
+                "R_4": interval(*self.R_4)}
 
 
 def _inf_str(x):
-    return x if x is None or math.isfinite(x) else ("+inf" if x > 0 else "-inf")
+    """A scalar for JSON: an infinite one (an optimum at an unbounded end of R_fc) is null; its side is
+    the null side of ``R_fc``."""
+    return x if x is None or math.isfinite(x) else None
 
 
 def _face_k(a1, z1, a2, z2, a3):

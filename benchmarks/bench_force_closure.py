@@ -20,6 +20,7 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 import numpy as np  # noqa: E402
+
 from optigrip.formulations import Settings, solve_problem  # noqa: E402
 from optigrip.formulations.backend import available_solvers, build_solver, compiled, run  # noqa: E402
 from optigrip.formulations.force_closure import grip, search  # noqa: E402

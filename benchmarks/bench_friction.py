@@ -19,6 +19,7 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 import numpy as np  # noqa: E402
+
 from optigrip.formulations import solve_problem  # noqa: E402
 from optigrip.formulations.friction import bnb  # noqa: E402
 from optigrip.formulations.friction.geometry import epsilon_batch  # noqa: E402

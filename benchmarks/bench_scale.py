@@ -32,6 +32,7 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 import numpy as np  # noqa: E402
+
 from optigrip.formulations import Settings, solve_problem  # noqa: E402
 from optigrip.models.spec import parse_problem  # noqa: E402
 

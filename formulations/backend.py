@@ -12,6 +12,7 @@ from typing import Any
 
 import casadi as ca
 import numpy as np
+
 from optigrip.formulations import plugins
 from optigrip.formulations.epigraph import SymbolicNLP
 from optigrip.formulations.plugins import merge_options

@@ -11,8 +11,9 @@ from typing import Any
 
 import casadi as ca
 import numpy as np
-from optigrip.formulations.epigraph import SymbolicNLP
 from scipy.optimize import Bounds, minimize
+
+from optigrip.formulations.epigraph import SymbolicNLP
 
 
 class SlsqpFunction:

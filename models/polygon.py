@@ -6,9 +6,10 @@ from functools import cached_property
 
 import numpy as np
 import shapely
-from optigrip.models.errors import InputError
 from shapely.geometry import LinearRing
 from shapely.geometry import Polygon as ShapelyPolygon
+
+from optigrip.models.errors import InputError
 
 #: Relative tolerance for parallelism and collinearity tests.
 ANGLE_TOL = 1e-9

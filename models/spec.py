@@ -11,11 +11,12 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Union, get_args
 
 import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError
+
 from optigrip.models import registry
 from optigrip.models.errors import InputError
 from optigrip.models.polygon import Polygon
 from optigrip.models.yamlio import load_yaml_file
-from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError
 
 Num = Annotated[float, Strict(), Field(allow_inf_nan=False)]
 Int = Annotated[int, Strict()]

@@ -13,6 +13,7 @@ import re
 from pathlib import Path
 
 import yaml
+
 from optigrip.models.errors import InputError
 
 #: Largest problem file read, in bytes.  A 1000-vertex outline takes about 40 kB.

@@ -136,6 +136,7 @@ def counts_iterations(solver: str) -> bool:
     if solver == "slsqp":
         return True
     import casadi
+
     from optigrip.reporting.quiet import solver_output
 
     try:

@@ -8,10 +8,11 @@ from pathlib import Path
 
 import casadi as ca
 import numpy as np
-from optigrip.formulations.backend import Instance
-from optigrip.formulations.epigraph import SymbolicNLP
 from rich.console import Console
 from rich.table import Table
+
+from optigrip.formulations.backend import Instance
+from optigrip.formulations.epigraph import SymbolicNLP
 
 #: Patterns larger than this are summarised instead of drawn.
 MAX_SPY = 60

@@ -29,9 +29,10 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-from optigrip.reporting.compare import ProblemReport, Row
 from rich.markup import escape
 from rich.table import Table
+
+from optigrip.reporting.compare import ProblemReport, Row
 
 COLUMNS = ("solver", "status", "objective", "gap", "iter", "time [s]", "wall [s]", "success", "note")
 
@@ -160,6 +161,7 @@ def _finite(value):
 def _figures(rep: ProblemReport) -> list[tuple[str, bytes]]:
     """(caption, PNG bytes) for one problem: its grip and the solvers' times."""
     from matplotlib.figure import Figure
+
     from optigrip.models.spec import load_problem
     from optigrip.reporting import plot
 

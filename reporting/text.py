@@ -11,13 +11,14 @@ import unicodedata
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
-from optigrip.models.result import Result
 from rich import box
 from rich.cells import cell_len
 from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 from rich.text import Text
+
+from optigrip.models.result import Result
 
 #: Longest name or path shown in a table cell; longer ones keep their start and end.
 MAX_SHOWN = 60

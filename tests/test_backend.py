@@ -4,12 +4,12 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 import pytest
+
 from optigrip.formulations import backend
 from optigrip.formulations.backend import Instance, map_status
 from optigrip.formulations.epigraph import Ratio, lift
 from optigrip.models.closure import FingerLine, closure_lp, multisets, signed_dets_affine
 from optigrip.models.errors import InputError
-
 from tests.conftest import solver_params
 
 

@@ -59,11 +59,15 @@ def test_chatty_plugin_stays_off_json_stdout():
     assert len(data) == 1 and data[0]["solver"]["name"] == "feasiblesqpmethod"
 
 
-def test_directory_and_workers_match_serial():
-    """The whole bundled directory (every kind), serially and over two worker processes."""
-    files = sorted(p.name for p in PROBLEMS_DIR.glob("*.yaml"))
-    serial = run("solve", PROBLEMS_DIR, "--json")
-    parallel = run("solve", PROBLEMS_DIR, "--json", "--workers", "2")
+def test_directory_and_workers_match_serial(tmp_path):
+    """A directory with one quick problem of each kind, serially and over two worker processes (the whole
+    bundled directory is solved by the `check` smoke test in test_bundled.py)."""
+    for name in ("fourth-finger-case1.yaml", "fourth-finger-case3.yaml", "prehension-trapezoid.yaml",
+                 "semiclosure-equilateral.yaml", "force-closure-l-plate.yaml"):
+        (tmp_path / name).write_text((PROBLEMS_DIR / name).read_text())
+    files = sorted(p.name for p in tmp_path.glob("*.yaml"))
+    serial = run("solve", tmp_path, "--json")
+    parallel = run("solve", tmp_path, "--json", "--workers", "2")
     assert serial.returncode == parallel.returncode == 0, parallel.stderr
     a, b = json.loads(serial.stdout), json.loads(parallel.stdout)
     assert [Path(x["file"]).name for x in a] == files
@@ -328,8 +332,9 @@ def _synthetic_results():
 
 
 def test_text_tables_fit_80_columns_round_and_say_yes_no():
-    from optigrip.reporting.text import check_table, finger_table, ranking_table, summary_table
     from rich.cells import cell_len
+
+    from optigrip.reporting.text import check_table, finger_table, ranking_table, summary_table
 
     results = _synthetic_results()
     errors = [("/some/where/broken-file-with-a-long-name.yaml", "key 'problem': must be one name")]
@@ -354,8 +359,9 @@ def test_text_tables_fit_80_columns_round_and_say_yes_no():
 def test_detail_block_rounds_check_details():
     import io
 
-    from optigrip.reporting.text import print_detail
     from rich.console import Console
+
+    from optigrip.reporting.text import print_detail
 
     c = Console(width=80, file=io.StringIO(), color_system=None)
     for r in _synthetic_results():

@@ -13,9 +13,9 @@ import sys
 import casadi as ca
 import numpy as np
 import pytest
+
 from optigrip.formulations.force_closure import nlps
 from optigrip.models.spec import load_problem
-
 from tests.conftest import PROBLEMS_DIR, ROOT
 
 CASE3 = PROBLEMS_DIR / "fourth-finger-case3.yaml"
@@ -82,9 +82,8 @@ def test_emit_needs_out():
 @pytest.mark.parametrize("name", ["prehension-l-plate.yaml", "semiclosure-obtuse.yaml", "fourth-finger-case1.yaml"])
 def test_every_kind_shows_its_structures(name, capsys):
 
-    from optigrip.formulations import family_module
-
     from optigrip import cli as solve
+    from optigrip.formulations import family_module
 
     problem = load_problem(PROBLEMS_DIR / name)
     structures = family_module(problem.kind).nlps(problem)

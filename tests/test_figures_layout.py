@@ -18,27 +18,36 @@ from matplotlib.axes import Axes
 from matplotlib.patches import FancyArrowPatch
 from matplotlib.path import Path
 from matplotlib.text import Annotation, Text
+from scipy.spatial import ConvexHull
+
 from optigrip.formulations import Settings, solve_problem
 from optigrip.models.spec import load_problem
 from optigrip.reporting import plot
-from scipy.spatial import ConvexHull
-
 from tests.conftest import PROBLEMS_DIR
 
-FILES = sorted(p.name for p in PROBLEMS_DIR.glob("*.yaml"))
+ALL_FILES = sorted(p.name for p in PROBLEMS_DIR.glob("*.yaml"))
+#: One bundled problem of each figure type in the default run; every other one in the slow tier.
+QUICK = {"prehension-l-plate.yaml", "prehension-trapezoid.yaml", "semiclosure-octagon.yaml",
+         "semiclosure-square-infeasible.yaml", "force-closure-l-plate.yaml", "fourth-finger-hexagon.yaml",
+         "friction-l-bracket-jaw.yaml"}
+FILES = [pytest.param(n, marks=() if n in QUICK else pytest.mark.slow) for n in ALL_FILES]
 FINGER = re.compile(r"^(\d+): (\S+)")
 
 
 @pytest.fixture(scope="session")
 def rendered():
-    """name -> (problem, result, figure, renderer), every bundled problem solved and drawn once."""
-    out = {}
-    for name in FILES:
-        problem = load_problem(PROBLEMS_DIR / name)
-        result = solve_problem(problem, Settings(progress=False))
-        fig = plot.figure_for(problem, result)  # drawn once inside, layout then frozen: extents are final
-        out[name] = (problem, result, fig, fig.canvas.get_renderer())
-    return out
+    """name -> (problem, result, figure, renderer): each bundled problem solved and drawn once, when a test
+    first asks for it."""
+
+    class Rendered(dict):
+        def __missing__(self, name):
+            problem = load_problem(PROBLEMS_DIR / name)
+            result = solve_problem(problem, Settings(progress=False))
+            fig = plot.figure_for(problem, result)  # drawn once inside, layout then frozen: extents are final
+            self[name] = (problem, result, fig, fig.canvas.get_renderer())
+            return self[name]
+
+    return Rendered()
 
 
 def _grip_axes(fig):

@@ -5,11 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from optigrip.formulations.force_closure import bounds as B
 from optigrip.formulations.force_closure.verify import epsilon_qhull
 from optigrip.models.closure import directions_can_close, multisets
 from optigrip.models.polygon import Polygon
-
 from tests.conftest import random_convex_polygon, regular_polygon
 
 
@@ -114,8 +114,9 @@ def test_sorted_by_edge_keeps_epsilon_signed():
 def test_sign_test_lp_matches_scipy_linprog():
     """The sign-test LP called through HiGHS directly gives linprog's optimal margin (an independent
     route: scipy's own HiGHS wrapper), and the witness satisfies the constraints."""
-    from optigrip.models.closure import _margin_lp
     from scipy.optimize import linprog
+
+    from optigrip.models.closure import _margin_lp
 
     rng = np.random.default_rng(11)
     for _ in range(25):

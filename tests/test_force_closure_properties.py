@@ -2,13 +2,14 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
 from optigrip.formulations import Settings, solve_problem
 from optigrip.formulations.force_closure import grip, search
 from optigrip.models.closure import multisets
 from optigrip.models.polygon import Polygon
-
 from tests.conftest import make_problem, random_convex_polygon
 
 SETTINGS = Settings(progress=False)
@@ -38,6 +39,7 @@ def _eps(verts, fingers, lam):
     return res.objective.value
 
 
+@pytest.mark.slow
 @settings(max_examples=25, deadline=None)
 @given(seed=st.integers(0, 10_000), angle=st.floats(-np.pi, np.pi), shift=st.tuples(st.floats(-50, 50),
                                                                                       st.floats(-50, 50)))

@@ -7,13 +7,13 @@ from itertools import product
 
 import numpy as np
 import pytest
+
 from optigrip.formulations import Settings, solve_problem
 from optigrip.formulations.backend import CACHE
 from optigrip.formulations.force_closure import cross_check, grip, nlps, search
 from optigrip.formulations.force_closure.certificate import certify
 from optigrip.models.closure import multisets
 from optigrip.models.polygon import Polygon
-
 from tests.conftest import (
     HEXAGON,
     L_PLATE,
@@ -74,6 +74,7 @@ def test_certificate_vs_nlp_four_free(seed):
     assert check.agrees and check.method == "bisection-certificate+qhull"
 
 
+@pytest.mark.slow
 def test_search_matches_brute_force():
     """A quadrilateral: every multiset sampled densely; the search's best is the grid's best (to the
     grid's resolution) and nothing on the grid beats it."""

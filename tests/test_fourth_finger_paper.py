@@ -6,10 +6,10 @@ import math
 
 import numpy as np
 import pytest
+
 from optigrip.formulations import Settings, solve_problem
 from optigrip.formulations.force_closure.proposition3 import enumerate_case
 from optigrip.models.spec import load_problem
-
 from tests.conftest import PROBLEMS_DIR, solver_params
 
 # Paper 001, Section IV tables and "Procedure" lines.
@@ -48,7 +48,8 @@ def test_paper_table(paper, solver):
     # the NLP's and Proposition 3's fourth torque
     assert abs(d["fingers"][3]["torque"] - chk["tau_opt"]) < 1e-5
     if paper is CASE1:
-        assert _digits4(chk["tau_opt"], paper["tau4"]) and chk["tau_opt_unclipped"] is None and chk["R_fc"]["lower"] is None  # at the unbounded end
+        assert _digits4(chk["tau_opt"], paper["tau4"])
+        assert chk["tau_opt_unclipped"] is None and chk["R_fc"]["lower"] is None  # at the unbounded end
     else:  # see test_case3_tau_within_input_rounding
         assert abs(chk["tau_opt"] - paper["tau4"]) < 1.5e-4
 

@@ -11,11 +11,11 @@ import sys
 
 import numpy as np
 import pytest
+from scipy.spatial import ConvexHull
+
 from optigrip.formulations import solve_problem
 from optigrip.formulations.backend import CACHE
 from optigrip.models.errors import InputError
-from scipy.spatial import ConvexHull
-
 from tests.conftest import HEXAGON, PROBLEMS_DIR, ROOT, make_problem
 
 SQUARE = [[-1, -1], [1, -1], [1, 1], [-1, 1]]

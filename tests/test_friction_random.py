@@ -14,11 +14,11 @@ from itertools import combinations
 
 import numpy as np
 import pytest
-from optigrip.formulations import solve_problem
-from optigrip.formulations.friction.geometry import epsilon_batch
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull
 
+from optigrip.formulations import solve_problem
+from optigrip.formulations.friction.geometry import epsilon_batch
 from tests.conftest import make_problem
 
 

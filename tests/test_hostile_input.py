@@ -10,12 +10,12 @@ import json
 from pathlib import Path
 
 import pytest
+
+from optigrip import cli
 from optigrip.formulations.semiclosure.family import SEARCH_LIMIT as SEMICLOSURE_SEARCH_LIMIT
 from optigrip.models import spec, yamlio
 from optigrip.models.errors import InputError
 from optigrip.models.yamlio import load_yaml_text
-
-from optigrip import cli
 from tests.conftest import PROBLEMS_DIR
 
 CASE1 = PROBLEMS_DIR / "fourth-finger-case1.yaml"

@@ -14,11 +14,11 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+
 from optigrip.formulations import Settings, solve_problem
 from optigrip.formulations.force_closure import grip, search
 from optigrip.models.closure import multisets
 from optigrip.models.polygon import Polygon
-
 from tests.conftest import make_problem, random_convex_polygon
 
 SETTINGS = Settings(progress=False)

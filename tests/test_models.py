@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from optigrip.models.polygon import Polygon
-from optigrip.models.wrench import edge_contact, in_normal_cone, torque, unit_wrench
 from shapely.geometry import Polygon as ShapelyPolygon
 
+from optigrip.models.polygon import Polygon
+from optigrip.models.wrench import edge_contact, in_normal_cone, torque, unit_wrench
 from tests.conftest import L_PLATE, random_convex_polygon
 
 

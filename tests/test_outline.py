@@ -7,11 +7,11 @@ import math
 
 import numpy as np
 import pytest
-from optigrip.models.errors import InputError
-from optigrip.models.spec import parse_problem
 from shapely.geometry import LineString, Point
 from shapely.geometry import Polygon as ShapelyPolygon
 
+from optigrip.models.errors import InputError
+from optigrip.models.spec import parse_problem
 from tests.conftest import PROBLEMS_DIR
 
 SQUARE = [[0, 0], [4, 0], [4, 4], [0, 4]]

@@ -16,15 +16,15 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import yaml
+from rich.console import Console
+from shapely.geometry import Polygon as ShapelyPolygon
+
 from optigrip.formulations import Settings, solve_problem
 from optigrip.formulations.flags import refuse_absurd
 from optigrip.formulations.force_closure import search
 from optigrip.models.errors import InputError
 from optigrip.models.polygon import Polygon
 from optigrip.reporting.text import print_detail
-from rich.console import Console
-from shapely.geometry import Polygon as ShapelyPolygon
-
 from tests.conftest import ROOT, make_problem
 from tests.test_tolerances import plane_epsilon
 

@@ -10,11 +10,11 @@ import sys
 
 import numpy as np
 import pytest
+from scipy.spatial import ConvexHull
+
 from optigrip.formulations import Settings, solve_problem
 from optigrip.models.spec import load_problem
 from optigrip.reporting import plot
-from scipy.spatial import ConvexHull
-
 from tests.conftest import PROBLEMS_DIR, ROOT
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"

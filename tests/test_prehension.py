@@ -7,13 +7,13 @@ import sys
 
 import numpy as np
 import pytest
+
 from optigrip.formulations import Settings, backend, solve_problem
 from optigrip.formulations.prehension import analytic, sampling
 from optigrip.formulations.prehension.geometry import all_features, frame_for
 from optigrip.formulations.prehension.grips import Candidate
 from optigrip.formulations.prehension.search import Ctx, nlp_options, solve_candidate
 from optigrip.models.errors import InputError
-
 from tests.conftest import L_PLATE, PROBLEMS_DIR, ROOT, make_problem
 
 pytestmark = pytest.mark.filterwarnings("ignore::RuntimeWarning")
@@ -155,7 +155,8 @@ def _brute_pair(one, two, n1=401, n2=201):
     return best
 
 
-@pytest.mark.parametrize("G", [(4.6, 0.5), (0.8, 1.5), (2.5, 0.15), (4.45, 1.0)])  # G inside the hull (input rule)
+@pytest.mark.parametrize("G", [(4.6, 0.5), *(pytest.param(g, marks=pytest.mark.slow)
+                                             for g in [(0.8, 1.5), (2.5, 0.15), (4.45, 1.0)])])  # G inside the hull (input rule)
 def test_antiparallel_boundary_case_against_brute_force_and_nlp(G):
     V = [[0, 0], [5, 0], [4, 2], [1, 2]]
     for contacts in ([{"edge": 2}, {"edge": 0}, {"edge": 0}], [{"edge": 0}, {"edge": 2}, {"edge": 2}]):

@@ -6,13 +6,13 @@ from __future__ import annotations
 from itertools import combinations
 
 import numpy as np
-import optigrip.formulations.prehension as prehension
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
+import optigrip.formulations.prehension as prehension
 from optigrip.formulations import Settings, backend, solve_problem
 from optigrip.formulations.prehension.geometry import all_features, frame_for
-
 from tests.conftest import TRIANGLE, make_problem
 from tests.test_prehension import NOTCH, _brute_pair, _cross2
 
@@ -173,6 +173,7 @@ def test_fixed_contacts_invariance(tr):
         assert b.at == pytest.approx(1 - a.at if rev else a.at, abs=1e-5)
 
 
+@pytest.mark.slow
 @settings(max_examples=25, deadline=None)
 @given(transforms)
 def test_search_invariance(tr):

@@ -4,12 +4,12 @@ from __future__ import annotations
 from typing import Literal
 
 import pytest
+
 from optigrip.formulations import solve_problem
 from optigrip.models import registry
 from optigrip.models.errors import InputError
 from optigrip.models.result import Check, Objective, Result, SolverInfo
 from optigrip.models.spec import BaseProblemSpec, Num, ObjectSpec, parse_problem, require_object
-
 from tests.conftest import TRIANGLE
 
 

@@ -12,10 +12,10 @@ from pathlib import Path
 
 import casadi
 import pytest
-from optigrip.formulations.backend import available_solvers
-from optigrip.reporting.compare import run_cell
 
 import optigrip
+from optigrip.formulations.backend import available_solvers
+from optigrip.reporting.compare import run_cell
 from tests.conftest import PROBLEMS_DIR, ROOT
 
 CASE3 = PROBLEMS_DIR / "fourth-finger-case3.yaml"

@@ -3,12 +3,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from optigrip.formulations import Settings, backend, solve_problem
 from optigrip.formulations.semiclosure import _flat_values, certificate, primal
 from optigrip.formulations.semiclosure.search import quadruple, solve_quadruple
 from optigrip.models.closure import directions_can_close
 from optigrip.models.polygon import Polygon
-
 from tests.conftest import make_problem, random_convex_polygon, regular_polygon
 
 SETTINGS = Settings(top=3, progress=False)
@@ -84,8 +84,9 @@ def _instances(n_total=100, seed=11):
 
 
 @pytest.mark.parametrize("objective", ["total", "max"])
-def test_random_polygons_nlp_certificate_primal(objective):
-    quads = _instances()
+@pytest.mark.parametrize("n_total", [12, pytest.param(100, marks=pytest.mark.slow)])
+def test_random_polygons_nlp_certificate_primal(objective, n_total):
+    quads = _instances(n_total)
     solve_quadruple(quads[0], objective, "ipopt", {})  # compile once
     builds = backend.CACHE.builds
     agree, compared, flats = 0, 0, 0
@@ -112,7 +113,7 @@ def test_random_polygons_nlp_certificate_primal(objective):
         assert out.grip.value >= lower * (1 - 1e-6)
         agree += abs(out.grip.value - upper) <= 1e-5 * upper
     assert backend.CACHE.builds == builds  # one compiled solver for every instance
-    assert compared >= 90
+    assert compared >= 0.9 * n_total
     assert agree == compared, f"the search reached the certified optimum on {agree}/{compared}"
     assert 0 < flats < compared  # both kinds of optimum occur
 

@@ -7,10 +7,10 @@ import sys
 import textwrap
 
 import pytest
-from optigrip.models.errors import InputError
-from optigrip.models.spec import load_problem, parse_problem
 
 from optigrip import cli as solve
+from optigrip.models.errors import InputError
+from optigrip.models.spec import load_problem, parse_problem
 from tests.conftest import L_PLATE, ROOT, TRIANGLE
 
 SQUARE = [[0, 0], [2, 0], [2, 2], [0, 2]]

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from optigrip.formulations import backend
 from optigrip.formulations.backend import CACHE, solve, solve_stacked
 from optigrip.formulations.force_closure import grip, search
 from optigrip.formulations.force_closure.nlp import epsilon_nlp
 from optigrip.models.closure import directions_can_close, multisets
 from optigrip.models.polygon import Polygon
-
 from tests.conftest import random_convex_polygon
 
 

@@ -13,6 +13,7 @@ import time
 from dataclasses import replace
 
 import numpy as np
+
 from optigrip.formulations.backend import Instance
 from optigrip.formulations.epigraph import SymbolicNLP
 from optigrip.formulations.force_closure import grip, search
@@ -21,7 +22,7 @@ from optigrip.formulations.force_closure.nlp import epsilon_nlp
 from optigrip.formulations.force_closure.proposition3 import enumerate_case
 from optigrip.formulations.force_closure.verify import agree, epsilon_qhull
 from optigrip.models.closure import directions_can_close, multisets
-from optigrip.models.result import interval, Check, Finger, Objective, Result, SearchStats, SolverInfo, objective_for
+from optigrip.models.result import Check, Finger, Objective, Result, SearchStats, SolverInfo, interval, objective_for
 from optigrip.models.spec import Problem
 
 TOL = 1e-5

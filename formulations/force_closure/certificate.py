@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
 from optigrip.formulations.bisection import Probe, bisect
 from optigrip.formulations.force_closure.verify import epsilon_qhull
 from optigrip.formulations.lazy import cvxpy as cp

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
+from pydantic import Field
+
 from optigrip.models.errors import InputError
 from optigrip.models.polygon import Polygon
 from optigrip.models.registry import Family, register
@@ -18,7 +20,6 @@ from optigrip.models.spec import (
     check_index,
     require_object,
 )
-from pydantic import Field
 
 
 class FingerSpec(SpecModel):

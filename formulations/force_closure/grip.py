@@ -7,6 +7,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
 from optigrip.formulations.backend import Instance
 from optigrip.formulations.force_closure.nlp import N_FINGERS, N_PARAMS
 from optigrip.models.closure import FingerLine

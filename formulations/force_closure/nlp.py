@@ -18,6 +18,7 @@ from __future__ import annotations
 from functools import lru_cache
 
 import casadi as ca
+
 from optigrip.formulations.epigraph import Ratio, SymbolicNLP, lift
 from optigrip.formulations.tetrahedron import faces, wrench
 

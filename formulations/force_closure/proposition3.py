@@ -18,8 +18,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from optigrip.models.result import interval
 import numpy as np
+
+from optigrip.models.result import interval
 
 INF = math.inf
 _EPS = 1e-12

@@ -7,6 +7,7 @@ import time
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+
 from optigrip.formulations import backend
 from optigrip.formulations.backend import Solution
 from optigrip.formulations.backend import solve as nlp_solve

@@ -16,6 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
+
 from optigrip.formulations.friction.geometry import (
     Grip,
     _cross2,

@@ -9,6 +9,7 @@ feasibility problems (cvxpy + Clarabel) brackets the global maximum of ε for th
 from __future__ import annotations
 
 import numpy as np
+
 from optigrip.formulations.force_closure.certificate import affine_faces
 from optigrip.formulations.friction.geometry import Grip
 from optigrip.formulations.lazy import cvxpy as cp

@@ -22,8 +22,9 @@ from functools import cache
 from itertools import combinations
 
 import numpy as np
-from optigrip.models.polygon import Polygon
 from scipy.spatial import ConvexHull, QhullError
+
+from optigrip.models.polygon import Polygon
 
 
 def _cross2(a, b):

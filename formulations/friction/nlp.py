@@ -22,6 +22,7 @@ from functools import cache
 
 import casadi as ca
 import numpy as np
+
 from optigrip.formulations.epigraph import Ratio, SymbolicNLP, lift
 from optigrip.formulations.friction.geometry import candidate_pairs
 from optigrip.formulations.tetrahedron import faces

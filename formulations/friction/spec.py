@@ -10,6 +10,8 @@ from __future__ import annotations
 from typing import Annotated, Literal
 
 import numpy as np
+from pydantic import Field
+
 from optigrip.models.errors import InputError
 from optigrip.models.polygon import Polygon
 from optigrip.models.spec import (
@@ -23,7 +25,6 @@ from optigrip.models.spec import (
     check_index,
     require_object,
 )
-from pydantic import Field
 
 KIND = "friction-grasp"
 

@@ -19,6 +19,7 @@ import time
 from dataclasses import replace
 
 import numpy as np
+
 from optigrip.formulations.prehension import certify
 from optigrip.formulations.prehension.bounds import anti_parallel
 from optigrip.formulations.prehension.geometry import all_features, canonical, edge_feature, frame_for, vertex_feature

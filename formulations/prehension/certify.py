@@ -16,6 +16,7 @@ from __future__ import annotations
 from itertools import combinations
 
 import numpy as np
+
 from optigrip.formulations.prehension import bounds, sampling
 
 #: Relative slack of "cannot beat": the same as the search's tie tolerance.

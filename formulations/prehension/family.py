@@ -4,6 +4,7 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
+
 from optigrip.models.errors import InputError
 from optigrip.models.polygon import Polygon
 from optigrip.models.registry import Family, register

@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+
 from optigrip.formulations import backend
 from optigrip.formulations.prehension import analytic, nlp
 from optigrip.formulations.prehension.geometry import Feature, kinds

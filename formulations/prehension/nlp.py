@@ -24,6 +24,7 @@ from functools import cache
 
 import casadi as ca
 import numpy as np
+
 from optigrip.formulations.backend import Instance
 from optigrip.formulations.epigraph import Ratio, SymbolicNLP, lift
 

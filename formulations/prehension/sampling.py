@@ -11,8 +11,9 @@ from __future__ import annotations
 from itertools import product
 
 import numpy as np
-from optigrip.formulations.prehension.analytic import Analytic, region, triple_quality
 from scipy.optimize import minimize
+
+from optigrip.formulations.prehension.analytic import Analytic, region, triple_quality
 
 #: Half-width of the near box sampled besides the whole region (local frame: the part's diameter is 1).
 NEAR = 1.5

@@ -16,6 +16,7 @@ from functools import cmp_to_key
 from itertools import combinations, product
 
 import numpy as np
+
 from optigrip.formulations.backend import Solution
 from optigrip.formulations.prehension import analytic, bounds, sampling
 from optigrip.formulations.prehension.grips import (

@@ -11,6 +11,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
+
 from optigrip.formulations.backend import Instance
 from optigrip.formulations.semiclosure import (
     bounds,

@@ -16,6 +16,7 @@ from functools import cache
 from itertools import combinations
 
 import numpy as np
+
 from optigrip.formulations.bisection import Probe, bisect
 from optigrip.formulations.lazy import cvxpy as cp
 

@@ -27,6 +27,7 @@ from itertools import combinations
 
 import casadi as ca
 import numpy as np
+
 from optigrip.formulations.backend import Instance
 from optigrip.formulations.epigraph import Ratio, SymbolicNLP, lift
 from optigrip.formulations.tetrahedron import faces, wrench

@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 from itertools import chain, combinations
 
 import numpy as np
+
 from optigrip.formulations.lazy import cvxpy as cp
 from optigrip.formulations.progress import track
 from optigrip.formulations.semiclosure import bounds, certificate

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+
 from optigrip.formulations.backend import Solution, compiled, run
 from optigrip.formulations.progress import track
 from optigrip.formulations.semiclosure import nlp as formulation

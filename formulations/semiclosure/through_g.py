@@ -18,6 +18,7 @@ from __future__ import annotations
 from itertools import combinations
 
 import numpy as np
+
 from optigrip.models.closure import directions_can_close
 
 

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
 from optigrip.models.errors import InputError
 from optigrip.models.outlines.rings import (
     Loop,

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+
 from optigrip.models.errors import InputError
 from optigrip.models.outlines.rings import Loop, Piece, chain
 

@@ -7,9 +7,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import shapely
-from optigrip.models.errors import InputError
 from shapely.geometry import LinearRing
 from shapely.geometry import Polygon as ShapelyPolygon
+
+from optigrip.models.errors import InputError
 
 #: Relative distance (to the ring's size) under which the last vertex counts as a repeat of the first.
 CLOSE_TOL = 1e-12

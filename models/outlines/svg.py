@@ -7,6 +7,7 @@ import re
 from pathlib import Path
 
 import numpy as np
+
 from optigrip.models.errors import InputError
 from optigrip.models.outlines.rings import Loop, Piece, chain
 

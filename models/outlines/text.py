@@ -7,9 +7,10 @@ from collections.abc import Mapping
 import numpy as np
 import shapely
 import shapely.wkt
+from shapely.geometry import shape
+
 from optigrip.models.errors import InputError
 from optigrip.models.outlines.rings import Loop
-from shapely.geometry import shape
 
 _GEOJSON_KINDS = "a Polygon (or a MultiPolygon of one polygon), a Feature holding one, or a FeatureCollection of one"
 

@@ -13,6 +13,7 @@ import textwrap
 
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+
 from optigrip.models.result import Result
 from optigrip.models.spec import Problem
 from optigrip.reporting.plots import grip, search, wrench

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.patches import FancyArrowPatch, Patch
+
 from optigrip.models.result import Result
 from optigrip.models.spec import Problem
 from optigrip.reporting.plots.geometry import interval

@@ -6,6 +6,7 @@ from __future__ import annotations
 import re
 
 import numpy as np
+
 from optigrip.models.result import Result
 from optigrip.models.spec import Problem
 

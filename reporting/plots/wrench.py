@@ -7,6 +7,7 @@ from itertools import combinations
 
 import numpy as np
 from matplotlib.patches import Patch
+
 from optigrip.models.result import Result
 from optigrip.models.spec import Problem
 from optigrip.reporting.plots.geometry import closes, epsilon_curve, face_distances, interval

@@ -25,7 +25,15 @@ for entry in (ROOT, ROOT / "benchmarks"):
 
 import numpy as np  # noqa: E402
 
-FAMILY_BENCHES = ("bench_force_closure", "bench_prehension", "bench_semiclosure")
+#: Benchmarks beside the families' own (declared in their registrations): start-up cost and batches.
+EXTRA_BENCHES = {"bench_startup": {}, "bench_batch": {"parts": 40}}
+
+
+def family_benches() -> dict[str, dict]:
+    """Benchmark script stem -> keyword arguments of its ``rows``: every family's declared bench, then the extras."""
+    from optigrip.models import registry
+
+    return {**{f.bench: {} for f in registry.families().values() if f.bench}, **EXTRA_BENCHES}
 
 
 def searches() -> dict:
@@ -79,15 +87,15 @@ def kinds_available() -> list[str]:
 def family_rows(quick: bool) -> str:
     """Each ``bench_<family>.rows()`` as its own table (the families measure different things)."""
     parts, missing = [], []
-    for name in FAMILY_BENCHES:
+    for name, kwargs in family_benches().items():
         if not (ROOT / "benchmarks" / f"{name}.py").exists():
             missing.append(name)
             continue
         mod = importlib.import_module(name)
         try:
-            got = [dict(r) for r in mod.rows(quick=quick)]
+            got = [dict(r) for r in mod.rows(quick=quick, **kwargs)]
         except TypeError:
-            got = [dict(r) for r in mod.rows()]
+            got = [dict(r) for r in mod.rows(**kwargs)]
         keys = [k for k in dict.fromkeys(k for r in got for k in r) if any(r.get(k) is not None for r in got)]
         parts.append(f"**{name.removeprefix('bench_')}** (`benchmarks/{name}.py`)\n\n"
                      + markdown(keys, [[r.get(k) for k in keys] for r in got]))

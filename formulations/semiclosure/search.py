@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from optigrip.formulations.backend import Solution, compiled, run
+from optigrip.formulations.plugins import merge_options
 from optigrip.formulations.progress import track
 from optigrip.formulations.semiclosure import nlp as formulation
 from optigrip.formulations.semiclosure import through_g
@@ -172,14 +173,14 @@ IPOPT_PASSES = ({"mu_strategy": "adaptive", "mu_oracle": "probing", "constr_viol
                 {"hessian_approximation": "limited-memory", "constr_viol_tol": 1e-10, "tol": 1e-6})
 
 
+#: The option sets this structure declares per plugin, tried in turn (each compiled once); a plugin not
+#: listed gets the user's options alone.
+PASSES = {"ipopt": tuple({"ipopt": {"max_iter": MAX_ITER, **extra}} for extra in IPOPT_PASSES)}
+
+
 def _options(solver: str, options) -> tuple[dict, ...]:
-    """The option sets to try in turn (each compiled once).  Ipopt gets an iteration cap and the
-    passes above; the user's options override them; other plugins get the user's options alone."""
-    opts = dict(options or {})
-    if solver != "ipopt":
-        return (opts,)
-    user = dict(opts.get("ipopt", {}))
-    return tuple({**opts, "ipopt": {"max_iter": MAX_ITER, **extra, **user}} for extra in IPOPT_PASSES)
+    """The option sets to try in turn: the structure's passes for ``solver``, the user's options over them."""
+    return tuple(merge_options(p, options or {}) for p in PASSES.get(solver, ({},)))
 
 
 def admissible(polygon: Polygon, margin: float = 0.0) -> list[int]:

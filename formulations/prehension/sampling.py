@@ -11,7 +11,6 @@ from __future__ import annotations
 from itertools import product
 
 import numpy as np
-from scipy.optimize import minimize
 
 from optigrip.formulations.prehension.analytic import Analytic, region, triple_quality
 
@@ -94,6 +93,8 @@ def refine(features, H0, objective: str = "total", G=(0.0, 0.0)) -> tuple[float,
                 rows.append(next(vs) * np.linalg.solve(np.column_stack([f.na, f.nb]), H - f.a))
         out = np.concatenate([np.ravel(r) for r in rows])
         return np.where(np.isfinite(out), out, -1.0)
+
+    from scipy.optimize import minimize  # imported here: loading the family must stay cheap
 
     res = minimize(lambda x: -x[2], np.r_[H0, s0], jac=lambda x: np.array([0.0, 0.0, -1.0]), method="SLSQP",
                    constraints=[{"type": "ineq", "fun": cons}], options={"maxiter": 200, "ftol": 1e-14})

@@ -11,7 +11,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import linprog
 
 
 @dataclass(frozen=True)
@@ -41,6 +40,8 @@ def wrench_matrix(directions, torques) -> np.ndarray:
 
 def inner_lp(W: np.ndarray, force, objective: str = "total") -> InnerLP:
     """``min sum x`` (or ``min max x``) with ``W x = (-force, 0)``, ``x >= 0``; ``inf`` if none."""
+    from scipy.optimize import linprog  # imported here: loading the family must stay cheap
+
     b = np.r_[-np.asarray(force, dtype=float), 0.0]
     k = W.shape[1]
     if objective == "total":

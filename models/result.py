@@ -32,9 +32,10 @@ def interval(lower: float | None, upper: float | None) -> dict:
     return {"lower": side(lower), "upper": side(upper)}
 
 
-def _jsonable(value):
+def jsonable(value):
+    """A value as JSON can hold it: numpy types to Python, non-finite floats to null, -0 to 0."""
     if isinstance(value, np.ndarray):
-        return [_jsonable(v) for v in value.tolist()]
+        return [jsonable(v) for v in value.tolist()]
     if isinstance(value, (np.floating, float)):
         v = float(value)
         return (v + 0.0) if math.isfinite(v) else None  # + 0.0 turns -0.0 into 0.0
@@ -43,9 +44,9 @@ def _jsonable(value):
     if isinstance(value, np.bool_):
         return bool(value)
     if isinstance(value, Mapping):
-        return {str(k): _jsonable(v) for k, v in value.items()}
+        return {str(k): jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
+        return [jsonable(v) for v in value]
     return value
 
 
@@ -69,7 +70,7 @@ class Finger:
         if self.angle is not None:
             out["angle"] = self.angle
         out.update(self.extras)
-        return _jsonable(out)
+        return jsonable(out)
 
 
 @dataclass(frozen=True)
@@ -93,7 +94,7 @@ class Check:
     details: Mapping[str, Any] = field(default_factory=dict)
 
     def to_json(self) -> dict:
-        return _jsonable({"method": self.method, "value": self.value, "agrees": self.agrees, **self.details})
+        return jsonable({"method": self.method, "value": self.value, "agrees": self.agrees, **self.details})
 
 
 @dataclass(frozen=True)
@@ -105,7 +106,7 @@ class SolverInfo:
     solves: int = 1
 
     def to_json(self) -> dict:
-        return _jsonable({"name": self.name, "status": self.status, "iterations": self.iterations,
+        return jsonable({"name": self.name, "status": self.status, "iterations": self.iterations,
                           "seconds": self.seconds, "solves": self.solves})
 
 
@@ -124,7 +125,7 @@ class SearchStats:
     failed_candidates: tuple[str, ...] = ()
 
     def to_json(self) -> dict:
-        return _jsonable({"candidates": self.candidates, "pruned_by_bound": self.pruned_by_bound,
+        return jsonable({"candidates": self.candidates, "pruned_by_bound": self.pruned_by_bound,
                           "solved": self.solved, "failed": self.failed, "seconds": self.seconds,
                           "bound_gap": self.bound_gap, "exhaustive": self.exhaustive,
                           "failed_candidates": list(self.failed_candidates)})
@@ -141,7 +142,7 @@ class Expectation:
     reason: str = ""
 
     def to_json(self) -> dict:
-        return _jsonable({"value": self.value, "tolerance": self.tolerance, "status": self.status,
+        return jsonable({"value": self.value, "tolerance": self.tolerance, "status": self.status,
                           "met": self.met, "reason": self.reason})
 
 
@@ -188,13 +189,13 @@ class Result:
 
         out = {"optigrip_version": __version__, "format_version": FORMAT_VERSION,
                "name": self.name, "problem": self.problem, "status": self.status,
-               "objective": _jsonable({"name": self.objective.name, "sense": self.objective.sense,
+               "objective": jsonable({"name": self.objective.name, "sense": self.objective.sense,
                                        "value": self.objective.value if self.status == "optimal" else None,
                                        "bound": self.objective.bound}),
                "fingers": [f.to_json() for f in self.fingers],
                "check": self.check.to_json(),
                "solver": self.solver.to_json()}
-        out.update(_jsonable(dict(self.extra)))
+        out.update(jsonable(dict(self.extra)))
         if self.search is not None:
             out["search"] = self.search.to_json()
         if self.expect is not None:

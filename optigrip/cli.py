@@ -78,7 +78,7 @@ def error_entry(path: str, message: str) -> dict:
 def solve_files(paths: Sequence[str], solver: str | None = None, top: int = 5, progress: bool | None = None,
                 workers: int = 1, exhaustive: bool = False, verbose: bool = False):
     """Load, solve and cross-check each file; returns (results, input errors as (file, message))."""
-    from optigrip.reporting.batch import solve_many
+    from optigrip.batch import solve_many
 
     return _split(solve_many(paths, solver, top, workers=workers, progress=progress, exhaustive=exhaustive,
                              verbose=verbose))
@@ -199,7 +199,7 @@ def _solve_outcomes(args, paths):
         _STDIN_PROBLEM["problem"] = problem
         return [outcome]
     if args.executor == "local" and not (args.out or args.resume or args.timeout or args.scheduler):
-        from optigrip.reporting.batch import solve_many
+        from optigrip.batch import solve_many
 
         return solve_many(paths, args.solver, args.top, workers=args.workers, exhaustive=args.exhaustive,
                           progress=_progress(args), verbose=args.verbose)
@@ -240,7 +240,7 @@ def cmd_check(args) -> int:
     paths = _files(args)
     if paths is None:
         return 2
-    from optigrip.reporting.batch import solve_many
+    from optigrip.batch import solve_many
     from optigrip.reporting.text import check_table
 
     outcomes = solve_many(paths, args.solver, workers=args.workers, exhaustive=args.exhaustive,
@@ -267,10 +267,10 @@ def cmd_compare(args) -> int:
     paths = _files(args)
     if paths is None:
         return 2
+    from optigrip.compare import compare
     from optigrip.formulations.backend import available_solvers
     from optigrip.formulations.plugins import plugins as known_plugins
     from optigrip.models.spec import load_problem
-    from optigrip.reporting.compare import compare
     from optigrip.reporting.report import rich_tables, write_reports
 
     bad = []

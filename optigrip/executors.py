@@ -1,6 +1,6 @@
 """Batches of problem files on a local process pool or on Dask distributed, streamed to a JSON-lines file.
 
-The unit of work is :func:`optigrip.reporting.batch.solve_one` (it never raises).  Around it this module
+The unit of work is :func:`optigrip.batch.solve_one` (it never raises).  Around it this module
 adds what a catalog of thousands of parts needs: a per-problem timeout that really stops the solve
 (the worker process is killed), a crashed worker that becomes that problem's ``failed`` row instead of
 the batch's end, rows written (and flushed) to ``--out`` as each problem finishes, and ``--resume``
@@ -18,8 +18,8 @@ from concurrent.futures import as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
+from optigrip.batch import Outcome, preload, solve_one
 from optigrip.models.errors import InputError
-from optigrip.reporting.batch import Outcome, preload, solve_one
 
 EXECUTORS = ("local", "dask")
 

@@ -32,7 +32,7 @@ import numpy as np
 from rich.markup import escape
 from rich.table import Table
 
-from optigrip.reporting.compare import ProblemReport, Row
+from optigrip.compare import ProblemReport, Row
 
 COLUMNS = ("solver", "status", "objective", "gap", "iter", "time [s]", "wall [s]", "success", "note")
 

@@ -272,10 +272,10 @@ def test_compare_refuses_an_unknown_solver(capsys):
 
 
 def test_no_negative_zero_in_json(monkeypatch, capsys):
+    from optigrip import batch
     from optigrip.formulations import failed_result
     from optigrip.models.result import Finger
     from optigrip.models.spec import load_problem
-    from optigrip.reporting import batch
 
     base = failed_result(load_problem(CASE1), "synthetic")
     from dataclasses import replace

@@ -10,8 +10,8 @@ import time
 
 import pytest
 
+from optigrip.batch import solve_one
 from optigrip.executors import done_files, run_batch
-from optigrip.reporting.batch import solve_one
 from tests.conftest import PROBLEMS_DIR, ROOT
 
 TRIANGLE = "name: {name}\nproblem: prehension\nobject: {{vertices: [[0, 0], [3, 0], [1, 2]]}}\nfriction: 1.0\n"

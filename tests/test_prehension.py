@@ -155,8 +155,9 @@ def _brute_pair(one, two, n1=401, n2=201):
     return best
 
 
+# G inside the hull (the input rule); one case by default, the others in the slow tier
 @pytest.mark.parametrize("G", [(4.6, 0.5), *(pytest.param(g, marks=pytest.mark.slow)
-                                             for g in [(0.8, 1.5), (2.5, 0.15), (4.45, 1.0)])])  # G inside the hull (input rule)
+                                             for g in [(0.8, 1.5), (2.5, 0.15), (4.45, 1.0)])])
 def test_antiparallel_boundary_case_against_brute_force_and_nlp(G):
     V = [[0, 0], [5, 0], [4, 2], [1, 2]]
     for contacts in ([{"edge": 2}, {"edge": 0}, {"edge": 0}], [{"edge": 0}, {"edge": 2}, {"edge": 2}]):

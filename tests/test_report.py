@@ -14,8 +14,8 @@ import casadi
 import pytest
 
 import optigrip
+from optigrip.compare import run_cell
 from optigrip.formulations.backend import available_solvers
-from optigrip.reporting.compare import run_cell
 from tests.conftest import PROBLEMS_DIR, ROOT
 
 CASE3 = PROBLEMS_DIR / "fourth-finger-case3.yaml"
@@ -121,7 +121,7 @@ def _result(value, status="optimal", agrees=True):
 
 
 def test_failed_rows_say_why_and_unknown_counts_are_dashes():
-    from optigrip.reporting.compare import _row
+    from optigrip.compare import _row
     from optigrip.reporting.report import cells
 
     local = _row("p", "prehension", "sleqp", {"runs": [(_result(2.45), 0.1)], "counts_iterations": False}, 2.0)
@@ -134,7 +134,7 @@ def test_failed_rows_say_why_and_unknown_counts_are_dashes():
 
 
 def test_whole_error_messages_are_kept_and_folded():
-    from optigrip.reporting.compare import Row
+    from optigrip.compare import Row
     from optigrip.reporting.report import _html_table, _md_table
 
     long = "RuntimeError: .../casadi/core/function.cpp:1655:\nError in Function::call: the real cause " + "x" * 200

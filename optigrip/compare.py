@@ -17,7 +17,7 @@ from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 from optigrip.models.errors import InputError
-from optigrip.models.result import Result, _jsonable
+from optigrip.models.result import Result, jsonable
 
 #: success needs |objective − reference| <= GAP_TOL · max(1, |reference|) on top of the family's own check
 GAP_TOL = 1e-4
@@ -91,7 +91,7 @@ def _portable(out: dict) -> dict:
         pickle.dumps(out)
         return out
     except Exception:
-        runs = [(replace(r, extra=json.loads(json.dumps(_jsonable(dict(r.extra)), default=str))), wall)
+        runs = [(replace(r, extra=json.loads(json.dumps(jsonable(dict(r.extra)), default=str))), wall)
                 for r, wall in out.get("runs", [])]
         return {**out, "runs": runs}
 
@@ -207,8 +207,8 @@ def _reference(cells: dict[str, dict]) -> tuple[str | None, float | None, str | 
 def compare_problem(path: str, solvers: Sequence[str], repeat: int = 3, timeout: float | None = 120.0,
                     on_cell=None) -> ProblemReport:
     """Rows for one problem file: the reference first, then one per solver (in the order given)."""
+    from optigrip.batch import preload
     from optigrip.models.spec import load_problem
-    from optigrip.reporting.batch import preload
 
     problem = load_problem(path)
     preload([problem.kind])  # the forked cells inherit the family instead of importing it (and cvxpy) each

@@ -58,9 +58,22 @@ def solve_problem(problem: Problem, settings: Settings | None = None) -> Result:
     check_solver(settings.solver)
     result = family_module(problem.kind).solve(problem, settings)
     result = flag_near_vertices(problem, refuse_absurd(replace(result, source=problem.source)))
+    result = with_bound(result)
     if problem.outline is not None:  # how the outline was read (vertex counts, units, tolerances)
         result = replace(result, extra={**result.extra, "outline": problem.outline})
     return result.with_expect(problem.spec.expect)
+
+
+def with_bound(result: Result) -> Result:
+    """Carry the check's certified bracket as the objective's bound (Pyomo's ``objective_bound``): the
+    certificate's upper end for a ``max`` objective, its lower end for a ``min`` one."""
+    obj, details = result.objective, result.check.details or {}
+    if obj.bound is not None or result.status != "optimal":
+        return result
+    side = details.get("upper" if obj.sense == "max" else "lower")
+    if not isinstance(side, (int, float)) or side != side or abs(side) == float("inf"):
+        return result
+    return replace(result, objective=replace(obj, bound=float(side)))
 
 
 def failed_result(problem: Problem, message: str, solver: str = DEFAULT_SOLVER) -> Result:

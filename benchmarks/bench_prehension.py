@@ -115,7 +115,9 @@ def _closed_form_us(cands, repeat=20):
 def _random_convex(rng, n):
     while True:
         ang = np.sort(rng.uniform(0, 2 * np.pi, n))
-        if np.diff(np.r_[ang, ang[0] + 2 * np.pi]).max() < 0.9 * np.pi and np.diff(ang).min() > 0.05:
+        # the smallest gap scaled with n: a fixed 0.05 is (almost) never met by 100 random angles
+        if np.diff(np.r_[ang, ang[0] + 2 * np.pi]).max() < 0.9 * np.pi and np.diff(ang).min() > min(
+                0.05, 0.3 / n):
             break
     return np.c_[1.2 * np.cos(ang), 0.8 * np.sin(ang)]
 
@@ -221,6 +223,10 @@ def _exhaustive_child(vertices, objective, timeout=60.0):
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
+#: Largest n for which the exhaustive search is run beside (in a child, capped at 60 s).
+EXHAUSTIVE_UP_TO = 48
+
+
 def growth_rows(sizes=(8, 12, 16, 24, 32, 48, 64, 100, 200), objectives=("total", "max")) -> list[dict]:
     """Search growth: pruned (this code) against --exhaustive, side by side in one run (CPU seconds)."""
     rng = np.random.default_rng(7)
@@ -236,7 +242,7 @@ def growth_rows(sizes=(8, 12, 16, 24, 32, 48, 64, 100, 200), objectives=("total"
     for kind, n, V in polys:
         for objective in objectives:
             t, res = _one_search(V, objective, False)
-            ex = _exhaustive_child(V, objective) if n <= 48 else None
+            ex = _exhaustive_child(V, objective) if n <= EXHAUSTIVE_UP_TO else None
             out.append({"polygon": kind, "n": n, "reflex": len(_reflex(V)), "objective": objective,
                         "candidates": res.search.candidates,
                         "solved": res.search.solved, "pruned": res.search.pruned_by_bound,
@@ -248,6 +254,10 @@ def growth_rows(sizes=(8, 12, 16, 24, 32, 48, 64, 100, 200), objectives=("total"
     return out
 
 
+def _arg(name, default):
+    return tuple(int(x) for x in sys.argv[sys.argv.index(name) + 1].split(",")) if name in sys.argv else default
+
+
 def print_growth() -> int:
     from rich.console import Console
     from rich.table import Table
@@ -257,7 +267,9 @@ def print_growth() -> int:
             "exhaustive_seconds", "exhaustive_solved", "same_optimum", "agrees")
     for col in cols:
         table.add_column(col)
-    rows_ = growth_rows()
+    rows_ = growth_rows(_arg("--sizes", (8, 12, 16, 24, 32, 48, 64, 100, 200)),
+                        tuple(sys.argv[sys.argv.index("--objectives") + 1].split(","))
+                        if "--objectives" in sys.argv else ("total", "max"))
     for r in rows_:
         table.add_row(*[("-" if r[c] is None else f"{r[c]:.3g}" if isinstance(r[c], float) else str(r[c]))
                         for c in cols])

@@ -203,3 +203,9 @@ def test_g_on_an_edge_or_outside_a_concave_part_matches_brute_force(vertices, ce
     assert res.status == "optimal" and res.check.agrees and res.search.failed == 0
     assert res.objective.value <= best * (1 + 1e-7)
     assert res.objective.value >= best * (1 - 0.02)
+
+
+def test_search_counts_add_up():
+    res = solve_problem(make_problem("prehension", L_PLATE), Settings(top=1, progress=False))
+    s = res.search
+    assert s.solved + s.pruned_by_bound + s.failed == s.candidates

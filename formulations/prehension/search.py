@@ -261,7 +261,7 @@ def search(edges, vertices, anti_parallel, ctx: Ctx, top: int, exhaustive: bool 
     unit = ctx.weight / ctx.mu
     feats = list(edges) + list(vertices)
     counts = {"edge_triples": 0, "vertex_triples": 0, "pairs": 0, "no_grip_proof": 0, "closed_form": 0,
-              "enumerated": 0, "vertex_solved": 0}
+              "enumerated": 0, "vertex_solved": 0, "solved_no_grip": 0}
     known: list[Grip] = []
     solved_v: dict[int, tuple[Solution, ...]] = {}
     failed: list[tuple[str, float]] = []
@@ -289,7 +289,7 @@ def search(edges, vertices, anti_parallel, ctx: Ctx, top: int, exhaustive: bool 
         counts["pairs"] += 1
         g = reference_grip(cand, analytic.antiparallel(*cand.features))
         if g is None:
-            counts["no_grip_proof"] += 1
+            counts["solved_no_grip"] += 1  # the pair's closed form is exact: solved, with no grip
         else:
             known.append(g)
     # the rest, with their lower bounds
@@ -316,7 +316,7 @@ def search(edges, vertices, anti_parallel, ctx: Ctx, top: int, exhaustive: bool 
             edge_solved[item] = True
             g = reference_grip(cand, analytic.edge_triple(cand.features))
             if g is None:
-                counts["no_grip_proof"] += 1  # the enumeration is exact: an empty strip region
+                counts["solved_no_grip"] += 1  # the enumeration is exact: an empty strip region
         elif bounds.halfplane_proof(item) or bounds.region_proof(item, analytic.halfplanes):
             counts["no_grip_proof"] += 1
             continue

@@ -59,6 +59,44 @@ def affine_faces(dirs, tau0, tau1, lam):
     return N0, N1, D0, D1
 
 
+def face_level_test(N0, N1, D0, D1, lo, hi, s: int, extra=None):
+    """``feasible(t)``: a point ``at`` of the box with ``t·‖n_m(at)‖ < s·D_m(at)`` on every face (the grip
+    closes with quality ≥ t in orientation ``s``), or None. One conic program (cvxpy + Clarabel), built
+    once and re-solved per level; ``extra(at)`` may add convex constraints (a jaw's opening)."""
+    at, delta, t = cp.Variable(len(lo)), cp.Variable(), cp.Parameter(nonneg=True)
+    cons = [at >= lo, at <= hi, delta <= 1.0]
+    cons += [t * cp.norm(N0[m] + N1[m] @ at) + delta <= s * (D0[m] + D1[m] @ at) for m in range(len(N0))]
+    cons += list(extra(at)) if extra is not None else []
+    prob = cp.Problem(cp.Maximize(delta), cons)
+
+    def feasible(value: float):
+        t.value = value
+        try:
+            prob.solve(solver=cp.CLARABEL)
+        except cp.error.SolverError:
+            return None
+        if prob.status in ("optimal", "optimal_inaccurate") and delta.value is not None \
+                and delta.value >= (1e-9 if value == 0.0 else 0.0):
+            return np.clip(np.asarray(at.value, dtype=float), lo, hi)
+        return None
+
+    return feasible
+
+
+def bisect_level(feasible, t_max: float, tol: float):
+    """``(lower, upper, witness, steps)`` by the shared bisection, or None when no closure at ``t = 0``."""
+    wit = feasible(0.0)
+    if wit is None:
+        return None
+
+    def probe(value: float) -> Probe:
+        x = feasible(value)
+        return Probe(x is not None, witness=x)
+
+    br = bisect(probe, 0.0, t_max, sense="max", atol=tol, rtol=0.0)
+    return br.lower, br.upper, (wit if br.witness is None else br.witness), br.steps + 1
+
+
 def certify(lines, torque_weight: float = 1.0, tol: float = 1e-8, t_max: float = 1.0) -> Certificate:
     """Bracket ``max ε`` over the fraction boxes of ``lines`` (four :class:`FingerLine`) by bisection.
 
@@ -82,33 +120,11 @@ def certify(lines, torque_weight: float = 1.0, tol: float = 1e-8, t_max: float =
     best = Certificate(None, None, None, None, None, 0)
     steps = 0
     for s in (1, -1):
-        at, delta, t = cp.Variable(4), cp.Variable(), cp.Parameter(nonneg=True)
-        cons = [at >= lo, at <= hi, delta <= 1.0]
-        cons += [t * cp.norm(N0[m] + N1[m] @ at) + delta <= s * (D0[m] + D1[m] @ at) for m in range(4)]
-        prob = cp.Problem(cp.Maximize(delta), cons)
-
-        def feasible(value: float):
-            t.value = value
-            try:
-                prob.solve(solver=cp.CLARABEL)
-            except cp.error.SolverError:
-                return None
-            if prob.status in ("optimal", "optimal_inaccurate") and delta.value is not None \
-                    and delta.value >= (1e-9 if value == 0.0 else 0.0):
-                return np.clip(np.asarray(at.value, dtype=float), lo, hi)
-            return None
-
-        wit = feasible(0.0)
-        steps += 1
-        if wit is None:
+        found = bisect_level(face_level_test(N0, N1, D0, D1, lo, hi, s), t_max, tol)
+        steps += 1 if found is None else found[3]
+        if found is None:
             continue  # no closure with this orientation
-        def probe(value: float) -> Probe:
-            x = feasible(value)
-            return Probe(x is not None, witness=x)
-
-        br = bisect(probe, 0.0, t_max, sense="max", atol=tol, rtol=0.0)
-        a, b, steps = br.lower, br.upper, steps + br.steps
-        wit = wit if br.witness is None else br.witness
+        a, b, wit, _ = found
         if best.lower is None or kappa * a > best.lower:
             eps = epsilon_qhull(_wrenches(dirs, tau0, tau1, lam, wit))
             best = Certificate(kappa * a, kappa * b, s, wit, eps, 0)

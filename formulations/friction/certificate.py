@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from optigrip.formulations.force_closure.certificate import affine_faces
+from optigrip.formulations.force_closure.certificate import affine_faces, bisect_level, face_level_test
 from optigrip.formulations.friction.geometry import Grip
 from optigrip.formulations.lazy import cvxpy as cp
 
@@ -25,38 +25,18 @@ def certify_pair(grip: Grip, max_width: float | None = None, tol: float = 1e-9,
     t_max = float(np.linalg.norm(grip.D, axis=1).max()) if t_max is None else t_max  # ε ≤ the force radius
     c0, c1 = grip.contacts
     best = {"lower": None, "upper": None, "orientation": None, "witness": None, "steps": 0}
+    def jaw(a):
+        if max_width is None:
+            return []
+        return [cp.norm(c0.start + a[0] * c0.vector - c1.start - a[1] * c1.vector) <= max_width]
+
     for s in (1, -1):
-        a, delta, t = cp.Variable(2), cp.Variable(), cp.Parameter(nonneg=True)
-        cons = [a >= lo, a <= hi, delta <= 1.0]
-        cons += [t * cp.norm(N0[m] + N1[m] @ a) + delta <= s * (D0[m] + D1[m] @ a) for m in range(4)]
-        if max_width is not None:
-            cons.append(cp.norm(c0.start + a[0] * c0.vector - c1.start - a[1] * c1.vector) <= max_width)
-        prob = cp.Problem(cp.Maximize(delta), cons)
-
-        def feasible(value: float):
-            t.value = value
-            try:
-                prob.solve(solver=cp.CLARABEL)
-            except cp.error.SolverError:
-                return None
-            if prob.status in ("optimal", "optimal_inaccurate") and delta.value is not None \
-                    and delta.value >= (1e-9 if value == 0.0 else 0.0):
-                return np.clip(np.asarray(a.value, dtype=float), lo, hi)
-            return None
-
-        wit = feasible(0.0)
-        best["steps"] += 1
-        if wit is None:
+        # the bisection's tolerance is relative to the level, as before: tol · max(1, t)
+        found = bisect_level(face_level_test(N0, N1, D0, D1, lo, hi, s, jaw), t_max, tol * max(1.0, t_max))
+        best["steps"] += 1 if found is None else found[3]
+        if found is None:
             continue
-        lo_t, hi_t = 0.0, t_max
-        while hi_t - lo_t > tol * max(1.0, lo_t):
-            mid = 0.5 * (lo_t + hi_t)
-            x = feasible(mid)
-            best["steps"] += 1
-            if x is None:
-                hi_t = mid
-            else:
-                lo_t, wit = mid, x
+        lo_t, hi_t, wit, _ = found
         upper = hi_t if best["upper"] is None else max(best["upper"], hi_t)
         if best["lower"] is None or lo_t > best["lower"]:
             best.update(lower=lo_t, orientation=s, witness=wit)

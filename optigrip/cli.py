@@ -293,7 +293,7 @@ def cmd_compare(args) -> int:
         return 2
     reports = compare(paths, solvers, repeat=args.repeat, timeout=args.timeout or None)
     if not args.quiet:
-        out = console(stderr=args.json, width=160)  # the comparison tables (reporting.report) are wide
+        out = console(stderr=args.json)
         for table in rich_tables(reports):
             out.print(table)
     if args.json:

@@ -104,21 +104,20 @@ def cells(row: Row) -> list[str]:
 
 def rich_tables(reports: Sequence[ProblemReport]) -> list[Table]:
     """One terminal table per problem."""
+    from optigrip.reporting.text import fit_table  # laid out to fit 80 columns, like every optigrip table
+
+    short = {"objective": "value", "time [s]": "solve s", "wall [s]": "wall s", "success": "ok"}
+    columns = [(escape(short.get(col, col)), "text" if col in ("solver", "status", "note") else "num")
+               for col in COLUMNS]
     tables = []
     for rep in reports:
-        t = Table(title=f"{rep.name} ({rep.kind}) — reference {rep.reference_method}: {_num(rep.reference)}",
-                  title_justify="left")
-        for col in COLUMNS:
-            col = escape(col)
-            if col == "note":
-                t.add_column(col, overflow="ellipsis", no_wrap=True, max_width=36)
-            else:
-                t.add_column(col, justify="left" if col in ("solver", "status") else "right", no_wrap=True)
+        rows = []
         for row in rep.rows:
             c = [escape(x) for x in cells(row)]  # plugin messages may hold [brackets]
             c[7] = "[green]yes[/green]" if row.success else "[red]NO[/red]"
-            t.add_row(*c)
-        tables.append(t)
+            rows.append(c)
+        title = f"{rep.name} ({rep.kind}) — reference {rep.reference_method}: {_num(rep.reference)}"
+        tables.append(fit_table(escape(title), columns, rows))
     return tables
 
 

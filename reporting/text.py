@@ -72,7 +72,7 @@ def _longest_word(cells: Sequence[str]) -> int:
     return max((cell_len(w) for w in words), default=1)
 
 
-def _table(title: str, columns: Sequence[tuple], rows: Sequence[Sequence[str]]) -> Table:
+def fit_table(title: str, columns: Sequence[tuple], rows: Sequence[Sequence[str]]) -> Table:
     """A compact table that fits :data:`PAGE` columns.
 
     Each column is (header, kind) or (header, kind, floor): ``num`` (right-aligned, never wrapped) or
@@ -146,7 +146,7 @@ def summary_table(results: Sequence[Result], errors: Sequence[tuple[str, str]] =
                      f"{r.solver.seconds:.2f}", _status(r)])
     for source, _message in errors:
         rows.append([safe(Path(source).name), "—", "—", "—", "—", "[red]input error[/red]"])
-    return _table(safe(title, 200), [("problem", "text"), ("kind", "num"), ("value", "num"), ("check", "num"),
+    return fit_table(safe(title, 200), [("problem", "text"), ("kind", "num"), ("value", "num"), ("check", "num"),
                                      ("s", "num"), ("status", "text", 10)], rows)
 
 
@@ -161,7 +161,7 @@ def finger_table(r: Result) -> Table:
         on = f"edge {f.edge}" if f.edge is not None else (f"vertex {f.vertex}" if f.vertex is not None else "—")
         rows.append([str(i + 1), on, _num(f.at, 5), _pair(f.point), _pair(f.direction, 4), _num(f.torque, 5),
                      _num(f.force, 5)])
-    return _table(f"{safe(r.name)}: fingers", [("#", "num"), ("on", "num"), ("at", "num"), ("point", "text"),
+    return fit_table(f"{safe(r.name)}: fingers", [("#", "num"), ("on", "num"), ("at", "num"), ("point", "text"),
                                                 ("direction", "text"), ("torque", "num"), ("force", "num")], rows)
 
 
@@ -178,7 +178,7 @@ def ranking_table(r: Result) -> Table | None:
 
     cells = [[_method(v) if isinstance(v, str) and k == "check" else safe(v, 200) if isinstance(v, str) else
               _num(v, _DIGITS.get(k, 6)) for k, v in ((k, row.get(k)) for k in keys)] for row in rows]
-    return _table(f"{safe(r.name)}: best grips", [(safe(_SHORT.get(k, str(k)), 20), kind(k)) for k in keys], cells)
+    return fit_table(f"{safe(r.name)}: best grips", [(safe(_SHORT.get(k, str(k)), 20), kind(k)) for k in keys], cells)
 
 
 def _details(details: Mapping) -> str:
@@ -232,5 +232,5 @@ def check_table(results: Sequence[Result], errors: Sequence[tuple[str, str]] = (
         rows.append([safe(file), got, expected, verdict])
     for source, _message in errors:
         rows.append([safe(Path(source).name), "error", "—", "[red]input error[/red]"])
-    return _table(safe(title, 200), [("file", "text"), ("value", "num"), ("expected", "text"),
+    return fit_table(safe(title, 200), [("file", "text"), ("value", "num"), ("expected", "text"),
                                      ("verdict", "text", 16)], rows)

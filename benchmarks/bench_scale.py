@@ -138,10 +138,10 @@ def growth_rows(fam: Family, quick: bool, shapes=SHAPES, exhaustive: bool = True
 def sampling_row(shape: str, n: int, budget: float, optimum: float, seed: int = 0) -> dict:
     """Uniform random contacts (4 random edges, uniform fractions) scored by the exact vectorised ε for
     ``budget`` seconds; the best value found as a fraction of the search's optimum."""
-    from optigrip.formulations.force_closure import bounds
+    from optigrip.formulations.force_closure import bounds, grip
 
     prob = problem("force-closure", shape, n, {})
-    ed = bounds.EdgeData.from_polygon(prob.polygon, prob.center, prob.spec.margin, prob.spec.torque_weight)
+    ed = bounds.EdgeData.from_polygon(prob.polygon, prob.center, prob.spec.margin, grip.torque_weight(prob))
     rng = np.random.default_rng(seed)
     best, samples, t0 = 0.0, 0, time.perf_counter()
     while time.perf_counter() - t0 < budget:
@@ -161,7 +161,7 @@ def stacked_rows(quick: bool, ks=(10, 25, 50, 100)) -> list[dict]:
     from optigrip.formulations.force_closure.nlp import epsilon_nlp
 
     prob = problem("force-closure", "random", 16, {})
-    ed = bounds.EdgeData.from_polygon(prob.polygon, prob.center, 0.0, prob.spec.torque_weight)
+    ed = bounds.EdgeData.from_polygon(prob.polygon, prob.center, 0.0, grip.torque_weight(prob))
     quads, ranked, _ = bounds.candidate_quadruples(ed)
     er = ed.take(ranked)
     qb, cell = bounds.quadruple_bounds(bounds.TripleTable(er), quads)
@@ -170,7 +170,7 @@ def stacked_rows(quick: bool, ks=(10, 25, 50, 100)) -> list[dict]:
     insts = []
     for k in order:
         q, s = quads[qi[k]], (1, -1)[si[k]]
-        fingers = grip.on_edges(prob.polygon, prob.center, ranked[q], 0.0, prob.spec.torque_weight)
+        fingers = grip.on_edges(prob.polygon, prob.center, ranked[q], 0.0, grip.torque_weight(prob))
         at0 = bounds.cell_centre(er, q[None], np.array([cell[qi[k], si[k]]]), 2)[0]
         inst = grip.instance(fingers, s, at0)
         t0 = float(bounds.epsilon(er, q, at0, orientation=s))

@@ -75,3 +75,23 @@ def test_screenshot_is_a_real_picture(report, tmp_path):  # noqa: F811
     img = imread(shot)
     assert img.shape[0] == 1600 and img.shape[1] == 1400
     assert float(np.std(img[..., :3])) > 0.05  # not a blank page: text, tables and figures
+
+
+@pytest.mark.slow
+def test_report_of_every_bundled_problem_loads_clean(tmp_path):
+    """The issue's own check: ``compare problems/ --out DIR`` (two plugins, one solve each) opens in
+    Chromium with every figure decoded and no console error."""
+    import sys
+
+    from tests.conftest import PROBLEMS_DIR, ROOT
+
+    out = tmp_path / "report"
+    proc = subprocess.run([sys.executable, str(ROOT / "solve.py"), "compare", str(PROBLEMS_DIR), "--solvers",
+                           "ipopt,sqpmethod", "--repeat", "1", "--out", str(out)],
+                          capture_output=True, text=True, timeout=1800)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    page = (out / "report.html").read_text()
+    record, console = probe(page, tmp_path)
+    assert record["images"] == page.count("<img ") >= len(list(PROBLEMS_DIR.glob("*.yaml")))
+    assert record["decoded"] == record["images"], record
+    assert record["errors"] == [] and console == "", (record, console)

@@ -103,20 +103,20 @@ def _discover() -> None:
 def families() -> Mapping[str, Family]:
     """All registered families by name."""
     _discover()
-    return MappingProxyType(dict(_FAMILIES))
+    return MappingProxyType(dict(sorted(_FAMILIES.items())))
 
 
 def kinds() -> tuple[str, ...]:
-    """All problem kinds, in registration order."""
+    """All problem kinds, sorted (registration order depends on what was imported first)."""
     _discover()
-    return tuple(_KINDS)
+    return tuple(sorted(_KINDS))
 
 
 def family_for(kind: str) -> Family:
     """The family that owns ``kind``; an unknown kind is an input error listing the known ones."""
     _discover()
     if kind not in _KINDS:
-        raise InputError(f"unknown problem {kind!r}; allowed: {', '.join(_KINDS)}", key="problem")
+        raise InputError(f"unknown problem {kind!r}; allowed: {', '.join(sorted(_KINDS))}", key="problem")
     return _KINDS[kind]
 
 

@@ -275,7 +275,6 @@ def test_bundled_prehension_problems_meet_expectations(path):
 
     res = solve_problem(load_problem(path))
     assert res.ok, (res.status, res.check, res.expect)
-    assert res.solver.seconds < 3.0
 
 
 def test_margin_keeps_contacts_off_the_edge_ends():

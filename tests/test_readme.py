@@ -1,13 +1,11 @@
 """The README's library session runs as written (doctest), so the example a newcomer copies stays true."""
 import doctest
-import os
 
 from tests.conftest import ROOT
 
 
 def test_readme_session(monkeypatch):
     monkeypatch.chdir(ROOT)  # the session loads problems/… relative to the checkout
-    os.environ.setdefault("PYTHONHASHSEED", "0")
     result = doctest.testfile(str(ROOT / "README.md"), module_relative=False,
                               optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
     assert result.attempted >= 5 and result.failed == 0

@@ -18,6 +18,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from optigrip.formulations.prehension.geometry import clip_halfplane
+
 TOL = 1e-9
 
 
@@ -135,17 +137,6 @@ def edge_closed_form(features, G=(0.0, 0.0)):
     return (hx, hy), fr, sig
 
 
-def _clip(poly: list, normal, offset) -> list:
-    """Sutherland-Hodgman: keep the part of ``poly`` with ``normal . x >= offset``."""
-    out = []
-    for k in range(len(poly)):
-        p, q = poly[k], poly[(k + 1) % len(poly)]
-        fp, fq = normal @ p - offset, normal @ q - offset
-        if fp >= 0:
-            out.append(p)
-        if fp * fq < 0:
-            out.append(p + fp / (fp - fq) * (q - p))
-    return out
 
 
 def halfplanes(features, sides=()) -> list[tuple[np.ndarray, float]]:
@@ -169,7 +160,7 @@ def region(features, sides=(), box: float = 50.0) -> list:
     """Vertices of the convex set of admissible H for one side pattern (empty list: none)."""
     poly = [np.array(v, dtype=float) for v in ((-box, -box), (box, -box), (box, box), (-box, box))]
     for normal, offset in halfplanes(features, sides):
-        poly = _clip(poly, np.asarray(normal, dtype=float), offset)
+        poly = clip_halfplane(poly, np.asarray(normal, dtype=float), offset)
         if len(poly) < 3:
             return []
     return poly

@@ -23,6 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from optigrip.formulations.prehension.geometry import clip_halfplane
+
 #: Sign tolerance of unit-normal cross products (dimensionless: the normals are unit vectors).
 SPAN_TOL = 1e-9
 #: Fraction tolerance of the closed form landing on its edges (fractions are dimensionless).
@@ -237,18 +239,6 @@ def spanning_halfplanes(features, sides, o: float):
     return out
 
 
-def _clip(poly, normal, offset):
-    out = []
-    for k in range(len(poly)):
-        p, q = poly[k], poly[(k + 1) % len(poly)]
-        fp, fq = normal @ p - offset, normal @ q - offset
-        if fp >= 0:
-            out.append(p)
-        if fp * fq < 0:
-            out.append(p + fp / (fp - fq) * (q - p))
-    return out
-
-
 def _area(poly) -> float:
     P = np.array(poly)
     return 0.5 * abs(float(_cross(P, np.roll(P, -1, axis=0)).sum()))
@@ -274,7 +264,7 @@ def region_proof(features, halfplanes_of) -> bool:
                     scale = float(np.linalg.norm(normal))
                     if scale == 0:
                         continue
-                    poly = _clip(poly, np.asarray(normal, dtype=float) / scale, offset / scale)
+                    poly = clip_halfplane(poly, np.asarray(normal, dtype=float) / scale, offset / scale)
                     if len(poly) < 3:
                         break
                 if len(poly) >= 3 and _area(poly) > 1e-14 * box * box:

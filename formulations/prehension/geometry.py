@@ -88,3 +88,17 @@ def canonical(features) -> tuple[tuple[Feature, ...], tuple[int, ...]]:
 
 def kinds(features) -> str:
     return "".join(f.kind for f in features)
+
+
+def clip_halfplane(poly: list, normal, offset) -> list:
+    """Sutherland-Hodgman: the part of the convex polygon ``poly`` (a list of points) with
+    ``normal . x >= offset``."""
+    out = []
+    for k in range(len(poly)):
+        p, q = poly[k], poly[(k + 1) % len(poly)]
+        fp, fq = normal @ p - offset, normal @ q - offset
+        if fp >= 0:
+            out.append(p)
+        if fp * fq < 0:
+            out.append(p + fp / (fp - fq) * (q - p))
+    return out

@@ -137,8 +137,6 @@ def edge_closed_form(features, G=(0.0, 0.0)):
     return (hx, hy), fr, sig
 
 
-
-
 def halfplanes(features, sides=()) -> list[tuple[np.ndarray, float]]:
     """``(normal, offset)`` pairs, ``normal . H >= offset``, of the H allowed by the features: strips
     of the edges and, for vertex k with side ``sides[k]`` (+1 ahead, -1 behind), its (reflected) cone."""

@@ -75,12 +75,11 @@ def test_search_invariance_short(m):
     _check(m)
 
 
-# Offsets stop at 1e6 part sizes: from about 1e7 on (the T rotated by 1 rad at 1e7; the L at 3e7, scale 10)
-# vertex-triple NLPs fail; the answer stays certified for `total` (W/μ attained) but not for `max`
-# (agrees: false, as it must say). Issue 8 stays open on that case.
+# Offsets to 1e8 part sizes: there the coordinates carry the shape to ~1e-8 only, and the no-grip proofs
+# use that precision (``geometry.normal_uncertainty``) — with 1e-9 they failed from about 1e7 on.
 @pytest.mark.slow
 @settings(max_examples=150, deadline=None)
-@given(moves(9, 6))
+@given(moves(9, 8))
 def test_search_invariance_long(m):
     _check(m)
 
@@ -105,3 +104,18 @@ def test_contact_reordering_leaves_the_fixed_solve_unchanged():
         assert res.objective.value == pytest.approx(ref.objective.value, rel=1e-7)
         assert [res.fingers[k].force for k in range(3)] == pytest.approx(
             [ref.fingers[k].force for k in perm], rel=1e-6)
+
+
+def test_far_from_origin_reproducer_is_certified():
+    """Issue 8's last case: the T turned by 1 rad and moved by 1e8 part sizes, objective max.  The
+    coordinates carry its shape to ~1e-8, so edges parallel in the drawing are not parallel in the
+    numbers; with 1e-9 no-grip proofs, nine vertex triples failed and the answer was not certified."""
+    m = {"part": "T", "objective": "max", "theta": 1.0, "mirror": False, "reverse": False, "shift": 0,
+         "log_scale": 0.0, "log_offset": 8.0, "direction": 0.7, "explicit_G": True}
+    W, G, _ = _moved(m)
+    res = solve_problem(make_problem("prehension", W, objective="max", object={"center_of_mass": G}),
+                        Settings(top=1, progress=False))
+    assert res.status == "optimal" and res.check.agrees and res.search.failed == 0
+    assert res.objective.value == pytest.approx(_base("T", "max").objective.value, rel=1e-7)
+    details = res.extra["search_details"]
+    assert details["proofs_within_input_precision"] > 0 and details["normal_uncertainty"] > 1e-9

@@ -127,9 +127,11 @@ def anti_parallel(edges, tol: float = 1e-9) -> list[tuple[int, int]]:
     if len(edges) < 2:
         return []
     n = np.array([f.n for f in edges])
+    known = np.array([f.tol for f in edges])  # the input's rounding, far from the origin
     cross = n[:, None, 0] * n[None, :, 1] - n[:, None, 1] * n[None, :, 0]
     dot = n @ n.T
-    a, b = np.nonzero(np.triu((np.abs(cross) <= tol) & (dot < 0), 1))
+    within = np.maximum(tol, known[:, None] + known[None, :])
+    a, b = np.nonzero(np.triu((np.abs(cross) <= within) & (dot < 0), 1))
     return [(edges[p].index, edges[q].index) for p, q in zip(a, b)]
 
 
@@ -166,16 +168,18 @@ def direction_arcs(features) -> list[tuple[float, float]]:
     return out
 
 
-def halfplane_proof(features) -> bool:
+def halfplane_proof(features, floor_only: bool = False) -> bool:
     """True when every admissible direction lies in one closed half-plane: no grip can exist.
 
     The arcs lie in one closed half-circle iff, for some arc k, every arc lifted to start in
     ``[s_k, s_k + 2 pi)`` ends by ``s_k + pi`` (a half-circle containing them can start at an arc's start).
     """
     arcs = [(s % (2 * np.pi), w) for s, w in direction_arcs(features)]
+    # two arcs' ends, each known only to f.tol; ``floor_only``: the proof without the input's rounding
+    tol = SPAN_TOL if floor_only else max([SPAN_TOL] + [2.0 * f.tol for f in features])
     for sk, _ in arcs:
         reach = max((sj - sk) % (2 * np.pi) + wj for sj, wj in arcs)
-        if reach <= np.pi + SPAN_TOL:
+        if reach <= np.pi + tol:
             return True
     return False
 

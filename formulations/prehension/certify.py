@@ -9,7 +9,11 @@ answer was solved (or reported as failed)*.  The other routes:
   for ``total`` the bound is the theorem ``Q <= 1``);
 * triples of three vertices: barycentric coordinates by ``numpy.linalg.solve``, not Cramer's rule;
 * no-grip proofs of triples with a vertex that the bounds alone would not rule out: a lattice over the
-  admissible H (:func:`sampling.seeds`, the numpy evaluator) must find no admissible grip.
+  admissible H (:func:`sampling.seeds`, the numpy evaluator) must find no admissible grip.  A proof that
+  holds only within the input's own precision (directions within the rounding of the coordinates of one
+  closed half-plane, :func:`geometry.normal_uncertainty`: parts far from the origin) is degenerate in the
+  user's drawing but may have sliver grips in its rounded numbers; there sampling must find no grip that
+  beats the answer.
 """
 from __future__ import annotations
 
@@ -64,7 +68,7 @@ def verify(edges, vertices, outcome, objective: str, best: float, unit: float, s
     else:
         edge_needed = 0
     feats = list(edges) + list(vertices)
-    vertex_needed = sampled = 0
+    vertex_needed = sampled = within = 0
     for combo in combinations(range(len(feats)), 3):
         if combo[2] < len(edges):
             continue
@@ -77,7 +81,12 @@ def verify(edges, vertices, outcome, objective: str, best: float, unit: float, s
             continue
         # ruled out by a no-grip proof in the search: sampling must find no grip either
         sampled += 1
-        if sampling.seeds(fs, objective, m=sample):
+        found = sampling.seeds(fs, objective, m=sample)
+        if found and not bounds.halfplane_proof(fs, floor_only=True):
+            within += 1
+            found = [sc for sc, _ in found if 1.0 / sc <= best / unit * (1 + REL)]  # force = 1 / score (W/mu)
+        if found:
             bad.append(" + ".join(f"{'edge' if k == 'E' else 'vertex'} {i}" for k, i in key))
     return {"verified": not bad, "edge_needed": edge_needed, "vertex_needed": vertex_needed,
-            "proofs_sampled": sampled, "unsolved_needed": bad[:10]}
+            "proofs_sampled": sampled, "proofs_within_input_precision": within,
+            "normal_uncertainty": max((f.tol for f in feats), default=0.0), "unsolved_needed": bad[:10]}

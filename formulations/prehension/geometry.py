@@ -47,10 +47,24 @@ class Feature:
     na: np.ndarray | None = None
     nb: np.ndarray | None = None
     length: float = 0.0  # world length of the edge (for clearances)
+    tol: float = 0.0     # how well the input's coordinates determine the normals (radians)
 
     @property
     def label(self) -> str:
         return f"{'edge' if self.kind == 'E' else 'vertex'} {self.index}"
+
+
+def normal_uncertainty(poly: Polygon, i: int) -> float:
+    """How well edge ``i``'s direction is known (radians) from coordinates rounded to double precision.
+
+    Each input coordinate carries a rounding error up to ``eps * |x|``, so the edge vector's direction
+    is determined only to ``~2 eps max|x| / length``: far from the origin (a part moved by 1e8 part sizes)
+    that is 1e-7, and two edges that are parallel in the user's drawing are no longer parallel in its
+    numbers.  The proofs of "no grip" treat directions within this of a degenerate configuration as
+    degenerate, exactly as they treat directions within ``SPAN_TOL`` (the floor) everywhere else.
+    """
+    scale = float(np.abs(poly.vertices).max())
+    return 4.0 * np.finfo(float).eps * scale / max(float(poly.edge_length(i)), np.finfo(float).tiny)
 
 
 def frame_for(poly: Polygon, center) -> Frame:
@@ -64,14 +78,15 @@ def edge_feature(poly: Polygon, i: int, frame: Frame, margin: float = 0.0) -> Fe
         return None
     return Feature("E", i, frame.to_local(poly.edge_start(i)), e=poly.edge_vector(i) / frame.scale,
                    n=np.array(poly.inward_normal(i), dtype=float), lo=interval[0], hi=interval[1],
-                   length=poly.edge_length(i))
+                   length=poly.edge_length(i), tol=normal_uncertainty(poly, i))
 
 
 def vertex_feature(poly: Polygon, j: int, frame: Frame) -> Feature:
     na, nb = (np.array(v, dtype=float) for v in poly.vertex_normal_cone(j))
     if na[0] * nb[1] - na[1] * nb[0] < 0:
         na, nb = nb, na
-    return Feature("V", j, frame.to_local(poly.vertex(j)), na=na, nb=nb)
+    tol = max(normal_uncertainty(poly, j - 1), normal_uncertainty(poly, j))
+    return Feature("V", j, frame.to_local(poly.vertex(j)), na=na, nb=nb, tol=tol)
 
 
 def all_features(poly: Polygon, frame: Frame, margin: float = 0.0) -> tuple[list[Feature], list[Feature]]:

@@ -32,6 +32,9 @@ RTOL_COARSE, RTOL_PROOF = 1e-3, 8e-7
 MAX_NODES = 400_000
 #: Two contacts, L1: the exact bisection certificate takes over from the bound after this many nodes.
 MAX_NODES_PAIR = 40_000
+#: Which bound proves the answer: "second" (:mod:`.second_order`, the default) or "first" (the first-order
+#: bound alone, as built before; kept for the benchmark's comparison).
+BOUND = "second"
 #: NLP value vs qhull at its own grip (relative to ε's scale, the force part's size ~ 1).
 AGREE_TOL = 1e-6
 
@@ -194,11 +197,11 @@ def solve(problem: Problem, settings) -> Result:
     batch = bnb.make_batch(problem.polygon, problem.center, st.edges, st.lo, st.hi, st.mu, st.lam, st.quality,
                            st.max_width)
     budget = MAX_NODES_PAIR if k == 2 and st.quality == "l1" else MAX_NODES
-    state = bnb.refine(batch, bnb.start(batch), RTOL_COARSE, budget)
+    state = bnb.refine(batch, bnb.start(batch), RTOL_COARSE, budget, second=BOUND == "second")
     solves: list[Solution] = []
     closure_floor = 1e-9
     if state.best_value <= closure_floor:
-        state = bnb.refine(batch, state, RTOL_PROOF, MAX_NODES)
+        state = bnb.refine(batch, state, RTOL_PROOF, MAX_NODES, second=BOUND == "second")
         up = state.upper()
         proven = up <= closure_floor
         check = Check("branch-and-bound", up, proven, {"upper": up, "reason": "no grip reaches force closure"
@@ -219,7 +222,7 @@ def solve(problem: Problem, settings) -> Result:
         tried[cid] = (grip, sol, at, q, updates, ok)
         if ok:
             state = bnb.with_incumbent(state, q, cid, at)
-        state = bnb.refine(batch, state, RTOL_PROOF, budget)
+        state = bnb.refine(batch, state, RTOL_PROOF, budget, second=BOUND == "second")
     upper, certified = state.upper(), {}
     if k == 2 and st.quality == "l1" and upper > state.best_value * (1 + GAP_TOL):
         # the bound did not close in budget (a jaw limit cuts the boxes): certify the open pairs exactly

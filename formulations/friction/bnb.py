@@ -27,7 +27,11 @@ from optigrip.formulations.friction.geometry import (
     segment_distance_min,
     support,
 )
+from optigrip.formulations.friction.second_order import AffineRows, affine_rows, box_bound
 from optigrip.models.polygon import Polygon
+
+
+DEBUG = False
 
 
 @dataclass(frozen=True)
@@ -46,6 +50,7 @@ class Batch:
     V: np.ndarray  # C×k×2 edge vectors
     per: int
     owner: np.ndarray
+    rows: AffineRows | None = None  # the affine rows of the second-order bound (:mod:`.second_order`)
 
 
 def make_batch(poly: Polygon, center, edges, lo, hi, mu: float, torque_weight: float, quality: str,
@@ -63,13 +68,17 @@ def make_batch(poly: Polygon, center, edges, lo, hi, mu: float, torque_weight: f
     Z0 = torque_weight * _cross2(rel, D)
     Z1 = torque_weight * _cross2(V[:, :, None, :], D)
     C, k, per = D.shape[:3]
-    return Batch(E, quality, max_width, D.reshape(C, k * per, 2), Z0.reshape(C, k * per), Z1.reshape(C, k * per),
-                 np.asarray(lo, dtype=float).reshape(C, k), np.asarray(hi, dtype=float).reshape(C, k), S, V, per,
-                 np.repeat(np.arange(k), per))
+    D, Z0, Z1, owner = D.reshape(C, k * per, 2), Z0.reshape(C, k * per), Z1.reshape(C, k * per), np.repeat(np.arange(k), per)
+    return Batch(E, quality, max_width, D, Z0, Z1, np.asarray(lo, dtype=float).reshape(C, k),
+                 np.asarray(hi, dtype=float).reshape(C, k), S, V, per, owner,
+                 affine_rows(D, Z0, Z1, owner, quality, per))
 
 
-def evaluate(b: Batch, cid: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(lower, upper) bounds of the nodes ``(cid, [lo, hi])``; −inf marks infeasible."""
+def evaluate(b: Batch, cid: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+             level: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(lower, upper) bounds of the nodes ``(cid, [lo, hi])``; −inf marks infeasible.  With ``level`` (the
+    pruning threshold), nodes the first-order bound keeps above it are bounded again by the second-order
+    bound of :mod:`.second_order` (the smaller of two rigorous bounds is rigorous)."""
     c = 0.5 * (lo + hi)
     D, Z0, Z1 = b.D[cid], b.Z0[cid], b.Z1[cid]
     W = np.concatenate([D, (Z0 + Z1 * c[:, b.owner])[..., None]], axis=-1)
@@ -83,6 +92,10 @@ def evaluate(b: Batch, cid: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple
         s1, s2 = S[:, 0] + lo[:, :1] * V[:, 0], S[:, 1] + lo[:, 1:2] * V[:, 1]
         v1, v2 = (hi - lo)[:, :1] * V[:, 0], (hi - lo)[:, 1:2] * V[:, 1]
         ub = np.where(segment_distance_min(s1, v1, s2, v2) <= b.max_width, ub, -np.inf)
+    if level is not None and b.rows is not None:
+        redo = np.flatnonzero(ub > level)
+        if len(redo):
+            ub[redo] = np.minimum(ub[redo], box_bound(b.rows, cid[redo], lo[redo], hi[redo], level))
     return lb, np.maximum(ub, lb)
 
 
@@ -147,9 +160,11 @@ def with_incumbent(state: State, value: float, cid: int, at) -> State:
     return state
 
 
-def refine(b: Batch, state: State, rtol: float, max_nodes: int = 2_000_000, max_rounds: int = 400) -> State:
+def refine(b: Batch, state: State, rtol: float, max_nodes: int = 2_000_000, max_rounds: int = 400,
+           second: bool = False) -> State:
     """Split open nodes (widest fraction first) until every node's bound is within ``rtol`` of the
-    incumbent or the budget is spent."""
+    incumbent or the budget is spent.  ``second``: also use the second-order bound (``False`` is the
+    first-order branch and bound as built before, kept for comparison)."""
     pc, pl, ph, pu = state.parked
     s = replace(state, cid=np.r_[state.cid, pc], lo=np.r_[state.lo, pl], hi=np.r_[state.hi, ph], ub=np.r_[state.ub, pu],
                 parked=(pc[:0], pl[:0], ph[:0], pu[:0]))
@@ -176,7 +191,9 @@ def refine(b: Batch, state: State, rtol: float, max_nodes: int = 2_000_000, max_
         cid = np.concatenate([s.cid, s.cid])
         lo = np.concatenate([s.lo, lo2])
         hi = np.concatenate([hi1, s.hi])
-        lb, ub = evaluate(b, cid, lo, hi)
+        lb, ub = evaluate(b, cid, lo, hi, thr if second and s.best_value > 0 else None)
+        if DEBUG:
+            print(f"round {s.rounds}: {len(cid)} children, thr {thr:.9g}, kept above {(ub > thr).sum()}")
         ub = np.maximum(np.minimum(ub, np.r_[s.ub, s.ub]), lb)  # a sub-box never exceeds its parent's bound
         s = replace(s, cid=cid, lo=lo, hi=hi, ub=ub, evaluated=s.evaluated + len(cid), rounds=s.rounds + 1)
         s = _record(s, cid, lo, hi, lb)

@@ -211,15 +211,16 @@ def solve(problem: Problem, settings) -> Result:
     tried: dict[int, tuple] = {}
     for _ in range(4):  # NLP on the best candidate; re-prove; again if the proof found a better candidate
         cid = state.best_cid
-        if cid in tried:
-            break
+        if cid in tried and (not tried[cid][5] or tried[cid][3] >= state.best_value):
+            break  # the NLP's grip of this candidate is already the best known point
         grip = grip_of(problem, st, cid)
         sol, at, sols, updates = polish(grip, st.quality, st.max_width, state.best_at, settings.solver,
                                         settings.options)
         solves += sols
         ok = sol is not None and sol.ok and _width_ok(grip, at, st.max_width)
         q = epsilon_qhull(grip.wrenches(at), st.quality, grip.per) if ok else None
-        tried[cid] = (grip, sol, at, q, updates, ok)
+        if cid not in tried or (ok and (not tried[cid][5] or q > tried[cid][3])):
+            tried[cid] = (grip, sol, at, q, updates, ok)
         if ok:
             state = bnb.with_incumbent(state, q, cid, at)
         state = bnb.refine(batch, state, RTOL_PROOF, budget, second=BOUND == "second")

@@ -31,9 +31,6 @@ from optigrip.formulations.friction.second_order import AffineRows, affine_rows,
 from optigrip.models.polygon import Polygon
 
 
-DEBUG = False
-
-
 @dataclass(frozen=True)
 class Batch:
     """Candidates of one shape (same contact count and wrenches per contact), stacked on axis 0."""
@@ -68,7 +65,8 @@ def make_batch(poly: Polygon, center, edges, lo, hi, mu: float, torque_weight: f
     Z0 = torque_weight * _cross2(rel, D)
     Z1 = torque_weight * _cross2(V[:, :, None, :], D)
     C, k, per = D.shape[:3]
-    D, Z0, Z1, owner = D.reshape(C, k * per, 2), Z0.reshape(C, k * per), Z1.reshape(C, k * per), np.repeat(np.arange(k), per)
+    D, Z0, Z1 = D.reshape(C, k * per, 2), Z0.reshape(C, k * per), Z1.reshape(C, k * per)
+    owner = np.repeat(np.arange(k), per)
     return Batch(E, quality, max_width, D, Z0, Z1, np.asarray(lo, dtype=float).reshape(C, k),
                  np.asarray(hi, dtype=float).reshape(C, k), S, V, per, owner,
                  affine_rows(D, Z0, Z1, owner, quality, per))
@@ -192,8 +190,6 @@ def refine(b: Batch, state: State, rtol: float, max_nodes: int = 2_000_000, max_
         lo = np.concatenate([s.lo, lo2])
         hi = np.concatenate([hi1, s.hi])
         lb, ub = evaluate(b, cid, lo, hi, thr if second and s.best_value > 0 else None)
-        if DEBUG:
-            print(f"round {s.rounds}: {len(cid)} children, thr {thr:.9g}, kept above {(ub > thr).sum()}")
         ub = np.maximum(np.minimum(ub, np.r_[s.ub, s.ub]), lb)  # a sub-box never exceeds its parent's bound
         s = replace(s, cid=cid, lo=lo, hi=hi, ub=ub, evaluated=s.evaluated + len(cid), rounds=s.rounds + 1)
         s = _record(s, cid, lo, hi, lb)

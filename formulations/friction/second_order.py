@@ -48,7 +48,6 @@ from optigrip.formulations.friction.geometry import _dot3, normals
 
 #: Rows kept per box for the LP (smallest single-row ratio at the centre first).
 LP_ROWS = 10
-DEBUG = False
 
 
 @dataclass(frozen=True)
@@ -200,6 +199,4 @@ def box_bound(ar: AffineRows, cid, lo, hi, level=None) -> np.ndarray:
         if len(todo):
             y = lp_weights(A[todo], G[todo], ok[todo], lo[todo], hi[todo], lv[todo])
             ub[todo] = np.minimum(ub[todo], weighted_bound(A[todo], G[todo], y, cs[todo]))
-        if DEBUG:
-            print(f"second-order: {len(cid)} boxes, {len(todo)} to LP, {(ub > lv).sum()} kept")
     return np.maximum(ub, 0.0)

@@ -5,6 +5,11 @@ and 96-gons and of three-contact grasps on 12- and 24-gons (vertices on an ellip
 auto λ), each beside a sampling baseline that gets the same wall time: uniform edge tuples and fractions,
 ε exact and vectorised, reporting the fraction of the certified optimum it reaches.  Times are wall
 medians on a shared machine (noisy).  ``rows()`` returns the table as a list of dicts.
+
+The second table compares, in the same run, the branch and bound's proof with the second-order bound
+(``friction.BOUND = "second"``, the default) and with the first-order bound alone (``"first"``, the
+bound as built before) on the three-contact 12- and 24-gons and the bundled hexagon demo: time, nodes,
+final gap.  The first-order runs are long (minutes): ``--old-reps`` repetitions (default 1).
 """
 from __future__ import annotations
 
@@ -27,6 +32,7 @@ from optigrip.models.spec import parse_problem  # noqa: E402
 
 TARGETS_S = {(2, 48): 0.5, (2, 96): 2.0, (3, 12): 2.0, (3, 24): 10.0}
 CASES = ((2, 24), (2, 48), (2, 96), (3, 12), (3, 24))
+HEXAGON = ROOT / "problems" / "friction-hexagon-three.yaml"
 MU = 0.5
 
 
@@ -80,9 +86,44 @@ def rows(reps: int = 3, cases=CASES) -> list[dict]:
     return out
 
 
+def timed(prob, bound: str, reps: int):
+    """Median wall time of the whole solve with ``bound``, and the last result."""
+    import optigrip.formulations.friction as fr
+    saved, fr.BOUND = fr.BOUND, bound
+    try:
+        times, res = [], None
+        for _ in range(max(1, reps)):
+            t0 = time.perf_counter()
+            res = solve_problem(prob)
+            times.append(time.perf_counter() - t0)
+        return statistics.median(times), res
+    finally:
+        fr.BOUND = saved
+
+
+def comparison(reps: int = 3, old_reps: int = 1) -> list[dict]:
+    """Old (first-order) vs new (second-order) bound, side by side, on the three-contact cases."""
+    from optigrip.models.spec import load_problem
+    out = []
+    for label, prob in (("3 contacts, 12-gon", problem(3, 12)), ("3 contacts, 24-gon", problem(3, 24)),
+                        ("hexagon demo", load_problem(HEXAGON))):
+        row = {"case": label}
+        for tag, bound, r in (("new", "second", reps), ("old", "first", old_reps)):
+            med, res = timed(prob, bound, r)
+            d = res.check.details
+            row.update({f"{tag}_s": med, f"{tag}_reps": r, f"{tag}_nodes": d.get("bnb_nodes"),
+                        f"{tag}_gap": d.get("gap"),
+                        f"{tag}_agrees": res.check.agrees, f"{tag}_epsilon": res.objective.value})
+        row["speedup"] = row["old_s"] / row["new_s"]
+        out.append(row)
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="one repetition, parallel-jaw cases only")
+    ap.add_argument("--old-reps", type=int, default=1, help="repetitions of the (slow) first-order runs")
+    ap.add_argument("--no-compare", action="store_true", help="skip the old-vs-new bound table")
     args = ap.parse_args(argv)
     table = rows(1, CASES[:3]) if args.quick else rows(3)
     head = f"{'case':<22}{'cands':>7}{'median s':>10}{'target':>8}{'epsilon':>11}{'gap':>10}{'agrees':>7}" \
@@ -94,6 +135,16 @@ def main(argv=None) -> int:
               f"{r['gap']:>10.1e}{str(r['agrees']):>7}{r['bnb_nodes']:>9}{r['sampling_drawn']:>10}"
               f"{r['sampling_fraction']:>12.4f}")
     print("(wall-clock medians on a shared 2-core machine: noisy)")
+    if args.quick or args.no_compare:
+        return 0
+    print()
+    print(f"{'bound comparison':<20}{'new s':>8}{'old s':>9}{'ratio':>8}{'new nodes':>11}{'old nodes':>11}"
+          f"{'new gap':>10}{'old gap':>10}{'new ok':>7}{'old ok':>7}")
+    for r in comparison(3, args.old_reps):
+        print(f"{r['case']:<20}{r['new_s']:>8.3f}{r['old_s']:>9.2f}{r['speedup']:>8.1f}{r['new_nodes']:>11}"
+              f"{r['old_nodes']:>11}{r['new_gap']:>10.1e}{r['old_gap']:>10.1e}{str(r['new_agrees']):>7}"
+              f"{str(r['old_agrees']):>7}")
+    print(f"(new: median of 3; old: median of {args.old_reps}; same run, same machine, noisy)")
     return 0
 
 

@@ -199,10 +199,11 @@ def test_invariance_two_contacts(name):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", list(_transforms()))
 def test_invariance_three_contacts(name):
-    """Values and brackets are invariant.  (On this pentagon the branch and bound stops at its node budget
-    with a gap near 1e-3, so ``check.agrees`` is False there — reported, not asserted away.)"""
+    """Values and brackets are invariant, and both brackets close (gap ≤ 1e-6, ``check.agrees``)."""
     base = solve_problem(make_problem("friction-grasp", PENTAGON, contacts=3, friction=0.4))
     moved = solve_problem(make_problem("friction-grasp", _transforms()[name](PENTAGON), contacts=3, friction=0.4))
+    assert base.check.agrees and moved.check.agrees
+    assert base.check.details["gap"] <= 1e-6 and moved.check.details["gap"] <= 1e-6
     assert moved.objective.value == pytest.approx(base.objective.value, rel=2e-6)
     for r in (base, moved):
         assert r.check.details["lower"] <= r.check.details["upper"]

@@ -2,9 +2,11 @@
 maximising the Ferrari–Canny ε (L1 or L∞) of the primitive wrenches, optimal and certified.
 
 Pipeline: candidate edge tuples (or the user's contacts) → branch and bound over fraction boxes
-(:mod:`.bnb`, rigorous upper bounds, exact ε at box centres) → Ipopt on the epigraph NLP from the best
+(:mod:`.bnb`, rigorous first- and second-order upper bounds (:mod:`.second_order`), exact ε at box
+centres) → Ipopt on the epigraph NLP from the best
 box (:mod:`.nlp`, through the backend) → the NLP's grip valued by qhull becomes the incumbent → the
-branch and bound proves it (bracket ``lower = qhull ε at the grip ≤ max ε ≤ upper``).  Two contacts
+branch and bound proves it (bracket ``lower = qhull ε at the grip ≤ max ε ≤ upper``); if the proof
+meets a better box centre, the NLP starts again from there.  Two contacts
 are also cross-checked by Nguyen's theorem and, for L1, by the bisection certificate of the edge pair.
 """
 from __future__ import annotations

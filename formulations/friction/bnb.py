@@ -6,7 +6,10 @@ half-space of ``u``), and :func:`~optigrip.formulations.friction.geometry.box_su
 maximum of ``h_a(u)`` over the box; the node's bound is the minimum of that over the candidate normals at
 the box centre (which contain the nearest facet's normal there, so the bound tightens as boxes shrink).
 For two contacts with a jaw limit, a box whose contacts cannot come within ``max_width`` (segment
-distance) is infeasible.  Its **lower bound** is the exact ε at the box centre (when the centre is
+distance) is infeasible.  That first-order bound overestimates by O(box width) at a max–min optimum, so
+nodes it keeps above the pruning threshold are bounded again by the second-order bound of
+:mod:`.second_order` (normals that move with the grip, exact to O(width²) at stable facets), and the
+smaller of the two counts.  Its **lower bound** is the exact ε at the box centre (when the centre is
 feasible).  A node is discarded only when its upper bound is at most the incumbent (times ``1 + rtol``),
 so the maximum of the upper bounds of the discarded and remaining nodes bounds every grip of every
 candidate: that is the proof that nothing discarded can win.

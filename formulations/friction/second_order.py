@@ -48,6 +48,9 @@ from optigrip.formulations.friction.geometry import _dot3, normals
 
 #: Rows kept per box for the LP (smallest single-row ratio at the centre first).
 LP_ROWS = 10
+#: Relative widening of every bound for floating-point rounding (the quantities are O(1) sums of a few
+#: products, so their rounding error is a few 1e-16 relative; this is far above it and far below the gap).
+SAFETY = 1e-12
 
 
 @dataclass(frozen=True)
@@ -187,16 +190,22 @@ def lp_weights(A, G, ok, lo, hi, level: np.ndarray, rows: int = LP_ROWS) -> np.n
     return y
 
 
-def box_bound(ar: AffineRows, cid, lo, hi, level=None) -> np.ndarray:
+def box_bound(ar: AffineRows, cid, lo, hi, level=None, chunk: int = 2048) -> np.ndarray:
     """The rigorous second-order upper bound of ε (clamped at 0 from below) on each box; ``level`` (per box)
-    is the LP's level, e.g. the incumbent — without it only single rows are used."""
-    A, G, ok = rows_on_box(ar, cid, lo, hi)
-    cs = corners(lo, hi)
-    ub = single_row_bound(A, G, ok, cs)
-    if level is not None:
-        lv = np.broadcast_to(np.asarray(level, float), (len(cid),))
-        todo = np.flatnonzero(ub > lv)
-        if len(todo):
-            y = lp_weights(A[todo], G[todo], ok[todo], lo[todo], hi[todo], lv[todo])
-            ub[todo] = np.minimum(ub[todo], weighted_bound(A[todo], G[todo], y, cs[todo]))
-    return np.maximum(ub, 0.0)
+    is the LP's level, e.g. the incumbent — without it only single rows are used.  Boxes go ``chunk`` at a
+    time (the rows' arrays are boxes × rows × wrenches × (k+1)).  The result is widened by a relative
+    ``SAFETY`` so that rounding in the exact evaluation cannot make it smaller than the true bound."""
+    out = np.empty(len(cid))
+    lv = None if level is None else np.broadcast_to(np.asarray(level, float), (len(cid),))
+    for a in range(0, len(cid), chunk):
+        sl = slice(a, a + chunk)
+        A, G, ok = rows_on_box(ar, cid[sl], lo[sl], hi[sl])
+        cs = corners(lo[sl], hi[sl])
+        ub = single_row_bound(A, G, ok, cs)
+        if lv is not None:
+            todo = np.flatnonzero(ub > lv[sl])
+            if len(todo):
+                y = lp_weights(A[todo], G[todo], ok[todo], lo[sl][todo], hi[sl][todo], lv[sl][todo])
+                ub[todo] = np.minimum(ub[todo], weighted_bound(A[todo], G[todo], y, cs[todo]))
+        out[sl] = ub
+    return np.maximum(out + SAFETY * np.abs(out), 0.0)

@@ -145,3 +145,35 @@ def test_bound_is_second_order_at_a_kink():
         second.append(ub2 - eps)
     assert all(s >= -1e-12 for s in second)
     assert max(second) <= 1e-7 * eps < min(first) / 10, (first, second)
+
+
+PENTAGON = np.array([[0.0, 0.0], [3.0, 0.0], [3.6, 1.8], [1.4, 3.1], [-0.6, 1.6]])
+
+
+@pytest.mark.parametrize("quality", ["l1", "linf"])
+def test_three_contact_search_closes_its_bracket(quality):
+    """A whole-polygon three-contact search: the bracket closes to 1e-6 and agrees; its lower end is ε at
+    the reported grip recomputed here (own wrenches, qhull about the shapely centroid), and no sampled grip
+    of any edge triple exceeds its upper end."""
+    from shapely.geometry import Polygon as ShapelyPolygon
+
+    from optigrip.formulations import solve_problem
+    from tests.conftest import make_problem
+    mu = 0.4
+    r = solve_problem(make_problem("friction-grasp", PENTAGON, contacts=3, friction=mu, quality=quality))
+    d = r.check.details
+    assert r.status == "optimal" and r.check.agrees and d["gap"] <= 1e-6
+    g = np.array(ShapelyPolygon(PENTAGON).centroid.coords[0])
+    lam = r.extra["torque_weight"]
+    edges = [f.edge for f in r.fingers]
+    at = np.array([f.at for f in r.fingers])
+    mine = eps_independent(grip_wrenches(PENTAGON, edges, at, mu, lam, g)[0], quality)
+    assert mine == pytest.approx(d["lower"], rel=1e-9)
+    rng = np.random.default_rng(5)
+    best = -np.inf
+    for _ in range(1500):
+        e = rng.integers(0, 5, 3)
+        if len(set(e.tolist())) < 2:
+            continue
+        best = max(best, eps_independent(grip_wrenches(PENTAGON, e, rng.random(3), mu, lam, g)[0], quality))
+    assert 0.5 * d["upper"] < best <= d["upper"] * (1 + 1e-12)

@@ -177,17 +177,29 @@ def lp_weights(A, G, ok, lo, hi, level: np.ndarray, rows: int = LP_ROWS) -> np.n
     coef = np.concatenate([-L[..., 1:], np.ones((N, nr, 1))], axis=-1)
     coef[~valid] = np.r_[np.zeros(k), 1.0]
     b = np.where(valid, L[..., 0], 1e3)  # rows not kept: z ≤ 1e3, never binding
-    r_idx = np.repeat(np.arange(N * nr), nv)
-    col = np.broadcast_to(np.arange(N)[:, None, None] * nv + np.arange(nv), (N, nr, nv))
-    M = sp.csr_matrix((coef.ravel(), (r_idx, col.ravel())), shape=(N * nr, N * nv))
-    bounds = np.column_stack([np.c_[lo, np.full((N, 1), -1e3)].ravel(), np.c_[hi, np.full((N, 1), 1e3)].ravel()])
-    res = linprog(np.tile(np.r_[np.zeros(k), -1.0], N), A_ub=M, b_ub=b.ravel(), bounds=bounds, method="highs")
+    bounds_lo = np.c_[lo, np.full((N, 1), -1e3)].ravel()
+    bounds_hi = np.c_[hi, np.full((N, 1), 1e3)].ravel()
+    dual = _solve_rowwise(np.tile(np.r_[np.zeros(k), -1.0], N), coef.reshape(N * nr, nv), nv, nr,
+                          b.ravel(), bounds_lo, bounds_hi)
     y = np.zeros((N, R))
-    if res.status != 0 or res.ineqlin is None:
+    if dual is None:
         return y
-    dual = np.maximum(-np.asarray(res.ineqlin.marginals).reshape(N, nr), 0.0) * valid
-    np.put_along_axis(y, pick, dual, 1)
+    np.put_along_axis(y, pick, np.maximum(dual.reshape(N, nr), 0.0) * valid, 1)
     return y
+
+
+def _solve_rowwise(cost, coef, nv: int, nr: int, upper, col_lo, col_hi) -> np.ndarray | None:
+    """``min cost·x s.t. rows ≤ upper, col_lo ≤ x ≤ col_hi`` with HiGHS (through SciPy, which keeps HiGHS
+    quiet), rows of block b over columns ``b·nv … b·nv + nv − 1`` (``coef``: one row per line); the rows'
+    multipliers (≥ 0 up to the solver's accuracy), or None."""
+    n_rows = coef.shape[0]
+    block = np.arange(n_rows) // nr
+    M = sp.csr_matrix((coef.ravel(), (block[:, None] * nv + np.arange(nv)).ravel(), np.arange(n_rows + 1) * nv),
+                      shape=(n_rows, len(cost)))
+    res = linprog(cost, A_ub=M, b_ub=upper, bounds=np.column_stack([col_lo, col_hi]), method="highs")
+    if res.status != 0 or res.ineqlin is None:
+        return None
+    return -np.asarray(res.ineqlin.marginals)
 
 
 def box_bound(ar: AffineRows, cid, lo, hi, level=None, chunk: int = 2048) -> np.ndarray:

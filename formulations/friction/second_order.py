@@ -48,6 +48,8 @@ from optigrip.formulations.friction.geometry import _dot3, normals
 
 #: Rows kept per box for the LP (smallest single-row ratio at the centre first).
 LP_ROWS = 10
+#: Rows built per box (smallest ``h(c_r)/‖c_r‖`` at the centre first).
+ROWS_KEPT = 14
 #: Relative widening of every bound for floating-point rounding (the quantities are O(1) sums of a few
 #: products, so their rounding error is a few 1e-16 relative; this is far above it and far below the gap).
 SAFETY = 1e-12
@@ -60,6 +62,7 @@ class AffineRows:
 
     c: np.ndarray
     p: np.ndarray
+    w: np.ndarray  # the wrenches, C×m×3×(k+1)
     quality: str
     per: int
 
@@ -69,16 +72,18 @@ def affine_rows(D: np.ndarray, Z0: np.ndarray, Z1: np.ndarray, owner: np.ndarray
     """Coefficients of ``c_r`` and ``p_rm`` from their values at ``s = 0`` and at the unit fractions (exact
     for affine functions, see the module docstring)."""
     k = int(owner.max()) + 1
-    vals_c, vals_p = [], []
+    vals_c, vals_p, vals_w = [], [], []
     for j in range(-1, k):
         tz = Z0 + (Z1 * (owner == j) if j >= 0 else 0.0)
         W = np.concatenate([D, tz[..., None]], axis=-1)
         U = normals(W, quality, per)
         vals_c.append(U)
         vals_p.append(_dot3(U, W))
+        vals_w.append(W)
     c = np.stack([vals_c[0]] + [v - vals_c[0] for v in vals_c[1:]], axis=-1)
     p = np.stack([vals_p[0]] + [v - vals_p[0] for v in vals_p[1:]], axis=-1)
-    return AffineRows(c, p, quality, per)
+    w = np.stack([vals_w[0]] + [v - vals_w[0] for v in vals_w[1:]], axis=-1)
+    return AffineRows(c, p, w, quality, per)
 
 
 def _at(coef: np.ndarray, s1: np.ndarray) -> np.ndarray:
@@ -98,18 +103,36 @@ def _box_min(coef, lo, hi):
     return -_box_max(-coef, lo, hi)
 
 
-def rows_on_box(ar: AffineRows, cid: np.ndarray, lo: np.ndarray, hi: np.ndarray):
-    """``(A, G, ok)``: the affine numerators and denominators (N×R×(k+1)) of the box's rows, and which
-    rows are kept (``G > 0`` on the box, ``c_r(s0) ≠ 0``)."""
-    cc, pp = ar.c[cid], ar.p[cid]
-    N, R, m, k1 = pp.shape
+def _support_from_pieces(p0: np.ndarray, quality: str, per: int) -> np.ndarray:
+    if quality == "l1":
+        return p0.max(-1)
+    return np.maximum(p0.reshape(p0.shape[:-1] + (-1, per)).max(-1), 0.0).sum(-1)
+
+
+def rows_on_box(ar: AffineRows, cid: np.ndarray, lo: np.ndarray, hi: np.ndarray, top: int | None = ROWS_KEPT):
+    """``(A, G, ok)``: the affine numerators and denominators (N×R'×(k+1)) of the box's rows, and which
+    rows are kept (``G > 0`` on the box, ``c_r(s0) ≠ 0``).  Only the ``top`` rows of smallest
+    ``h(c_r)/‖c_r‖`` at the centre are built (any subset of rows gives a bound; these are the ones that
+    can be small on the box)."""
+    N = len(cid)
     s1 = np.concatenate([np.ones((N, 1)), 0.5 * (lo + hi)], axis=1)
-    c0 = _at(cc, s1)
+    c0 = _at(ar.c[cid], s1)
     norm = np.linalg.norm(c0, axis=-1)
     ok = norm > 1e-14 * max(1.0, float(norm.max(initial=0.0)))
+    if top is not None and top < c0.shape[1]:
+        p0 = _dot3(c0, _at(ar.w[cid], s1))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.where(ok, _support_from_pieces(p0, ar.quality, ar.per) / norm, np.inf)
+        pick = np.argpartition(ratio, top - 1, axis=1)[:, :top]
+        cc, pp = ar.c[cid[:, None], pick], ar.p[cid[:, None], pick]
+        c0, norm, ok = np.take_along_axis(c0, pick[..., None], 1), np.take_along_axis(norm, pick, 1), \
+            np.take_along_axis(ok, pick, 1)
+    else:
+        cc, pp = ar.c[cid], ar.p[cid]
+    p0 = _at(pp, s1)
+    N, R, m, k1 = pp.shape
     g = c0 / np.where(ok, norm, 1.0)[..., None]
     G = (g[..., None] * cc).sum(-2)
-    p0 = _at(pp, s1)
     rows = np.arange(R)[None, :, None]
     nn = np.arange(N)[:, None, None]
     if ar.quality == "l1":

@@ -239,7 +239,8 @@ def solve(problem: Problem, settings) -> Result:
     gap = (upper - lower) / max(abs(lower), 1e-12)
     details = {"lower": lower, "upper": upper, "gap": gap, "qhull": q, "nlp": nlp_value, "facet_updates": updates,
                "pairs_certified_by_bisection": len(certified),
-               "bnb_nodes": state.evaluated, "bnb_rounds": state.rounds, "bnb_best_centre": state.best_value}
+               "bnb_nodes": state.evaluated, "bnb_rounds": state.rounds, "bnb_best_centre": state.best_value,
+               "bnb_bound": f"{BOUND}-order"}
     method = "qhull+branch-and-bound"
     agrees = ok and abs(nlp_value - q) <= AGREE_TOL * max(1.0, abs(q)) and gap <= GAP_TOL
     if k == 2:

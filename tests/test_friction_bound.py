@@ -121,7 +121,7 @@ def test_rows_are_affine_in_the_fractions():
 def test_bound_is_second_order_at_a_kink():
     """At the certified optimum of a three-contact grip (several facets active: ε has a kink), boxes of
     width 4e-2 … 2.5e-3 around it: the second-order bound is within 1e-7 of ε there (the gap's target is
-    1e-6), the first-order bound ten times farther on every box."""
+    1e-6), the first-order bound and the best single row are far above it."""
     from optigrip.formulations import solve_problem
     from tests.conftest import make_problem
     n = 12
@@ -141,8 +141,11 @@ def test_bound_is_second_order_at_a_kink():
         b = bnb.make_batch(poly, g, np.array([edges]), lo[None], hi[None], 0.5, lam, "l1")
         _, ub1 = bnb.evaluate(b, np.array([0]), lo[None], hi[None])
         ub2 = second_order.box_bound(b.rows, np.array([0]), lo[None], hi[None], np.array([eps]))[0]
+        single = second_order.box_bound(b.rows, np.array([0]), lo[None], hi[None])[0]
         first.append(ub1[0] - eps)
         second.append(ub2 - eps)
+        # one row alone is first-order at a kink: the LP's weights (combining the active rows) close it
+        assert single - eps > 1e-4 * eps
     assert all(s >= -1e-12 for s in second)
     assert max(second) <= 1e-7 * eps < min(first) / 10, (first, second)
 

@@ -34,6 +34,10 @@ the LP ``max z s.t. z ≤ A_r(s) − t·G_r(s), s ∈ B`` (at a level t, here th
 means ε < t on B), solved for all boxes at once as one block-diagonal LP with HiGHS.  The LP's accuracy
 does not matter: its duals are only a choice of y, and U_y is evaluated here exactly.
 The slack of (ii) is O(width²) (a norm's tangent plane), the excess of (i) is 0 at stable facets.
+Grips without closure (ε ≤ 0) lie below every positive threshold, so the bound is reported as
+``max(U, 0)``; the branch and bound uses it only against a positive incumbent.  Any subset of rows gives a
+bound, so only the rows smallest at the centre are built.  Degenerate optima (four coplanar wrenches)
+would leave the excess of (i) at O(width); no bundled or benchmark case needs more than this.
 """
 from __future__ import annotations
 

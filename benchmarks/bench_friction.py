@@ -2,9 +2,10 @@
 
 Rows: the full certified search (branch and bound + Ipopt + bracket) of parallel-jaw grasps on 24-, 48-
 and 96-gons and of three-contact grasps on 12- and 24-gons (vertices on an ellipse 1.3 × 1, μ = 0.5, L1,
-auto λ), each beside a sampling baseline that gets the same wall time: uniform edge tuples and fractions,
-ε exact and vectorised, reporting the fraction of the certified optimum it reaches.  Times are wall
-medians on a shared machine (noisy).  ``rows()`` returns the table as a list of dicts.
+auto λ; the three-contact cases also with L∞), each beside a sampling baseline that gets the same wall
+time: uniform edge tuples and fractions, ε exact and vectorised, reporting the fraction of the certified
+optimum it reaches.  Times are wall medians on a shared machine (noisy).  ``rows()`` returns the table
+as a list of dicts.
 
 The second table compares, in the same run, the branch and bound's proof with the second-order bound
 (``friction.BOUND = "second"``, the default) and with the first-order bound alone (``"first"``, the
@@ -31,7 +32,7 @@ from optigrip.formulations.friction.geometry import epsilon_batch  # noqa: E402
 from optigrip.models.spec import parse_problem  # noqa: E402
 
 TARGETS_S = {(2, 48): 0.5, (2, 96): 2.0, (3, 12): 2.0, (3, 24): 10.0}
-CASES = ((2, 24), (2, 48), (2, 96), (3, 12), (3, 24))
+CASES = ((2, 24), (2, 48), (2, 96), (3, 12), (3, 24), (3, 12, "linf"), (3, 24, "linf"))
 HEXAGON = ROOT / "problems" / "friction-hexagon-three.yaml"
 MU = 0.5
 
@@ -41,9 +42,10 @@ def polygon(n: int) -> list[list[float]]:
     return np.c_[1.3 * np.cos(a), np.sin(a)].tolist()
 
 
-def problem(k: int, n: int):
+def problem(k: int, n: int, quality: str = "l1"):
     return parse_problem({"problem": "friction-grasp", "name": f"{k}-contacts-{n}-gon",
-                          "object": {"vertices": polygon(n)}, "contacts": k, "friction": MU}, "bench")
+                          "object": {"vertices": polygon(n)}, "contacts": k, "friction": MU, "quality": quality},
+                         "bench")
 
 
 def sampling(prob, k: int, seconds: float, seed: int = 0, chunk: int = 4096) -> tuple[float, int]:
@@ -59,17 +61,18 @@ def sampling(prob, k: int, seconds: float, seed: int = 0, chunk: int = 4096) -> 
         else:
             e = rng.integers(0, poly.n, (chunk, k))
         a = rng.random((chunk, k))
-        b = bnb.make_batch(poly, g, e, a, a, MU, lam, "l1")
+        q = prob.spec.quality
+        b = bnb.make_batch(poly, g, e, a, a, MU, lam, q)
         W = np.concatenate([b.D, (b.Z0 + b.Z1 * a[:, b.owner])[..., None]], axis=-1)
-        best = max(best, float(epsilon_batch(W, "l1", b.per).max()))
+        best = max(best, float(epsilon_batch(W, q, b.per).max()))
         drawn += chunk
     return best, drawn
 
 
 def rows(reps: int = 3, cases=CASES) -> list[dict]:
     out = []
-    for k, n in cases:
-        prob = problem(k, n)
+    for k, n, *quality in cases:
+        prob = problem(k, n, *quality)
         times, res = [], None
         for _ in range(reps):
             t0 = time.perf_counter()
@@ -78,8 +81,9 @@ def rows(reps: int = 3, cases=CASES) -> list[dict]:
         med = statistics.median(times)
         eps = res.objective.value
         s_best, drawn = sampling(prob, k, med)
-        out.append({"case": f"{k} contacts, {n}-gon", "candidates": res.search.candidates if res.search else None,
-                    "median_s": med, "target_s": TARGETS_S.get((k, n)), "epsilon": eps,
+        label = f"{k} contacts, {n}-gon" + (f" {quality[0]}" if quality else "")
+        out.append({"case": label, "candidates": res.search.candidates if res.search else None,
+                    "median_s": med, "target_s": None if quality else TARGETS_S.get((k, n)), "epsilon": eps,
                     "gap": res.check.details.get("gap"), "agrees": res.check.agrees,
                     "bnb_nodes": res.check.details.get("bnb_nodes"), "sampling_drawn": drawn,
                     "sampling_fraction": s_best / eps if eps else None})
@@ -126,12 +130,12 @@ def main(argv=None) -> int:
     ap.add_argument("--no-compare", action="store_true", help="skip the old-vs-new bound table")
     args = ap.parse_args(argv)
     table = rows(1, CASES[:3]) if args.quick else rows(3)
-    head = f"{'case':<22}{'cands':>7}{'median s':>10}{'target':>8}{'epsilon':>11}{'gap':>10}{'agrees':>7}" \
+    head = f"{'case':<26}{'cands':>7}{'median s':>10}{'target':>8}{'epsilon':>11}{'gap':>10}{'agrees':>7}" \
            f"{'nodes':>9}{'samples':>10}{'sampled/opt':>12}"
     print(head)
     for r in table:
         tgt = "—" if r["target_s"] is None else f"{r['target_s']:.1f}"
-        print(f"{r['case']:<22}{r['candidates']:>7}{r['median_s']:>10.3f}{tgt:>8}{r['epsilon']:>11.6f}"
+        print(f"{r['case']:<26}{r['candidates']:>7}{r['median_s']:>10.3f}{tgt:>8}{r['epsilon']:>11.6f}"
               f"{r['gap']:>10.1e}{str(r['agrees']):>7}{r['bnb_nodes']:>9}{r['sampling_drawn']:>10}"
               f"{r['sampling_fraction']:>12.4f}")
     print("(wall-clock medians on a shared 2-core machine: noisy)")

@@ -2,9 +2,11 @@
 maximising the Ferrari–Canny ε (L1 or L∞) of the primitive wrenches, optimal and certified.
 
 Pipeline: candidate edge tuples (or the user's contacts) → branch and bound over fraction boxes
-(:mod:`.bnb`, rigorous upper bounds, exact ε at box centres) → Ipopt on the epigraph NLP from the best
+(:mod:`.bnb`, rigorous first- and second-order upper bounds (:mod:`.second_order`), exact ε at box
+centres) → Ipopt on the epigraph NLP from the best
 box (:mod:`.nlp`, through the backend) → the NLP's grip valued by qhull becomes the incumbent → the
-branch and bound proves it (bracket ``lower = qhull ε at the grip ≤ max ε ≤ upper``).  Two contacts
+branch and bound proves it (bracket ``lower = qhull ε at the grip ≤ max ε ≤ upper``); if the proof
+meets a better box centre, the NLP starts again from there.  Two contacts
 are also cross-checked by Nguyen's theorem and, for L1, by the bisection certificate of the edge pair.
 """
 from __future__ import annotations
@@ -32,6 +34,9 @@ RTOL_COARSE, RTOL_PROOF = 1e-3, 8e-7
 MAX_NODES = 400_000
 #: Two contacts, L1: the exact bisection certificate takes over from the bound after this many nodes.
 MAX_NODES_PAIR = 40_000
+#: Which bound proves the answer: "second" (:mod:`.second_order`, the default) or "first" (the first-order
+#: bound alone, as built before; kept for the benchmark's comparison).
+BOUND = "second"
 #: NLP value vs qhull at its own grip (relative to ε's scale, the force part's size ~ 1).
 AGREE_TOL = 1e-6
 
@@ -194,11 +199,11 @@ def solve(problem: Problem, settings) -> Result:
     batch = bnb.make_batch(problem.polygon, problem.center, st.edges, st.lo, st.hi, st.mu, st.lam, st.quality,
                            st.max_width)
     budget = MAX_NODES_PAIR if k == 2 and st.quality == "l1" else MAX_NODES
-    state = bnb.refine(batch, bnb.start(batch), RTOL_COARSE, budget)
+    state = bnb.refine(batch, bnb.start(batch), RTOL_COARSE, budget, second=BOUND == "second")
     solves: list[Solution] = []
     closure_floor = 1e-9
     if state.best_value <= closure_floor:
-        state = bnb.refine(batch, state, RTOL_PROOF, MAX_NODES)
+        state = bnb.refine(batch, state, RTOL_PROOF, MAX_NODES, second=BOUND == "second")
         up = state.upper()
         proven = up <= closure_floor
         check = Check("branch-and-bound", up, proven, {"upper": up, "reason": "no grip reaches force closure"
@@ -208,18 +213,19 @@ def solve(problem: Problem, settings) -> Result:
     tried: dict[int, tuple] = {}
     for _ in range(4):  # NLP on the best candidate; re-prove; again if the proof found a better candidate
         cid = state.best_cid
-        if cid in tried:
-            break
+        if cid in tried and (not tried[cid][5] or tried[cid][3] >= state.best_value):
+            break  # the NLP's grip of this candidate is already the best known point
         grip = grip_of(problem, st, cid)
         sol, at, sols, updates = polish(grip, st.quality, st.max_width, state.best_at, settings.solver,
                                         settings.options)
         solves += sols
         ok = sol is not None and sol.ok and _width_ok(grip, at, st.max_width)
         q = epsilon_qhull(grip.wrenches(at), st.quality, grip.per) if ok else None
-        tried[cid] = (grip, sol, at, q, updates, ok)
+        if cid not in tried or (ok and (not tried[cid][5] or q > tried[cid][3])):
+            tried[cid] = (grip, sol, at, q, updates, ok)
         if ok:
             state = bnb.with_incumbent(state, q, cid, at)
-        state = bnb.refine(batch, state, RTOL_PROOF, budget)
+        state = bnb.refine(batch, state, RTOL_PROOF, budget, second=BOUND == "second")
     upper, certified = state.upper(), {}
     if k == 2 and st.quality == "l1" and upper > state.best_value * (1 + GAP_TOL):
         # the bound did not close in budget (a jaw limit cuts the boxes): certify the open pairs exactly
@@ -233,7 +239,8 @@ def solve(problem: Problem, settings) -> Result:
     gap = (upper - lower) / max(abs(lower), 1e-12)
     details = {"lower": lower, "upper": upper, "gap": gap, "qhull": q, "nlp": nlp_value, "facet_updates": updates,
                "pairs_certified_by_bisection": len(certified),
-               "bnb_nodes": state.evaluated, "bnb_rounds": state.rounds, "bnb_best_centre": state.best_value}
+               "bnb_nodes": state.evaluated, "bnb_rounds": state.rounds, "bnb_best_centre": state.best_value,
+               "bnb_bound": f"{BOUND}-order"}
     method = "qhull+branch-and-bound"
     agrees = ok and abs(nlp_value - q) <= AGREE_TOL * max(1.0, abs(q)) and gap <= GAP_TOL
     if k == 2:

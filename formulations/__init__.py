@@ -60,7 +60,7 @@ def solve_problem(problem: Problem, settings: Settings | None = None) -> Result:
     result = flag_near_vertices(problem, refuse_absurd(replace(result, source=problem.source)))
     result = with_bound(result)
     if problem.outline is not None:  # how the outline was read (vertex counts, units, tolerances)
-        result = replace(result, extra={**result.extra, "outline": problem.outline})
+        result = replace(result, outline=problem.outline)
     return result.with_expect(problem.spec.expect)
 
 

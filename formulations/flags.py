@@ -30,15 +30,15 @@ def refuse_absurd(result: Result) -> Result:
 def flag_near_vertices(problem: Problem, result: Result) -> Result:
     """Mark edge fingers within ``NEAR_VERTEX`` (relative to the edge length) of a vertex.
 
-    Such a finger has ``extras["near_vertex"] = True`` and the vertex index; the result's ``warnings``
-    (a list in ``extra``, printed by the text report) says which finger and what ``margin`` keeps
+    Such a finger has ``near_vertex`` set to the vertex index; the result's ``warnings``
+    (printed by the text report) says which finger and what ``margin`` keeps
     fingers off the corners.  Vertex contacts (prehension at a reflex vertex) are meant to be there.
     """
     poly = problem.polygon
     if poly is None or not result.fingers:
         return result
     shortest = min(poly.edge_length(i) for i in range(poly.n))
-    fingers, warnings = [], list(result.extra.get("warnings", ()))
+    fingers, warnings = [], list(result.warnings)
     for k, f in enumerate(result.fingers):
         if f.edge is None or f.at is None or f.vertex is not None:
             fingers.append(f)
@@ -50,10 +50,10 @@ def flag_near_vertices(problem: Problem, result: Result) -> Result:
             continue
         vertex = (f.edge + end) % poly.n
         length = poly.edge_length(f.edge)
-        fingers.append(replace(f, extras={**f.extras, "near_vertex": True, "near_vertex_index": vertex}))
+        fingers.append(replace(f, near_vertex=vertex))
         warnings.append(f"finger {k + 1} on edge {f.edge} is {gap * length:.3g} from vertex {vertex} (at = "
                         f"{f.at:.9g}), where the edge's normal is undefined; to keep fingers off the corners "
                         f"set margin (a length), e.g. margin: {1e-2 * shortest:.3g}")
     if not warnings:
         return result
-    return replace(result, fingers=tuple(fingers), extra={**result.extra, "warnings": warnings})
+    return replace(result, fingers=tuple(fingers), warnings=tuple(warnings))

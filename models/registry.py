@@ -46,8 +46,18 @@ class Family:
         ``object``), raising :class:`InputError` for input that is well-typed but means nothing.
     searches
         Kind -> the YAML keys of a whole-polygon search on that kind (benchmarks generate such problems).
+    extras
+        The frozen dataclasses (subclasses of :class:`~optigrip.models.result.Extras`) the family's results
+        and fingers carry in ``Result.extras`` / ``Finger.extras``, declared in its ``extras.py``.
     plot
-        Optional ``"module:function"`` drawing extra panels of a grip figure.
+        Optional dotted name of the family's plot hook module, imported on demand by :func:`plot_hook`
+        (never by ``import optigrip`` or a solve; it imports matplotlib only inside its functions and
+        nothing of ``optigrip.reporting``). It provides ``draw(ax, problem, result, panel)``, drawing
+        what the kind adds to the grip panel with the panel's helpers
+        (:class:`optigrip.reporting.plots.grip.Panel`), and optionally ``panels(result)`` (names of the
+        extra wrench-space panels to draw beside it: ``"hull"``, ``"curve"``),
+        ``force_scale_floor(result)`` (a force the arrows' scale must include) and
+        ``pushing(result, finger)`` (fingers drawn in the push colour).
     bench
         Optional benchmark script stem under ``benchmarks/`` (``bench_<family>.py``).
     search_limit
@@ -61,6 +71,7 @@ class Family:
     module: str
     validate: Callable[[Any, dict, Any], Any]
     searches: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    extras: tuple[type, ...] = ()
     plot: str | None = None
     bench: str | None = None
     search_limit: Callable[[dict], int | None] | None = None
@@ -124,6 +135,12 @@ def objective_for(kind: str, objective: str | None = None) -> tuple[str, str]:
     """(name, sense) of the objective of a problem kind (``objective``: the spec's key, if any)."""
     table = family_for(kind).objectives
     return table.get((kind, objective)) or table[(kind, None)]
+
+
+def plot_hook(kind: str):
+    """The plot hook module of ``kind``'s family (see :class:`Family`), or None when it declares none."""
+    name = family_for(kind).plot
+    return None if name is None else importlib.import_module(name)
 
 
 def searches() -> dict[str, Mapping[str, Any]]:

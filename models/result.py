@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
 import numpy as np
@@ -50,6 +50,55 @@ def jsonable(value):
     return value
 
 
+def _plain(value):
+    """A field value ready for :func:`jsonable`: records by their ``to_json``, sequences element-wise."""
+    if hasattr(value, "to_json"):
+        return value.to_json()
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
+
+
+@dataclass(frozen=True)
+class Extras:
+    """Base of a family's typed extras: what one family adds to a :class:`Result` or a :class:`Finger`.
+
+    Each family declares frozen dataclasses deriving from this in its ``extras.py`` (and lists them in its
+    registry declaration); readers use their attributes. ``to_json`` gives the JSON keys the result
+    document carries (by default every field by name, nested records through their own ``to_json``);
+    a family overrides it where a key is written only when it applies. The base itself has no fields
+    (a result without extras).
+    """
+
+    def to_json(self) -> dict:
+        return jsonable({f.name: _plain(getattr(self, f.name)) for f in fields(self)})
+
+    def __getitem__(self, key: str):
+        """The JSON view by key, for code written against format 2's dicts; new code reads attributes."""
+        return self.to_json()[key]
+
+    def get(self, key: str, default=None):
+        """Like ``dict.get`` on the JSON view (see :meth:`__getitem__`)."""
+        return self.to_json().get(key, default)
+
+    def __contains__(self, key: str) -> bool:
+        return key in self.to_json()
+
+
+NO_EXTRAS = Extras()
+
+
+@dataclass(frozen=True)
+class RawExtras(Extras):
+    """Extras kept as their JSON data, for a result that had to cross a boundary its family's records
+    cannot (e.g. a worker process whose extras would not pickle)."""
+
+    data: Mapping[str, Any] = field(default_factory=dict)
+
+    def to_json(self) -> dict:
+        return jsonable(dict(self.data))
+
+
 @dataclass(frozen=True)
 class Finger:
     """One finger of a grip: where it touches, which way it pushes, and how hard."""
@@ -62,14 +111,17 @@ class Finger:
     torque: float | None
     force: float | None
     angle: float | None = None
-    extras: Mapping[str, Any] = field(default_factory=dict)
+    extras: Extras = NO_EXTRAS  #: the family's per-finger record (its ``extras.py``)
+    near_vertex: int | None = None  #: the vertex this edge finger is within 1e-6 of (flagged, see ``warnings``)
 
     def to_json(self) -> dict:
         out = {"edge": self.edge, "vertex": self.vertex, "at": self.at, "point": self.point,
                "direction": self.direction, "torque": self.torque, "force": self.force}
         if self.angle is not None:
             out["angle"] = self.angle
-        out.update(self.extras)
+        out.update(self.extras.to_json())
+        if self.near_vertex is not None:
+            out.update({"near_vertex": True, "near_vertex_index": self.near_vertex})
         return jsonable(out)
 
 
@@ -157,11 +209,21 @@ class Result:
     fingers: tuple[Finger, ...]
     check: Check
     solver: SolverInfo
-    extra: Mapping[str, Any] = field(default_factory=dict)
+    extras: Extras = NO_EXTRAS  #: the family's typed record (its ``extras.py``; JSON keys at the top level)
     expect: Expectation | None = None
     source: str | None = None
     search: SearchStats | None = None
     error: str | None = None  # why a solve raised (the result is then ``failed``)
+    warnings: tuple[str, ...] = ()  #: e.g. a finger on a corner, with the margin that avoids it
+    outline: Mapping[str, Any] | None = None  #: how the part's outline was read (format, unit, counts)
+
+    @property
+    def extra(self) -> dict:
+        """Every top-level JSON key beyond the core ones (extras, warnings, outline, search), as JSON data:
+        a read-only view for code written against format 2's dict; new code reads :attr:`extras`."""
+        core = {"optigrip_version", "format_version", "name", "problem", "status", "objective", "fingers", "check",
+                "solver", "expect", "file", "error"}
+        return {k: v for k, v in self.to_json().items() if k not in core}
 
     @property
     def ok(self) -> bool:
@@ -195,7 +257,11 @@ class Result:
                "fingers": [f.to_json() for f in self.fingers],
                "check": self.check.to_json(),
                "solver": self.solver.to_json()}
-        out.update(jsonable(dict(self.extra)))
+        out.update(self.extras.to_json())
+        if self.warnings:
+            out["warnings"] = list(self.warnings)
+        if self.outline is not None:
+            out["outline"] = jsonable(dict(self.outline))
         if self.search is not None:
             out["search"] = self.search.to_json()
         if self.expect is not None:

@@ -17,7 +17,7 @@ from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 from optigrip.models.errors import InputError
-from optigrip.models.result import Result, jsonable
+from optigrip.models.result import RawExtras, Result
 
 #: success needs |objective − reference| <= GAP_TOL · max(1, |reference|) on top of the family's own check
 GAP_TOL = 1e-4
@@ -86,12 +86,12 @@ def _cell(path: str, solver: str, repeat: int, quiet_stderr: bool = False) -> di
 
 
 def _portable(out: dict) -> dict:
-    """``out`` made picklable: a result whose ``extra`` holds foreign objects keeps it as JSON data."""
+    """``out`` made picklable: a result whose ``extras`` hold foreign objects keeps them as JSON data."""
     try:
         pickle.dumps(out)
         return out
     except Exception:
-        runs = [(replace(r, extra=json.loads(json.dumps(jsonable(dict(r.extra)), default=str))), wall)
+        runs = [(replace(r, extras=RawExtras(json.loads(json.dumps(r.extras.to_json(), default=str)))), wall)
                 for r, wall in out.get("runs", [])]
         return {**out, "runs": runs}
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 import unicodedata
 from collections.abc import Mapping, Sequence
+from dataclasses import fields
 from pathlib import Path
 
 from rich import box
@@ -167,17 +168,17 @@ def finger_table(r: Result) -> Table:
 
 def ranking_table(r: Result) -> Table | None:
     """The ranked runners-up of a search, when the result has them."""
-    rows = r.extra.get("ranking") if r.extra else None
+    rows = getattr(r.extras, "ranking", None)
     if not rows:
         return None
-    keys = list(rows[0].keys())
+    keys = [f.name for f in fields(rows[0])]  # a family's ranked-row record: one column per field
 
     def kind(k) -> str:
-        sample = [row.get(k) for row in rows]
+        sample = [getattr(row, k) for row in rows]
         return "num" if all(isinstance(v, (int, float)) or v is None for v in sample) else "text"
 
     cells = [[_method(v) if isinstance(v, str) and k == "check" else safe(v, 200) if isinstance(v, str) else
-              _num(v, _DIGITS.get(k, 6)) for k, v in ((k, row.get(k)) for k in keys)] for row in rows]
+              _num(v, _DIGITS.get(k, 6)) for k, v in ((k, getattr(row, k)) for k in keys)] for row in rows]
     return fit_table(f"{safe(r.name)}: best grips", [(safe(_SHORT.get(k, str(k)), 20), kind(k)) for k in keys], cells)
 
 
@@ -201,10 +202,11 @@ def print_detail(console: Console, r: Result) -> None:
     agree = "[green]agrees[/green]" if r.check.agrees else "[red]DISAGREES[/red]"
     console.print(f"check: {safe(r.check.method, 200)} = {_num(r.check.value)} {agree}"
                   + (f" ({details})" if details else ""), highlight=False)
-    if r.extra and "torque_weight" in r.extra:
-        console.print(f"torque weight λ = {_num(r.extra['torque_weight'])} ({r.extra.get('torque_weight_mode')}; "
-                      f"units: {r.extra.get('torque_weight_units')})", highlight=False)
-    for warning in (r.extra or {}).get("warnings", ()):
+    lam = getattr(r.extras, "torque_weight", None)
+    if lam is not None:  # a record (value, mode, units) or a bare value
+        console.print(f"torque weight λ = {_num(getattr(lam, 'value', lam))} ({getattr(lam, 'mode', None)}; "
+                      f"units: {getattr(lam, 'units', None)})", highlight=False)
+    for warning in r.warnings:
         console.print(f"[yellow]warning[/yellow]: {safe(warning, 400)}", highlight=False)
     if r.expect is not None:
         console.print("expect: " + ("[green]met[/green]" if r.expect.met

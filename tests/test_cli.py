@@ -274,13 +274,15 @@ def test_compare_refuses_an_unknown_solver(capsys):
 def test_no_negative_zero_in_json(monkeypatch, capsys):
     from optigrip import batch
     from optigrip.formulations import failed_result
+    from optigrip.formulations.force_closure.extras import ForceClosureExtras, RankedAssignment, TorqueWeight
     from optigrip.models.result import Finger
     from optigrip.models.spec import load_problem
 
     base = failed_result(load_problem(CASE1), "synthetic")
     from dataclasses import replace
     r = replace(base, fingers=(Finger(0, None, -0.0, (-0.0, 1.0), (-0.0, -1.0), -0.0, 0.5),),
-                extra={"ranking": [{"rank": 1, "at": [-0.0, 0.5]}]})
+                extras=ForceClosureExtras(TorqueWeight(1.0, "given", "none"),
+                                          ranking=(RankedAssignment(1, (0, 1), (-0.0, 0.5), None, "failed"),)))
     monkeypatch.setattr(batch, "solve_many", lambda *a, **k: [batch.Outcome(str(CASE1), result=r)])
     code, out, _ = main(["solve", CASE1, "--json"], capsys)
     assert code == 1  # a failed result

@@ -18,11 +18,18 @@ from optigrip.formulations.backend import Instance
 from optigrip.formulations.epigraph import SymbolicNLP
 from optigrip.formulations.force_closure import grip, search
 from optigrip.formulations.force_closure.certificate import certify
+from optigrip.formulations.force_closure.extras import (
+    FixedFlag,
+    ForceClosureExtras,
+    FreeFinger,
+    RankedAssignment,
+    TorqueWeight,
+)
 from optigrip.formulations.force_closure.nlp import epsilon_nlp
 from optigrip.formulations.force_closure.proposition3 import enumerate_case
 from optigrip.formulations.force_closure.verify import agree, epsilon_qhull
 from optigrip.models.closure import directions_can_close, multisets
-from optigrip.models.result import Check, Finger, Objective, Result, SearchStats, SolverInfo, interval, objective_for
+from optigrip.models.result import Check, Finger, Objective, Result, SearchStats, SolverInfo, objective_for
 from optigrip.models.spec import Problem
 
 TOL = 1e-5
@@ -43,22 +50,21 @@ def plausible(value: float | None, kappa: float) -> bool:
     return value is None or (bool(np.isfinite(value)) and 0.0 < value <= kappa * (1.0 + TOL))
 
 
-def cross_check(fingers: grip.Fingers, a: search.Assignment) -> tuple[Check, dict]:
-    """Independent checks of an assignment's answer; returns the Check and plot/report extras."""
+def cross_check(fingers: grip.Fingers, a: search.Assignment) -> tuple[Check, FreeFinger | None]:
+    """Independent checks of an assignment's answer; returns the Check and, for one free finger, its
+    Proposition 3 record (plots and reports draw it)."""
     value = a.value
     kappa = fingers.epsilon_scale  # ε ≤ κ: every tolerance below is relative to it
     qh = epsilon_qhull(fingers.wrenches(a.at)) if a.at is not None else None
     details = {"qhull": qh, "epsilon_scale": kappa}
-    extra: dict = {}
+    extra = None
     free = fingers.free
     if len(free) == 1:
         e = _prop3(fingers)
         ref = e.Q if e.feasible and e.Q > 0.0 else None
         details.update(e.details())
         details["candidates"] = [{"equation": q, "tau": t, "Q": v, "accepted": ok} for q, t, v, ok in e.candidates]
-        extra = {"free_finger": free[0], "torque_range": interval(*e.R_4),
-                 "R_fc": None if e.R_fc is None else interval(*e.R_fc),
-                 "tau_opt": e.tau_opt}
+        extra = FreeFinger(free[0], tuple(e.R_4), None if e.R_fc is None else tuple(e.R_fc), e.tau_opt)
         method = "proposition3+qhull"
     elif len(free) >= 2:
         c = certify(fingers.lines, fingers.torque_weight)
@@ -85,7 +91,7 @@ def _fingers_out(fingers: grip.Fingers, at) -> tuple[Finger, ...]:
     angles = fingers.angles
     out = []
     for k, ln in enumerate(fingers.lines):
-        extras = {"fixed": fingers.fixed[k]}
+        extras = FixedFlag(bool(fingers.fixed[k]))
         if fingers.raw:
             out.append(Finger(None, None, None, None, None, float(tau[k]), float(beta[k]),
                               angle=float(angles[k]), extras=extras))
@@ -102,31 +108,29 @@ def _with_points(problem: Problem, fingers: tuple[Finger, ...]) -> tuple[Finger,
     return tuple(replace(f, point=tuple(float(x) for x in problem.polygon.point(f.edge, f.at))) for f in fingers)
 
 
-def _result(problem: Problem, a: search.Assignment, check: Check, info: SolverInfo, extra: dict) -> Result:
+def _result(problem: Problem, a: search.Assignment, check: Check, info: SolverInfo,
+            extras: ForceClosureExtras) -> Result:
     name, sense = objective_for(problem.kind)
     if a.status == "optimal" and not plausible(a.value, a.fingers.epsilon_scale):
         a = replace(a, status="failed")  # non-finite or absurd ε is never reported optimal
-        extra = {**extra, "reason": "the NLP's ε is outside (0, κ]: not a force-closure optimum"}
-    extra = {**extra, **_lambda_report(problem)}
+        extras = replace(extras, reason="the NLP's ε is outside (0, κ]: not a force-closure optimum")
     if a.status == "optimal":
         fingers = _with_points(problem, _fingers_out(a.fingers, a.at))
-        extra = {**extra, "orientation": a.orientation, "wrenches": a.fingers.wrenches(a.at)}
+        extras = replace(extras, orientation=a.orientation,
+                         wrenches=tuple(tuple(map(float, w)) for w in a.fingers.wrenches(a.at)))
     else:
         fingers = ()
     return Result(name=problem.name, problem=problem.kind, status=a.status,
                   objective=Objective(name, sense, a.value if a.status == "optimal" else None),
-                  fingers=fingers, check=check, solver=info, extra=extra)
+                  fingers=fingers, check=check, solver=info, extras=extras)
 
 
-def _lambda_report(problem: Problem) -> dict:
+def _lambda_report(problem: Problem) -> TorqueWeight:
     """The λ used and its units (SPEC §1), for the result."""
     mode = "auto" if problem.spec.torque_weight == "auto" else "given"
     units = "none (raw wrench form)" if problem.raw_form else "1/length (length: the unit of object.vertices)"
-    out = {"torque_weight": grip.torque_weight(problem), "torque_weight_mode": mode,
-           "torque_weight_units": units}
-    if mode == "auto" and not problem.raw_form:
-        out["rho"] = problem.polygon.radius_about(problem.center)
-    return out
+    rho = problem.polygon.radius_about(problem.center) if mode == "auto" and not problem.raw_form else None
+    return TorqueWeight(grip.torque_weight(problem), mode, units, rho)
 
 
 def _info(settings, chosen, solves) -> SolverInfo:
@@ -206,25 +210,25 @@ def _solve_search(problem: Problem, settings) -> Result:
     out, summary, stats = _run_search(problem, settings)
     solves = [s for a in out.ranked for s in a.solves]
     best = out.best
-    ranking = [{"rank": r + 1, "edges": list(a.fingers.edges), "at": None if a.at is None else a.at.tolist(),
-                "value": a.value, "status": a.status}
-               for r, a in enumerate(out.ranked[:max(settings.top, 1)])]
+    ranking = tuple(RankedAssignment(r + 1, tuple(a.fingers.edges), None if a.at is None else tuple(a.at.tolist()),
+                                     a.value, a.status) for r, a in enumerate(out.ranked[:max(settings.top, 1)]))
+    lam = _lambda_report(problem)
     if best is None:
         a = search.Assignment(None, "infeasible", None, None, 1, None)
         check = Check("closure-lp", None, True, {"reason": "no 4-multiset of edges admits force closure",
                                                  "search": summary})
-        return replace(_result(problem, a, check, _info(settings, None, solves), {"search": summary, "ranking": []}),
+        return replace(_result(problem, a, check, _info(settings, None, solves), ForceClosureExtras(lam, ranking=())),
                        search=stats)
     if best.value is None:  # every NLP failed: a failed search, reported as such
         check = Check("none", None, False, {"reason": f"the NLP failed on all {len(out.ranked)} candidates",
                                             "search": summary})
         return replace(_result(problem, best, check, _info(settings, best.solution, solves),
-                               {"search": summary, "ranking": ranking}), search=stats)
-    check, extra = cross_check(best.fingers, best)
+                               ForceClosureExtras(lam, ranking=ranking)), search=stats)
+    check, free = cross_check(best.fingers, best)
     check = _certify_unsolved(out, best, check)
     check = _audit_pruned(problem, out, settings, check, summary)
-    extra.update({"edges": list(best.fingers.edges), "search": summary, "ranking": ranking})
-    return replace(_result(problem, best, check, _info(settings, best.solution, solves), extra), search=stats)
+    extras = ForceClosureExtras(lam, free, edges=tuple(best.fingers.edges), ranking=ranking)
+    return replace(_result(problem, best, check, _info(settings, best.solution, solves), extras), search=stats)
 
 
 def solve(problem: Problem, settings) -> Result:
@@ -233,10 +237,11 @@ def solve(problem: Problem, settings) -> Result:
         return _solve_search(problem, settings)
     fingers = grip.from_problem(problem)
     a = search.solve_assignment(fingers, settings.solver, settings.options)
-    check, extra = cross_check(fingers, a)
-    if len(fingers.free) == 1 and a.status == "optimal":
-        extra["tau_nlp"] = float(fingers.torques(a.at)[fingers.free[0]])
-    return _result(problem, a, check, _info(settings, a.solution, list(a.solves)), extra)
+    check, free = cross_check(fingers, a)
+    if free is not None and a.status == "optimal":
+        free = replace(free, tau_nlp=float(fingers.torques(a.at)[fingers.free[0]]))
+    return _result(problem, a, check, _info(settings, a.solution, list(a.solves)),
+                   ForceClosureExtras(_lambda_report(problem), free))
 
 
 def nlps(problem: Problem) -> list[tuple[SymbolicNLP, Instance]]:

@@ -6,6 +6,7 @@ from typing import Annotated, Literal
 
 from pydantic import Field
 
+from optigrip.formulations.force_closure import extras
 from optigrip.models.errors import InputError
 from optigrip.models.polygon import Polygon
 from optigrip.models.registry import Family, register
@@ -128,6 +129,8 @@ FAMILY = register(Family(
     kinds={"force-closure": ForceClosureSpec, "fourth-finger": FourthFingerSpec},
     objectives={("force-closure", None): ("epsilon", "max"), ("fourth-finger", None): ("epsilon", "max")},
     module="optigrip.formulations.force_closure",
+    extras=extras.TYPES,
+    plot="optigrip.formulations.force_closure.plot",
     validate=validate,
     searches={"force-closure": {}},
     bench="bench_force_closure",

@@ -9,7 +9,7 @@ are also cross-checked by Nguyen's theorem and, for L1, by the bisection certifi
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from itertools import combinations, combinations_with_replacement
 
 import numpy as np
@@ -19,6 +19,7 @@ from optigrip.formulations.backend import solve as nlp_solve
 from optigrip.formulations.epigraph import SymbolicNLP
 from optigrip.formulations.force_closure.certificate import _faces
 from optigrip.formulations.friction import bnb
+from optigrip.formulations.friction.extras import Bracket, ContactCone, FrictionExtras, RankedTuple
 from optigrip.formulations.friction.geometry import Grip, contact, epsilon_qhull, make_grip, nguyen_closure
 from optigrip.formulations.friction.nlp import N_WIDTH, rows_nlp, support_choice, tetra_nlp
 from optigrip.formulations.friction.spec import torque_weight
@@ -137,7 +138,7 @@ def _fingers(problem: Problem, grip: Grip, at, fixed) -> tuple[Finger, ...]:
     for j, (c, a) in enumerate(zip(grip.contacts, at)):
         p = c.point(a)
         tau = float((p - g)[0] * c.normal[1] - (p - g)[1] * c.normal[0])
-        extras = {"cone_edges": cones[j].tolist(), "fixed": bool(fixed[j]) if fixed else False}
+        extras = ContactCone(tuple(tuple(map(float, e)) for e in cones[j]), bool(fixed[j]) if fixed else False)
         out.append(Finger(c.edge, None, float(a), tuple(map(float, p)), tuple(map(float, c.normal)), tau, None,
                           extras=extras))
     return tuple(out)
@@ -183,8 +184,7 @@ def solve(problem: Problem, settings) -> Result:
     st = setup(problem)
     name, sense = objective_for(problem.kind)
     k = st.edges.shape[1]
-    base_extra = {"friction": st.mu, "torque_weight": st.lam, "quality": st.quality, "contacts": k,
-                  "max_width": st.max_width}
+    base_extra = FrictionExtras(st.mu, st.lam, st.quality, k, st.max_width)
     info0 = SolverInfo(settings.solver, "not solved", 0, 0.0, 0)
     if st.mu == 0 and k < 4:
         check = Check("wrench-count", 0.0, True, {"reason": f"at μ = 0, {k} contacts give {k} wrenches; fewer than "
@@ -252,12 +252,11 @@ def solve(problem: Problem, settings) -> Result:
     check = Check(method, lower, bool(agrees), details)
     cand_up, cand_lb = state.candidate_upper(), state.best_lb
     order = np.argsort(-cand_lb)[:max(settings.top, 1)]
-    ranking = [{"rank": r + 1, "edges": st.edges[c].tolist(), "best_found": float(cand_lb[c]),
-                "upper_bound": float(cand_up[c])} for r, c in enumerate(order) if np.isfinite(cand_lb[c])]
+    ranking = tuple(RankedTuple(r + 1, tuple(st.edges[c].tolist()), float(cand_lb[c]), float(cand_up[c]))
+                    for r, c in enumerate(order) if np.isfinite(cand_lb[c]))
     W = grip.wrenches(at)
-    extra = {**base_extra, "edges": st.edges[cid].tolist(), "wrenches": W, "bracket": {"lower": lower, "upper": upper,
-                                                                                       "gap": gap},
-             "ranking": ranking}
+    extra = replace(base_extra, edges=tuple(st.edges[cid].tolist()), wrenches=tuple(tuple(map(float, w)) for w in W),
+                    bracket=Bracket(lower, upper, gap), ranking=ranking)
     n_solves = len(solves)
     info = SolverInfo(settings.solver, sol.raw_status if sol is not None else "not solved",
                       sum(s.iterations for s in solves), sum(s.seconds for s in solves), n_solves)

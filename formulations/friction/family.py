@@ -1,6 +1,7 @@
 """The friction-grasp family's declaration for the registry (model and checks in :mod:`.spec`)."""
 from __future__ import annotations
 
+from optigrip.formulations.friction import extras
 from optigrip.formulations.friction.spec import KIND, FrictionGraspSpec, check_meaning
 from optigrip.models.registry import Family, register
 
@@ -20,6 +21,7 @@ FAMILY = register(Family(
     kinds={KIND: FrictionGraspSpec},
     objectives={(KIND, None): ("epsilon", "max")},
     module="optigrip.formulations.friction",
+    extras=extras.TYPES,
     validate=check_meaning,
     searches={KIND: {"contacts": 2, "friction": 0.5}},
     bench="bench_friction",

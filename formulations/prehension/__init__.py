@@ -10,8 +10,8 @@ the given W and mu, the user's finger order.
 Per finger, ``vertical_load`` is the share ``w_i = W lambda_i`` of the weight it carries by friction
 and ``friction_share = |w_i| / (mu F_i)`` the fraction of its friction capacity that uses (1 for the
 finger that limits the grip).  Vertex fingers report ``side``: ``"ahead"`` (H - V in the vertex's
-normal cone, as paper 000 requires) or ``"behind"`` (SPEC's Departure); ``extra["far_side_used"]``
-says whether any finger uses the far side.
+normal cone, as paper 000 requires) or ``"behind"`` (SPEC's Departure); ``extras.grip.far_side_used``
+says whether any finger uses the far side (the records are in :mod:`.extras`).
 """
 from __future__ import annotations
 
@@ -22,6 +22,7 @@ import numpy as np
 
 from optigrip.formulations.prehension import certify
 from optigrip.formulations.prehension.bounds import anti_parallel
+from optigrip.formulations.prehension.extras import FingerLoad, GripSummary, PrehensionExtras, RankedGrip
 from optigrip.formulations.prehension.geometry import all_features, canonical, edge_feature, frame_for, vertex_feature
 from optigrip.formulations.prehension.grips import Candidate, pair_instance, pair_start, structure, triple_instance
 from optigrip.formulations.prehension.sampling import seeds
@@ -66,9 +67,8 @@ def _fingers(s: Solved, ctx: Ctx, frame, center) -> tuple[Finger, ...]:
         d = g.directions[k]
         force = total * float(g.sigma[k])
         load = ctx.weight * float(g.lam[k])
-        extras = {"vertical_load": load, "friction_share": abs(load) / (ctx.mu * force) if force > 0 else None}
-        if f.kind == "V":
-            extras["side"] = "ahead" if g.sides[k] > 0 else "behind"
+        extras = FingerLoad(load, abs(load) / (ctx.mu * force) if force > 0 else None,
+                            ("ahead" if g.sides[k] > 0 else "behind") if f.kind == "V" else None)
         out[s.candidate.order[k]] = Finger(edge=f.index if f.kind == "E" else None,
                                            vertex=f.index if f.kind == "V" else None, at=g.fractions[k],
                                            point=tuple(map(float, point)), direction=tuple(map(float, d)),
@@ -76,12 +76,11 @@ def _fingers(s: Solved, ctx: Ctx, frame, center) -> tuple[Finger, ...]:
     return tuple(out)
 
 
-def _row(rank: int, s: Solved, ctx: Ctx) -> dict:
+def _row(rank: int, s: Solved, ctx: Ctx) -> RankedGrip:
     g = s.grip
     total, largest = g.forces(ctx.weight, ctx.mu) if g is not None else (None, None)
-    return {"rank": rank, "contacts": s.candidate.label, "total_force": total, "max_force": largest,
-            "check": s.check.method, "check_value": s.check.value, "agrees": s.check.agrees,
-            "clearance": g.clearance() if g is not None else None}
+    return RankedGrip(rank, s.candidate.label, total, largest, s.check.method, s.check.value, s.check.agrees,
+                      g.clearance() if g is not None else None)
 
 
 #: G closer than this to a vertex (relative to the part's diameter) counts as on the vertex.
@@ -144,7 +143,7 @@ def solve(problem, settings) -> Result:
     sols = [sol for s in ranking for sol in s.solutions] + (list(outcome.other_solutions)
                                                            if spec.contacts is None else [])
     best = ranking[0] if ranking else None
-    extra = {"bound_W_over_mu": spec.weight / spec.friction}
+    summary = ranked = search_details = None
     if best is None or best.grip is None:
         proven = best is None or (best.check.agrees and best.reference.Q <= 0)
         status, fingers, value = ("infeasible" if proven else "failed"), (), None
@@ -156,24 +155,24 @@ def solve(problem, settings) -> Result:
         check = best.check
         g = best.grip
         total, largest = g.forces(spec.weight, spec.friction)
-        extra.update({"H": None if g.H is None else list(map(float, frame.to_world(g.H))),
-                      "grip": "antiparallel" if best.candidate.kind == "pair" else "triple",
-                      "contacts": best.candidate.label, "total_force": total, "max_force": largest,
-                      "far_side_used": any(sd is not None and sd < 0 for sd in g.sides)})
+        summary = GripSummary(None if g.H is None else tuple(map(float, frame.to_world(g.H))),
+                              "antiparallel" if best.candidate.kind == "pair" else "triple", best.candidate.label,
+                              total, largest, any(sd is not None and sd < 0 for sd in g.sides))
     if check is None:
         check = Check("none", None, True, {"reason": "no feature triple or anti-parallel pair"})
     if spec.contacts is None:
-        extra["ranking"] = [_row(k + 1, s, ctx) for k, s in enumerate(ranking)]
+        ranked = tuple(_row(k + 1, s, ctx) for k, s in enumerate(ranking))
         best_value = value if value is not None else np.inf
         outcome = replace(outcome, details={**outcome.details, **certify.verify(
             edges, vertices, outcome, spec.objective, best_value, spec.weight / spec.friction)})
-        extra["search_details"] = outcome.details
+        search_details = outcome.details
         check = _search_check(check, outcome)
     chosen = best.grip.solution if best is not None and best.grip is not None else None
     info = SolverInfo(settings.solver, chosen.raw_status if chosen is not None else "not run",
                       sum(s.iterations for s in sols), time.perf_counter() - t0, len(sols))
     return Result(name=problem.name, problem="prehension", status=status, objective=Objective(name, sense, value),
-                  fingers=fingers, check=check, solver=info, extra=extra, search=stats)
+                  fingers=fingers, check=check, solver=info, search=stats,
+                  extras=PrehensionExtras(spec.weight / spec.friction, summary, ranked, search_details))
 
 
 def _search_check(check: Check, outcome) -> Check:

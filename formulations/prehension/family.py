@@ -5,6 +5,7 @@ from typing import Literal
 
 import numpy as np
 
+from optigrip.formulations.prehension import extras
 from optigrip.models.errors import InputError
 from optigrip.models.polygon import Polygon
 from optigrip.models.registry import Family, register
@@ -100,6 +101,8 @@ FAMILY = register(Family(
     kinds={"prehension": PrehensionSpec},
     objectives={("prehension", "total"): ("total_force", "min"), ("prehension", "max"): ("max_force", "min")},
     module="optigrip.formulations.prehension",
+    extras=extras.TYPES,
+    plot="optigrip.formulations.prehension.plot",
     validate=validate,
     searches={"prehension": {"friction": 0.5}},
     bench="bench_prehension",

@@ -23,6 +23,12 @@ from optigrip.formulations.semiclosure import (
     through_g,
 )
 from optigrip.formulations.semiclosure import nlp as formulation
+from optigrip.formulations.semiclosure.extras import (
+    QuadrupleCounts,
+    RankedQuadruple,
+    SemiclosureExtras,
+    SemiclosureGrip,
+)
 from optigrip.formulations.semiclosure.search import Outcome, admissible, edge_sets, prove_infeasible, quadruple, search
 from optigrip.models.closure import closure_lp
 from optigrip.models.result import Check, Finger, Objective, Result, SearchStats, SolverInfo, objective_for
@@ -155,9 +161,7 @@ def solve(problem, settings) -> Result:
     info = _solver_info(outcomes, settings.solver, ranked[0] if ranked else None)
     failures = [o for o in outcomes if o.failed]
     n_cand = pr.candidates if pr is not None else len(outcomes) + len(skipped)
-    counts = {"candidates": n_cand, "skipped_directions": len(skipped),
-              "sign_test_feasible": sum(o.feasible for o in outcomes), "solved": len(ranked),
-              "nlp_failures": len(failures)}
+    counts = QuadrupleCounts(n_cand, len(skipped), sum(o.feasible for o in outcomes), len(ranked), len(failures))
 
     if n_cand == 0:  # a margin leaves fewer than three edges with room for a contact
         room = admissible(poly, spec.margin)
@@ -166,14 +170,14 @@ def solve(problem, settings) -> Result:
                                 "need at least three distinct edges (SPEC §3.2)", "admissible_edges": room})
         stats = SearchStats(0, 0, 0, seconds=time.perf_counter() - t_start, exhaustive=pr is None)
         return Result(problem.name, "semiclosure", "infeasible", Objective(name, sense, None), (), check, info,
-                      {"quadruples": counts, "ranking": []}, search=stats)
+                      SemiclosureExtras(counts, ranking=()), search=stats)
     if not ranked:
         stats, sdetails, sok = _search_proof(problem, settings, outcomes, ranked, pr, skipped, np.inf, t_start)
         if failures:
             return Result(problem.name, "semiclosure", "failed", Objective(name, sense, None), (),
                           Check("none", None, False, {"reason": "the NLP failed on every sign-feasible quadruple",
                                                       "search": sdetails}),
-                          info, {"quadruples": counts}, search=stats)
+                          info, SemiclosureExtras(counts), search=stats)
         every = [o.quad.edges for o in outcomes] + list(skipped)
         proven, margin = prove_infeasible(poly, G, every, spec.margin)
         check = Check("closure-sign-test-lp", None, proven and sok,
@@ -182,7 +186,7 @@ def solve(problem, settings) -> Result:
                                 "fraction box (paper 000 §3.4) is infeasible in both orientations",
                        "quadruples_tested": len(every), "best_margin": margin, "search": sdetails})
         return Result(problem.name, "semiclosure", "infeasible", Objective(name, sense, None), (), check, info,
-                      {"quadruples": counts, "ranking": []}, search=stats)
+                      SemiclosureExtras(counts, ranking=()), search=stats)
 
     best = ranked[0]
     grip, quad = best.grip, best.quad
@@ -195,9 +199,9 @@ def solve(problem, settings) -> Result:
     ranking = []
     for rank, o in enumerate(ranked[: max(settings.top, 1)], start=1):
         cert = _certify(o, objective)
-        row = {"rank": rank, "edges": list(o.quad.edges), "value": o.grip.value, "orientation": o.grip.orientation,
-               "at": [float(a) for a in o.grip.at], "certificate": None if cert is None else cert.upper,
-               "source": o.grip.source, "solver_status": o.grip.raw_status}
+        row = RankedQuadruple(rank, tuple(o.quad.edges), o.grip.value, o.grip.orientation,
+                              tuple(float(a) for a in o.grip.at), None if cert is None else cert.upper,
+                              o.grip.source, o.grip.raw_status)
         ranking.append(row)
         if cert is not None and cert.upper < best.grip.value * (1 - RTOL):
             agrees = False  # some quadruple does better than the reported optimum
@@ -225,9 +229,8 @@ def solve(problem, settings) -> Result:
                force=None if game.forces is None else float(f))
         for e, a, d, t, f in zip(quad.edges, grip.at, quad.directions, torques,
                                  game.forces if game.forces is not None else [None] * 4))
-    extra = {"edges": list(quad.edges), "orientation": grip.orientation, "grip_source": grip.source,
-             "worst_direction": [float(c) for c in game.direction],
-             "ranking": ranking[: settings.top], "quadruples": counts,
-             "seconds_total": time.perf_counter() - t_start}
+    extra = SemiclosureExtras(counts, SemiclosureGrip(tuple(quad.edges), grip.orientation, grip.source,
+                                                      tuple(float(c) for c in game.direction)),
+                              tuple(ranking[: settings.top]), time.perf_counter() - t_start)
     return Result(problem.name, "semiclosure", "optimal", Objective(name, sense, grip.value), fingers,
                   Check(method, details.get("certificate"), bool(agrees), details), info, extra, search=stats)

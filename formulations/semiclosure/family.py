@@ -3,6 +3,7 @@ from __future__ import annotations
 
 from typing import Literal
 
+from optigrip.formulations.semiclosure import extras
 from optigrip.models.errors import InputError
 from optigrip.models.registry import Family, register
 from optigrip.models.spec import (
@@ -57,6 +58,8 @@ FAMILY = register(Family(
     objectives={("semiclosure", "total"): ("worst_case_total_force", "min"),
                 ("semiclosure", "max"): ("worst_case_max_force", "min")},
     module="optigrip.formulations.semiclosure",
+    extras=extras.TYPES,
+    plot="optigrip.formulations.semiclosure.plot",
     validate=validate,
     searches={"semiclosure": {}},
     bench="bench_semiclosure",

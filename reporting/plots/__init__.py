@@ -14,6 +14,7 @@ import textwrap
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from optigrip.models import registry
 from optigrip.models.result import Result
 from optigrip.models.spec import Problem
 from optigrip.reporting.plots import grip, search, wrench
@@ -27,16 +28,20 @@ NOTE_SIZE = 7.5
 PANEL_W = 6.0
 
 
+def extra_panels(result: Result) -> tuple[str, ...]:
+    """The wrench-space panels the result's family asks for beside the grip (its plot hook's ``panels``)."""
+    hook = registry.plot_hook(result.problem)
+    return tuple(getattr(hook, "panels", lambda r: ())(result)) if hook is not None else ()
+
+
 def has_curve(result: Result) -> bool:
-    """A fourth-finger result that carries the wrenches and the free finger: the ε(τ4) curve can be drawn."""
-    ex = result.extra or {}
-    return result.problem == "fourth-finger" and "wrenches" in ex and "free_finger" in ex
+    """The family asks for paper 001's ε(τ4) curve (a fourth finger with its wrenches and free finger)."""
+    return "curve" in extra_panels(result)
 
 
 def has_hull(result: Result) -> bool:
-    """A force-closure grip with four unit wrenches: the hull panel can be drawn."""
-    w = (result.extra or {}).get("wrenches")
-    return result.problem == "force-closure" and result.status == "optimal" and w is not None and len(w) == 4
+    """The family asks for the hull panel (a force-closure grip with four unit wrenches)."""
+    return "hull" in extra_panels(result)
 
 
 def _empty(result: Result) -> Figure:
@@ -55,9 +60,10 @@ def figure_for(problem: Problem, result: Result) -> Figure:
     main = []
     if problem.polygon is not None:
         main.append("grip")
-    if has_hull(result) and problem.polygon is not None:
+    wanted = extra_panels(result)
+    if "hull" in wanted and problem.polygon is not None:
         main.append("hull")
-    if has_curve(result):
+    if "curve" in wanted:
         main.append("curve")
     if not main:
         return _empty(result)

@@ -1,9 +1,11 @@
 """The grip panel: the part, G, the contacts, force arrows scaled by magnitude, and what each family adds.
 
-Prehension adds the weight at G, H (where the lines of action meet) and each finger's friction load;
-semiclosure the worst disturbing push at G; force closure the contact normals; a fourth finger the range
-of its edge that closes the grip.  Labels are not placed here: the panel returns them with the obstacles
-they must avoid, and :mod:`.labels` places them once the layout is fixed.
+The common parts (outline, G, fingers, legend) are drawn here; what a kind adds (prehension's weight, H and
+friction loads, semiclosure's worst push, force closure's normals, a fourth finger's closure range) is the
+family's plot hook, found through the registry (:func:`optigrip.models.registry.plot_hook`) and handed the
+axes and the :class:`Panel`, whose helpers (:meth:`Panel.label`, :meth:`Panel.arrow`, :meth:`Panel.handle`,
+colours, ``size``) mean a hook needs nothing from this package.  Labels are not placed here: the panel
+returns them with the obstacles they must avoid, and :mod:`.labels` places them once the layout is fixed.
 """
 from __future__ import annotations
 
@@ -13,9 +15,9 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.patches import FancyArrowPatch, Patch
 
+from optigrip.models import registry
 from optigrip.models.result import Result
 from optigrip.models.spec import Problem
-from optigrip.reporting.plots.geometry import interval
 from optigrip.reporting.plots.labels import Label, Obstacles
 
 FORCE = "#c0392b"
@@ -25,23 +27,55 @@ NORMAL = "#16a085"
 EDGE = "#2980b9"
 #: longest force arrow as a fraction of the part's size
 ARROW = 0.3
+COLOURS = {"force": FORCE, "push": PUSH, "H": HCOL, "normal": NORMAL, "edge": EDGE}
 
 
 @dataclass
 class Panel:
-    """What a drawn panel hands on: labels to place, obstacles, legend handles and lines of notes."""
+    """What a drawn panel hands on: labels to place, obstacles, legend handles and lines of notes; and what
+    a family's plot hook draws with (``ax``, the part's ``size``, the data ``bounds`` to keep in view, the
+    colours, the arrow length :data:`ARROW`, and the helpers below)."""
 
     labels: list[Label] = field(default_factory=list)
     obstacles: Obstacles = field(default_factory=Obstacles)
     handles: list = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    ax: object = None
+    size: float = 1.0
+    bounds: list = field(default_factory=list)
+    colours: dict = field(default_factory=lambda: dict(COLOURS))
+    arrow_length: float = ARROW
+
+    def label(self, text: str, anchor, color: str = "black", size: float = 8.0, prefer=(1.0, 1.0),
+              gid: str = "label") -> None:
+        """A text placed near ``anchor`` once the layout is fixed, preferably towards ``prefer``."""
+        self.labels.append(Label(text, tuple(anchor), color, size, tuple(prefer), gid=gid))
+
+    def arrow(self, tail, head, color: str, lw: float = 2.0, gid: str = "force-arrow"):
+        """An arrow from ``tail`` to ``head`` that labels avoid."""
+        patch = _arrow(self.ax, tail, head, color, lw=lw, gid=gid)
+        self.obstacles.segment(tail, head)
+        return patch
+
+    def handle(self, label: str, **line) -> None:
+        """A legend entry drawn as a line/marker (``Line2D`` keyword arguments)."""
+        self.handles.append(Line2D([], [], label=label, **line))
+
+    def keep_in_view(self, point) -> None:
+        """Widen the panel's limits to include ``point``."""
+        self.bounds.append(np.asarray(point, float)[None])
+
+    def fmt(self, value) -> str:
+        """A number as the figures print it (4 significant digits, ``—`` for None)."""
+        return _fmt(value)
 
 
 def units(problem: Problem, result: Result) -> str:
     """The length unit to print: the result's or problem's ``units`` if either carries one, else "length"."""
-    for source in (result.extra or {}, getattr(problem.spec, "model_extra", None) or {}):
-        if source.get("units"):
-            return str(source["units"])
+    given = getattr(problem.spec, "model_extra", None) or {}
+    for unit in (getattr(result.extras, "units", None), given.get("units")):
+        if unit:
+            return str(unit)
     return "length"
 
 
@@ -58,11 +92,11 @@ def _arrow(ax, tail, head, color, lw=2.0, gid="force-arrow", style="-|>"):
 
 def draw(ax, problem: Problem, result: Result) -> Panel:
     """Draw the grip of ``result`` on ``ax`` (fixed limits, equal aspect); returns labels, handles, notes."""
-    panel = Panel()
-    obs = panel.obstacles
     poly = problem.polygon
     v = np.asarray(poly.vertices, dtype=float)
     size = float(np.ptp(v, axis=0).max()) or 1.0
+    panel = Panel(ax=ax, size=size)
+    obs = panel.obstacles
     ax.fill(v[:, 0], v[:, 1], facecolor="#dde6f0", edgecolor="#34495e", linewidth=1.5, zorder=1)
     panel.handles.append(Patch(facecolor="#dde6f0", edgecolor="#34495e", label="part (vertex numbers grey, "
                                "edges e0, e1, … blue)"))
@@ -75,7 +109,9 @@ def draw(ax, problem: Problem, result: Result) -> Panel:
         radial = a - centre
         panel.labels.append(Label(str(i), tuple(a), "#7f8c8d", 7, tuple(radial / (np.linalg.norm(radial) or 1)),
                                   gid="vertex-label"))
-    bounds = [v]
+    bounds = panel.bounds
+    bounds.append(v)
+    hook = registry.plot_hook(result.problem)
     g = problem.center
     if g is not None:
         ax.plot(g[0], g[1], marker="o", color="black", markersize=6, zorder=9, gid="point", linestyle="none")
@@ -85,9 +121,9 @@ def draw(ax, problem: Problem, result: Result) -> Panel:
     if result.status != "optimal" or not result.fingers:
         _no_grip(ax, result, panel)
     else:
-        _fingers(ax, problem, result, panel, size, bounds)
-        {"prehension": _prehension, "semiclosure": _semiclosure, "force-closure": _normals,
-         "fourth-finger": _fourth}.get(result.problem, lambda *a: None)(ax, problem, result, panel, size, bounds)
+        _fingers(ax, problem, result, panel, size, bounds, hook)
+        if hook is not None:
+            hook.draw(ax, problem, result, panel)
     pts = np.vstack(bounds)
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     pad = 0.12 * size + 0.05 * (hi - lo)
@@ -118,11 +154,12 @@ def _no_grip(ax, result: Result, panel: Panel) -> None:
         panel.labels.append(Label("G", panel.obstacles.points[0], "black", 9, (-1, -1), gid="g-label"))
 
 
-def _fingers(ax, problem: Problem, result: Result, panel: Panel, size: float, bounds: list) -> None:
+def _fingers(ax, problem: Problem, result: Result, panel: Panel, size: float, bounds: list, hook=None) -> None:
     forces = [f.force for f in result.fingers if f.force is not None and np.isfinite(f.force)]
     fmax = max(forces, default=0.0)
-    if result.problem == "semiclosure" and (result.extra or {}).get("worst_direction") is not None:
-        fmax = max(fmax, 1.0)  # one scale for the fingers and the unit push they answer
+    # a hook may put another arrow on the fingers' scale (semiclosure: the unit push they answer)
+    fmax = max(fmax, getattr(hook, "force_scale_floor", lambda r: 0.0)(result))
+    pushes = getattr(hook, "pushing", lambda r, f: False)  # fingers drawn in the push colour (a free 4th)
     panel.handles.append(Line2D([], [], color=FORCE, lw=2, marker=">", label="finger force (length ∝ magnitude; "
                                 "label: finger: force)"))
     cones = False
@@ -132,8 +169,7 @@ def _fingers(ax, problem: Problem, result: Result, panel: Panel, size: float, bo
         p, d = np.asarray(f.point, float), np.asarray(f.direction, float)
         force = f.force if f.force is not None and np.isfinite(f.force) else None
         scale = force / fmax if (force is not None and fmax > 0) else 1.0
-        fixed = (f.extras or {}).get("fixed")
-        colour = FORCE if fixed is not False or result.problem != "fourth-finger" else PUSH
+        colour = PUSH if pushes(result, f) else FORCE
         if scale > 1e-9:
             tail = p - d * ARROW * size * scale
             _arrow(ax, tail, p, colour)
@@ -145,7 +181,7 @@ def _fingers(ax, problem: Problem, result: Result, panel: Panel, size: float, bo
             panel.obstacles.segment(tail, p)
         ax.plot(*p, marker="o", color=colour, markersize=5, zorder=7, gid="point", linestyle="none")
         panel.obstacles.point(p)
-        for e in cone_edges((f.extras or {}).get("cone"), d):  # friction grasps: the cone's two edges
+        for e in cone_edges(getattr(f.extras, "cone", None), d):  # a finger record with a ``cone``: its edges
             q = p - e * 0.18 * size
             ax.plot([q[0], p[0]], [q[1], p[1]], color=NORMAL, lw=1, linestyle="-.", zorder=5, gid="cone")
             panel.obstacles.segment(q, p, soft=True)
@@ -184,112 +220,3 @@ def cone_edges(cone, direction: np.ndarray) -> list[np.ndarray]:
     if len(edges) != 2 or any(e.shape != (2,) for e in edges):
         return []
     return [e / (np.linalg.norm(e) or 1.0) for e in edges]
-
-
-def _prehension(ax, problem: Problem, result: Result, panel: Panel, size: float, bounds: list) -> None:
-    spec = problem.spec
-    g = problem.center
-    ax.plot(g[0], g[1], marker="o", markersize=11, markerfacecolor="none", markeredgecolor="black", zorder=8,
-            gid="point", linestyle="none")
-    ax.plot(g[0], g[1], marker="x", markersize=6, color="black", zorder=8, linestyle="none")
-    panel.handles.append(Line2D([], [], marker="$\\otimes$", markersize=10, color="black", linestyle="none",
-                                label=f"weight W = {spec.weight:g} at G, into the page"))
-    panel.labels.append(Label(f"G, W = {spec.weight:g}", tuple(g), "black", 8, (1, -1), gid="g-label"))
-    h = (result.extra or {}).get("H")
-    if h is not None:
-        h = np.asarray(h, float)
-        for f in result.fingers:
-            if f.point is not None:
-                ax.plot([f.point[0], h[0]], [f.point[1], h[1]], linestyle="--", color=HCOL, lw=0.8, zorder=3)
-                panel.obstacles.segment(f.point, h, soft=True)
-        ax.plot(h[0], h[1], marker="x", color=HCOL, markersize=9, mew=2, zorder=8, gid="point", linestyle="none")
-        panel.obstacles.point(h)
-        bounds.append(h[None])
-        panel.labels.append(Label("H", tuple(h), HCOL, 9, (1, 1), gid="h-label"))
-        panel.handles.append(Line2D([], [], marker="x", color=HCOL, linestyle="--", lw=0.8, mew=2,
-                                    label="H: the fingers' lines of action meet here"))
-    else:
-        grip = (result.extra or {}).get("grip", "")
-        panel.notes.append(f"No H: this is an {grip or 'other'} grip (two parallel lines of action never meet); "
-                           "the fingers balance by the lever rule instead.")
-    mu = float(spec.friction)
-    panel.notes.append(f"Fingers squeeze in the plane; friction (μ = {mu:g}) carries the weight W = "
-                       f"{spec.weight:g} perpendicular to it. Per finger: normal force N, vertical friction load, "
-                       "its share of W, and how much of the friction cone μN it uses:")
-    for k, f in enumerate(result.fingers):
-        ex = f.extras or {}
-        load, use = ex.get("vertical_load"), ex.get("friction_share")
-        where = f"edge {f.edge} at {f.at:.3g}" if f.edge is not None else f"vertex {f.vertex}"
-        share = f"{100 * load / spec.weight:.0f} % of W" if load is not None and spec.weight else "—"
-        panel.notes.append(f"  {k + 1} ({where}): N = {_fmt(f.force)}, load {_fmt(load)} ({share}), "
-                           f"uses {_fmt(None if use is None else 100 * use)} % of μN")
-    panel.notes.append(f"Total N = {_fmt(result.objective.value)} (bound W/μ = "
-                       f"{_fmt((result.extra or {}).get('bound_W_over_mu'))}).")
-
-
-def _semiclosure(ax, problem: Problem, result: Result, panel: Panel, size: float, bounds: list) -> None:
-    g = problem.center
-    u = (result.extra or {}).get("worst_direction")
-    panel.labels.append(Label("G", tuple(g), "black", 9, (-1, -1), gid="g-label"))
-    if u is None:
-        return
-    u = np.asarray(u, float) / (np.linalg.norm(u) or 1.0)
-    fmax = max([f.force for f in result.fingers if f.force is not None] + [1.0])
-    tip = g + ARROW * size * u / fmax  # the unit push on the fingers' scale
-    _arrow(ax, g, tip, PUSH, lw=2.5, gid="push-arrow")
-    panel.obstacles.segment(g, tip)
-    bounds.append(tip[None])
-    panel.labels.append(Label("worst push", tuple(tip), PUSH, 8, tuple(u), gid="push-label"))
-    panel.handles.append(Line2D([], [], color=PUSH, lw=2.5, marker=">", label="worst unit push through G"))
-    panel.handles.append(Line2D([], [], color=FORCE, lw=1.5, linestyle=":", label="finger idle against this push"))
-    forces = ", ".join(f"{k + 1}: {_fmt(f.force)}" for k, f in enumerate(result.fingers))
-    panel.notes.append(f"Worst unit push at G: direction ({u[0]:.3f}, {u[1]:.3f}). The four fingers' answer "
-                       f"to it: {forces}; total {_fmt(sum(f.force or 0 for f in result.fingers))}.")
-    idle = [str(k + 1) for k, f in enumerate(result.fingers) if not f.force]
-    if idle:
-        panel.notes.append(f"Finger(s) {', '.join(idle)} push 0 against this push; they answer pushes from "
-                           "other directions (all four are needed for semiclosure).")
-    panel.notes.append(f"{result.objective.name} = {_fmt(result.objective.value)} per unit push "
-                       f"(cross-check {result.check.method}: {_fmt(result.check.value)}).")
-
-
-def _normals(ax, problem: Problem, result: Result, panel: Panel, size: float, bounds: list) -> None:
-    panel.labels.append(Label("G", tuple(problem.center), "black", 9, (-1, -1), gid="g-label"))
-    for f in result.fingers:
-        if f.point is None or f.direction is None:
-            continue
-        p, d = np.asarray(f.point, float), np.asarray(f.direction, float)
-        q = p + 0.25 * size * d
-        ax.plot([p[0], q[0]], [p[1], q[1]], linestyle="--", color=NORMAL, lw=1, zorder=4, gid="normal")
-        panel.obstacles.segment(p, q, soft=True)
-    panel.handles.append(Line2D([], [], color=NORMAL, linestyle="--", lw=1, label="contact normal (inward)"))
-    panel.notes.append(f"Frictionless fingers push along the inward contact normals. ε = "
-                       f"{_fmt(result.objective.value)} is the radius of the largest ball about the origin inside "
-                       "the hull of the four unit wrenches (right): the grip resists every wrench up to that size.")
-    panel.notes.append("Finger labels: each finger's share β of a unit squeeze (Σβ = 1, Σβω = 0: the forces "
-                       "that balance each other with no load).")
-
-
-def _fourth(ax, problem: Problem, result: Result, panel: Panel, size: float, bounds: list) -> None:
-    """Paper 001's Fig. 4b/5b: where on its edge the free finger gives closure (τ ∈ R4 ∩ R_fc)."""
-    panel.labels.append(Label("G", tuple(problem.center), "black", 9, (-1, -1), gid="g-label"))
-    ex = result.extra
-    free = int(ex.get("free_finger", -1))
-    panel.handles.append(Line2D([], [], color=PUSH, lw=2, marker=">", label="free (fourth) finger at its optimum"))
-    rng, rfc = interval(ex.get("torque_range")), interval(ex.get("R_fc"))
-    if rng is None or rfc is None or not 0 <= free < len(result.fingers) or result.fingers[free].edge is None:
-        return
-    lo, hi = max(rng[0], rfc[0]), min(rng[1], rfc[1])
-    if lo > hi:
-        panel.notes.append("No position on the free finger's edge closes the grip.")
-        return
-    edge = result.fingers[free].edge
-    tau0, tau1 = problem.polygon.torque_line(edge, problem.center)
-    ats = np.clip(sorted([(lo - tau0) / tau1, (hi - tau0) / tau1]), 0.0, 1.0)
-    out = np.asarray(problem.polygon.inward_normal(edge), float) * 0.03 * size  # just inside the edge, not on it
-    pts = np.array([problem.polygon.point(edge, a) for a in ats]) + out
-    ax.plot(pts[:, 0], pts[:, 1], color="black", linewidth=5, solid_capstyle="butt", zorder=4, gid="range")
-    panel.obstacles.segment(pts[0], pts[1])
-    panel.handles.append(Line2D([], [], color="black", lw=5, label="free finger: closure range on its edge"))
-    panel.notes.append(f"The free finger {free + 1} closes the grip anywhere on the black bar (edge {edge}, "
-                       f"fractions {ats[0]:.3g}–{ats[1]:.3g}); ε is largest at the drawn position.")

@@ -17,18 +17,20 @@ def entries(result: Result) -> list[dict]:
     """The ranking as (label, value, features, points) dicts, best first; entries without a value dropped."""
     out = []
     name = result.objective.name
-    for e in (result.extra or {}).get("ranking") or []:
-        value = e.get("value", e.get(name, e.get("total_force")))
+    for e in getattr(result.extras, "ranking", None) or ():
+        value = next((v for v in (getattr(e, k, None) for k in ("value", name, "total_force")) if v is not None),
+                     None)
         if value is None:
             continue
-        if "edges" in e:
-            feats = [("edge", int(i)) for i in e["edges"]]
-            label = "e" + ",".join(str(i) for i in e["edges"])
+        edges = getattr(e, "edges", None)
+        if edges is not None:
+            feats = [("edge", int(i)) for i in edges]
+            label = "e" + ",".join(str(i) for i in edges)
         else:
-            feats = [(kind, int(i)) for kind, i in FEATURE.findall(str(e.get("contacts", "")))]
+            feats = [(kind, int(i)) for kind, i in FEATURE.findall(str(getattr(e, "contacts", "")))]
             label = " ".join(("e" if k == "edge" else "v") + str(i) for k, i in feats)
-        out.append({"rank": e.get("rank", len(out) + 1), "label": label, "value": float(value), "features": feats,
-                    "at": e.get("at")})
+        out.append({"rank": getattr(e, "rank", len(out) + 1), "label": label, "value": float(value),
+                    "features": feats, "at": getattr(e, "at", None)})
     return out
 
 
@@ -81,7 +83,7 @@ def draw_bars(ax, result: Result) -> None:
     ax.set_xlim(0, 1.25 * max(vals))
     for k, val in enumerate(vals):
         ax.text(val, k, f" {val:.4g}", va="center", ha="left", fontsize=7, gid="bar-value")
-    stats = (result.extra or {}).get("search") or (result.extra or {}).get("quadruples") or {}
-    searched = getattr(result.search, "candidates", None) or stats.get("candidates")
+    counts = getattr(result.extras, "quadruples", None)
+    searched = getattr(result.search, "candidates", None) or getattr(counts, "candidates", None)
     of = f" of {searched} candidates" if searched else " ranked grips"
     ax.set_title(f"top {len(vals)}{of}", fontsize=9)

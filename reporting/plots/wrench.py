@@ -17,7 +17,7 @@ def draw_hull(ax, problem: Problem, result: Result) -> list[str]:
     """conv{ω} of the four unit wrenches (a tetrahedron) and the ball of radius ε about the origin."""
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-    w = np.array(result.extra["wrenches"], dtype=float)
+    w = np.array(result.extras.wrenches, dtype=float)
     eps = float(face_distances(w).min()) if closes(w) else 0.0
     faces = [w[list(c)] for c in combinations(range(len(w)), 3)]
     ax.add_collection3d(Poly3DCollection(faces, facecolor="#5dade2", edgecolor="#1b4f72", alpha=0.18, lw=0.8))
@@ -39,7 +39,7 @@ def draw_hull(ax, problem: Problem, result: Result) -> list[str]:
     ax.tick_params(labelsize=6)
     ax.view_init(elev=22, azim=-58)
     ax.set_title(f"wrench hull conv{{ω}} and the inscribed ball ε = {eps:.4g}", fontsize=9)
-    lam = float(result.extra.get("torque_weight", 1.0))
+    lam = float(result.extras.torque_weight.value)
     return [f"Right: the hull of the unit wrenches ω = (n_x, n_y, λτ), λ = {lam:.4g}; the "
             f"orange ball of radius ε = {eps:.4g} (recomputed from the faces) is the largest about the origin "
             "inside it."]
@@ -52,18 +52,18 @@ def hull_handles() -> list:
 
 def draw_curve(ax, problem: Problem, result: Result) -> list:
     """Paper 001's Fig. 4/5: D_m(τ4), ε(τ4), R_fc, the edge range R4, R4 ∩ R_fc below the axis, the optimum."""
-    ex = result.extra
-    free = int(ex["free_finger"])
-    rng = interval(ex.get("torque_range"))
-    rfc = interval(ex.get("R_fc"))
-    tau_opt = ex.get("tau_opt")
-    weight = float(ex.get("torque_weight", 1.0))  # the λ the solve used (auto resolved)
+    ex = result.extras
+    free = int(ex.free.free_finger)
+    rng = interval(ex.free.torque_range)
+    rfc = interval(ex.free.R_fc)
+    tau_opt = ex.free.tau_opt
+    weight = float(ex.torque_weight.value)  # the λ the solve used (auto resolved)
     lo, hi = rng if rng is not None else (-3.0, 3.0)
     pad = 0.6 * max(hi - lo, 1.0)
     finite = [x for x in (rfc or ()) if np.isfinite(x)]
     a, b = min([lo - pad, *finite]), max([hi + pad, *finite])
     taus = np.linspace(a, b, 1201)
-    dist, eps = epsilon_curve(ex["wrenches"], free, taus, weight)
+    dist, eps = epsilon_curve(ex.wrenches, free, taus, weight)
     for m in range(4):
         style = ":" if m == free else "-"
         ax.plot(taus, dist[:, m], style, linewidth=1, label=f"D{m + 1}: face opposite finger {m + 1}"
@@ -80,7 +80,7 @@ def draw_curve(ax, problem: Problem, result: Result) -> list:
             ax.fill_between([max(lo, rfc[0]), min(hi, rfc[1])], -1.3 * band, -0.5 * band, color="#222222",
                             label="R4 ∩ R_fc (strip below ε = 0)")
     if tau_opt is not None:
-        w = np.array(ex["wrenches"], dtype=float)
+        w = np.array(ex.wrenches, dtype=float)
         w[free, 2] = weight * float(tau_opt)
         q = face_distances(w).min() if closes(w) else 0.0
         ax.plot([tau_opt], [q], marker="o", markersize=9, markerfacecolor="white", markeredgecolor="black",

@@ -308,7 +308,15 @@ def _synthetic_results():
     """Results shaped like each family's, with awkward numbers: long floats, -0.0, 1e-14, bools, lists."""
     from dataclasses import replace
 
+    from optigrip.formulations.force_closure.extras import ForceClosureExtras, RankedAssignment, TorqueWeight
+    from optigrip.formulations.prehension.extras import PrehensionExtras, RankedGrip
     from optigrip.models.result import Check, Finger, Objective, Result, SolverInfo
+
+    def extras(rows):  # the family's typed records, built from the rows' fields
+        if "edges" in rows[0]:
+            return ForceClosureExtras(TorqueWeight(1.0, "given", "none"), ranking=tuple(
+                RankedAssignment(**{**r, "edges": tuple(r["edges"]), "at": tuple(r["at"])}) for r in rows))
+        return PrehensionExtras(1.0, ranking=tuple(RankedGrip(**r) for r in rows))
 
     def result(name, problem, ranking):
         fingers = tuple(Finger(e, None if e is not None else 3, 0.1234567891 if e is not None else None,
@@ -317,7 +325,7 @@ def _synthetic_results():
         check = Check("antiparallel-closed-form+boundary-enumeration", 0.4999999999998695, True,
                       {"bound_attained": True, "R_fc": [-1.756799056779794, 0.5], "nested": {"ok": False}})
         return Result(name, problem, "optimal", Objective("worst_case_total_force", "min", 0.4999999999998695),
-                      fingers, check, SolverInfo("ipopt", "Solve_Succeeded", 14, 0.0021), {"ranking": ranking})
+                      fingers, check, SolverInfo("ipopt", "Solve_Succeeded", 14, 0.0021), extras(ranking))
 
     pre = [{"rank": i + 1, "contacts": "edge 0 + edge 5 + vertex 3", "total_force": 2.6133333333333333,
             "max_force": 1.3066666666666666, "check": "antiparallel-closed-form+boundary-enumeration",

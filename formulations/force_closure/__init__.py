@@ -14,6 +14,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from optigrip.formulations.agreement import RTOL, above, agree, within
 from optigrip.formulations.backend import Instance
 from optigrip.formulations.epigraph import SymbolicNLP
 from optigrip.formulations.force_closure import grip, search
@@ -27,12 +28,10 @@ from optigrip.formulations.force_closure.extras import (
 )
 from optigrip.formulations.force_closure.nlp import epsilon_nlp
 from optigrip.formulations.force_closure.proposition3 import enumerate_case
-from optigrip.formulations.force_closure.verify import agree, epsilon_qhull
+from optigrip.formulations.force_closure.verify import epsilon_qhull
 from optigrip.models.closure import directions_can_close, multisets
 from optigrip.models.result import Check, Finger, Objective, Result, SearchStats, SolverInfo, objective_for
 from optigrip.models.spec import Problem
-
-TOL = 1e-5
 
 
 def _prop3(fingers: grip.Fingers):
@@ -46,8 +45,8 @@ def _prop3(fingers: grip.Fingers):
 
 
 def plausible(value: float | None, kappa: float) -> bool:
-    """An ε the physics allows: finite and in ``(0, κ]`` (up to the check's tolerance), or None."""
-    return value is None or (bool(np.isfinite(value)) and 0.0 < value <= kappa * (1.0 + TOL))
+    """An ε the physics allows: finite and in ``(0, κ]`` (up to the agreement band), or None."""
+    return value is None or (bool(np.isfinite(value)) and 0.0 < value and not above(value, kappa))
 
 
 def cross_check(fingers: grip.Fingers, a: search.Assignment) -> tuple[Check, FreeFinger | None]:
@@ -71,13 +70,12 @@ def cross_check(fingers: grip.Fingers, a: search.Assignment) -> tuple[Check, Fre
         ref = c.lower
         details.update(c.details())
         method = "bisection-certificate+qhull"
-        if ref is not None and value is not None and not (c.lower - TOL * (c.lower + kappa) <= value
-                                                          <= c.upper + TOL * (c.upper + kappa)):
+        if ref is not None and value is not None and not within(value, c.lower, c.upper, RTOL, kappa):
             ref = c.upper  # outside the bracket: make the disagreement visible below
     else:
         ref = qh if qh is not None and qh > 0.0 else None
         method = "qhull"
-    agrees = agree(value, ref, TOL, kappa) and (value is None or agree(value, qh, TOL, kappa))
+    agrees = agree(value, ref, RTOL, kappa) and (value is None or agree(value, qh, RTOL, kappa))
     if a.status == "failed" or not plausible(value, kappa):
         agrees = False
     return Check(method, ref, agrees, details), extra
@@ -151,7 +149,7 @@ def _certify_unsolved(out: search.SearchOutcome, best: search.Assignment, check:
         c = certify(a.fingers.lines, a.fingers.torque_weight)
         rows.append({"edges": list(a.fingers.edges), "nlp": a.value, "certified_lower": c.lower,
                      "certified_upper": c.upper})
-        beaten |= c.lower is not None and c.lower > best.value + TOL * (best.value + a.fingers.epsilon_scale)
+        beaten |= c.lower is not None and above(c.lower, best.value, RTOL, a.fingers.epsilon_scale)
     return replace(check, agrees=check.agrees and not beaten,
                    details={**check.details, "failed_nlp_certified": rows})
 
@@ -173,7 +171,7 @@ def _audit_pruned(problem: Problem, out, settings, check: Check, summary: dict) 
         a = search.solve_assignment(fingers, settings.solver, settings.options)
         val = epsilon_qhull(fingers.wrenches(a.at)) if a.status == "optimal" else 0.0
         worst = max(worst, val)
-    ok = worst <= kth * (1 + TOL)  # relative: ε scales with λ and the part
+    ok = not above(worst, kth)  # relative: ε scales with λ and the part
     audit = {"pruned_resolved": len(top), "best_value": worst, "kth_best": kth, "ok": ok}
     return replace(check, agrees=check.agrees and ok,
                    details={**check.details, "search": {**summary, "audit": audit}})

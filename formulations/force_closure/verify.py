@@ -30,11 +30,8 @@ def epsilon_qhull(wrenches) -> float:
 
 
 def agree(a: float | None, b: float | None, tol: float = 1e-5, scale: float = 1.0) -> bool:
-    """``|a − b| ≤ tol·(|b| + scale)``; two Nones (both infeasible) agree.
+    """Agreement of ε values (:func:`optigrip.formulations.agreement.agree`, with ``scale`` ε's own size
+    ``κ = min(1, λℓ)``); kept for callers of this module."""
+    from optigrip.formulations.agreement import agree as shared
 
-    ``scale`` is the size of the quantity compared (for ε: ``κ = min(1, λℓ)``, its upper bound), so
-    the test is relative to the problem's own scale, never to an absolute 1.
-    """
-    if a is None or b is None:
-        return a is None and b is None
-    return bool(abs(a - b) <= tol * (abs(b) + scale))
+    return shared(a, b, tol, scale)

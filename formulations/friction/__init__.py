@@ -14,6 +14,7 @@ from itertools import combinations, combinations_with_replacement
 
 import numpy as np
 
+from optigrip.formulations.agreement import BISECTION_SCALE, BRACKET_RTOL, EPSILON_UNIT, above, agree
 from optigrip.formulations.backend import Instance, Solution
 from optigrip.formulations.backend import solve as nlp_solve
 from optigrip.formulations.epigraph import SymbolicNLP
@@ -26,15 +27,13 @@ from optigrip.formulations.friction.spec import torque_weight
 from optigrip.models.result import Check, Finger, Objective, Result, SearchStats, SolverInfo, objective_for
 from optigrip.models.spec import Problem
 
-#: Relative optimality gap the bracket must reach (issue 12).
-GAP_TOL = 1e-6
+#: Relative optimality gap the bracket must reach (issue 12; the shared agreement definition's).
+GAP_TOL = BRACKET_RTOL
 #: Branch-and-bound tolerances: a coarse pass to find the basin, then the proof.
 RTOL_COARSE, RTOL_PROOF = 1e-3, 8e-7
 MAX_NODES = 400_000
 #: Two contacts, L1: the exact bisection certificate takes over from the bound after this many nodes.
 MAX_NODES_PAIR = 40_000
-#: NLP value vs qhull at its own grip (relative to ε's scale, the force part's size ~ 1).
-AGREE_TOL = 1e-6
 
 
 @dataclass(frozen=True)
@@ -235,7 +234,7 @@ def solve(problem: Problem, settings) -> Result:
                "pairs_certified_by_bisection": len(certified),
                "bnb_nodes": state.evaluated, "bnb_rounds": state.rounds, "bnb_best_centre": state.best_value}
     method = "qhull+branch-and-bound"
-    agrees = ok and abs(nlp_value - q) <= AGREE_TOL * max(1.0, abs(q)) and gap <= GAP_TOL
+    agrees = ok and agree(nlp_value, q, BRACKET_RTOL, EPSILON_UNIT) and gap <= GAP_TOL
     if k == 2:
         ng = nguyen_closure(grip, at)
         details["nguyen_closure"] = ng
@@ -246,8 +245,8 @@ def solve(problem: Problem, settings) -> Result:
             cert = certify_pair(grip, st.max_width)
             details["bisection_certificate"] = {kk: cert[kk] for kk in ("lower", "upper", "orientation", "steps")}
             if cert["upper"] is not None:
-                agrees = agrees and cert["lower"] <= lower * (1 + GAP_TOL) + 1e-9 and lower <= cert["upper"] * (
-                    1 + GAP_TOL) + 1e-9
+                agrees = agrees and not above(cert["lower"], lower, BRACKET_RTOL, BISECTION_SCALE) and not above(
+                    lower, cert["upper"], BRACKET_RTOL, BISECTION_SCALE)
             method += "+bisection"
     check = Check(method, lower, bool(agrees), details)
     cand_up, cand_lb = state.candidate_upper(), state.best_lb

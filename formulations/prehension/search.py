@@ -17,6 +17,7 @@ from itertools import combinations, product
 
 import numpy as np
 
+from optigrip.formulations.agreement import agree
 from optigrip.formulations.backend import Solution
 from optigrip.formulations.prehension import analytic, bounds, sampling
 from optigrip.formulations.prehension.grips import (
@@ -32,9 +33,8 @@ from optigrip.formulations.prehension.options import IPOPT_DEFAULTS, SQP_DEFAULT
 from optigrip.formulations.progress import MIN_TOTAL
 from optigrip.models.result import Check, SearchStats
 
-#: Relative tolerance for "same objective value" (ties) and for NLP/check agreement.
+#: Relative tolerance for "same objective value" (ties); agreement is formulations/agreement.py.
 TIE_TOL = 1e-7
-AGREE_TOL = 1e-5
 
 @dataclass(frozen=True)
 class Ctx:
@@ -138,7 +138,7 @@ def compare(cand: Candidate, grip: Grip | None, ref: analytic.Analytic, ctx: Ctx
     value = ctx.value(grip)
     details["nlp_t"] = float(grip.solution.x[-1]) if grip.solution is not None else None
     method = ref.method
-    bound_hit = ctx.objective == "total" and abs(value - bound) <= AGREE_TOL * bound
+    bound_hit = ctx.objective == "total" and agree(value, bound)
     if bound_hit:
         details["bound_attained"] = True
     if bound_hit and cand_has_vertex(cand):
@@ -147,7 +147,7 @@ def compare(cand: Candidate, grip: Grip | None, ref: analytic.Analytic, ctx: Ctx
         return Check("bound-W/mu", bound, True, {**details, "sampling_value": ref_value})
     if ref_value is None:
         return Check(method, None, False, {**details, "reason": "the reference found no grip"})
-    agrees = abs(value - ref_value) <= AGREE_TOL * ref_value
+    agrees = agree(value, ref_value)  # forces: the reference is its own scale
     if not agrees and value < ref_value and ref.method == "dense-sampling":
         agrees = True  # a sampled grip only bounds the optimal force from above: a better NLP grip is fine
         details["reference_is_upper_bound"] = True

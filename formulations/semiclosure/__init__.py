@@ -12,6 +12,7 @@ import time
 
 import numpy as np
 
+from optigrip.formulations.agreement import RTOL, agree, below
 from optigrip.formulations.backend import Instance
 from optigrip.formulations.semiclosure import (
     bounds,
@@ -32,9 +33,6 @@ from optigrip.formulations.semiclosure.extras import (
 from optigrip.formulations.semiclosure.search import Outcome, admissible, edge_sets, prove_infeasible, quadruple, search
 from optigrip.models.closure import closure_lp
 from optigrip.models.result import Check, Finger, Objective, Result, SearchStats, SolverInfo, objective_for
-
-#: Relative agreement demanded between the NLP, the certificate, the primal game and the closed form.
-RTOL = 1e-5
 
 
 def nlps(problem):
@@ -76,10 +74,6 @@ def _certify(outcome: Outcome, objective: str) -> certificate.Certificate | None
         return best
     return certificate.Certificate(lower=flat, upper=flat, torques=None, steps=0 if best is None else best.steps,
                                    status="converged")
-
-
-def _close(a: float, b: float, rtol: float = RTOL) -> bool:
-    return bool(np.isfinite(a) and np.isfinite(b) and abs(a - b) <= rtol * max(abs(a), abs(b)))
 
 
 def _solver_info(outcomes, solver: str, best: Outcome | None) -> SolverInfo:
@@ -193,7 +187,7 @@ def solve(problem, settings) -> Result:
     torques = quad.torques(grip.at)
     game = primal.game(quad.directions, torques, objective)
     details: dict = {"nlp": grip.value, "primal_game": game.value, "primal_lps": game.lps}
-    agrees = _close(grip.value, game.value)
+    agrees = agree(grip.value, game.value)  # forces: the reference is its own scale
 
     # certificate: the best quadruple, and the runners-up shown in the ranking
     ranking = []
@@ -203,12 +197,12 @@ def solve(problem, settings) -> Result:
                               tuple(float(a) for a in o.grip.at), None if cert is None else cert.upper,
                               o.grip.source, o.grip.raw_status)
         ranking.append(row)
-        if cert is not None and cert.upper < best.grip.value * (1 - RTOL):
+        if cert is not None and below(cert.upper, best.grip.value):
             agrees = False  # some quadruple does better than the reported optimum
         if rank == 1:
             details.update({"certificate": cert.upper, "certificate_lower": cert.lower,
                             "certificate_steps": cert.steps, "certificate_status": cert.status})
-            agrees = agrees and cert.status == "converged" and _close(grip.value, cert.upper)
+            agrees = agrees and cert.status == "converged" and agree(grip.value, cert.upper)
     stats, sdetails, sok = _search_proof(problem, settings, outcomes, ranked, pr, skipped, grip.value, t_start)
     details["search"] = sdetails
     agrees = agrees and sok
@@ -219,10 +213,10 @@ def solve(problem, settings) -> Result:
         method = "closed-form+" + method
         if spec.edges is None and closed_form.is_optimum(poly.vertices, G, spec.margin):
             details["closed_form_role"] = "optimum (G projects onto every side's admissible part)"
-            agrees = agrees and _close(grip.value, cf)
+            agrees = agrees and agree(grip.value, cf)
         else:  # a fixed assignment, or G not projecting onto every side: the w = 0 bound only
             details["closed_form_role"] = "lower bound (fixed assignment, or G does not project onto every side)"
-            agrees = agrees and grip.value >= cf * (1 - RTOL)
+            agrees = agrees and not below(grip.value, cf, RTOL)
     fingers = tuple(
         Finger(edge=e, vertex=None, at=float(a), point=tuple(float(c) for c in poly.point(e, a)),
                direction=tuple(float(c) for c in d), torque=float(t),

@@ -29,10 +29,16 @@ _API = {
     "Problem": "optigrip.models.spec", "Result": "optigrip.models.result", "Settings": "optigrip.formulations",
     "InputError": "optigrip.models.errors",
 }
-__all__ = ["__version__", *_API]
+#: Sub-modules of the public API, imported on first access (``optigrip.backends`` loads CasADi).
+_MODULES = ("backends",)
+__all__ = ["__version__", *_API, *_MODULES]
 
 
 def __getattr__(name: str):
+    if name in _MODULES:
+        import importlib
+
+        return importlib.import_module(f"optigrip.{name}")
     if name in _API:
         import importlib
 

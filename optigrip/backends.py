@@ -1,0 +1,38 @@
+"""Below the problem level: a problem's compiled NLP structures and the solver plugins that run them.
+
+For benchmarks and for users who time or drive the NLPs themselves::
+
+    import optigrip
+    from optigrip import backends
+    problem = optigrip.load("problems/fourth-finger-case3.yaml")
+    (nlp, instance), = backends.nlps(problem)       # the family's structures, one instance each
+    solver = backends.compile(nlp, "ipopt")         # one nlpsol per structure and options (cached)
+    solution = backends.run(solver, nlp, instance, "ipopt")
+    many = backends.solve_stacked(nlp, [instance] * 30)   # K same-structure instances in one Ipopt solve
+
+Importing this module loads CasADi (``import optigrip`` does not).
+"""
+from __future__ import annotations
+
+from optigrip.formulations.backend import (
+    STACK_K,
+    Instance,
+    Solution,
+    available_solvers,
+    build_solver,
+    run,
+    solve,
+    solve_stacked,
+)
+from optigrip.formulations.backend import compiled as compile  # noqa: A001 - the CasADi verb
+from optigrip.formulations.epigraph import SymbolicNLP
+from optigrip.models import registry
+
+__all__ = ["STACK_K", "Instance", "Solution", "SymbolicNLP", "available_solvers", "build_solver", "compile",
+           "nlps", "run", "solve", "solve_stacked"]
+
+
+def nlps(problem) -> list[tuple[SymbolicNLP, Instance]]:
+    """The compiled structures a problem uses, each with one representative instance (its family's
+    ``nlps``; what ``optigrip compile`` shows)."""
+    return list(registry.family_for(problem.kind).solver_module().nlps(problem))

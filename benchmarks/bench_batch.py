@@ -19,7 +19,7 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from optigrip.executors import run_batch  # noqa: E402
+import optigrip  # noqa: E402
 
 KINDS = ({"problem": "prehension", "friction": 0.5}, {"problem": "semiclosure"})
 
@@ -59,7 +59,7 @@ def rows(parts: int = 200, workers: int = 2) -> list[dict]:
         ref = None
         for executor in ("local", "dask"):
             t0 = time.perf_counter()
-            run = run_batch(paths, executor=executor, workers=workers, out=Path(tmp) / f"{executor}.jsonl")
+            run = optigrip.run_batch(paths, executor=executor, workers=workers, out=Path(tmp) / f"{executor}.jsonl")
             seconds = time.perf_counter() - t0
             vals = _values(run)
             ref = ref or vals

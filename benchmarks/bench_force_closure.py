@@ -2,10 +2,11 @@
 
 Rows (medians per instance on random raw-form fourth-finger instances that admit closure):
 the NLP with its solver compiled once, the NLP rebuilding its solver for every instance (and, for
-information, also re-formulating it), Proposition 3's analytic enumeration, and the full 4-free-finger
-search of a convex octagon, the pruned search of a regular 24-gon; the NLP rows for Ipopt (the default)
-and, where it loads, sqpmethod.  ``rows()`` returns
-the same table as a list of dicts for ``benchmarks/run.py``.
+information, the whole library solve of the instance: validation, NLP, Proposition 3 and qhull checks),
+Proposition 3's analytic enumeration, and the full 4-free-finger search of a convex octagon, the pruned
+search of a regular 24-gon; the NLP rows for Ipopt (the default) and, where it loads, sqpmethod.
+``rows()`` returns the same table as a list of dicts for ``benchmarks/run.py``.  Public API only:
+``optigrip``, ``optigrip.backends`` (the NLPs), ``optigrip.references`` (Proposition 3).
 """
 from __future__ import annotations
 
@@ -21,36 +22,34 @@ if str(ROOT) not in sys.path:
 
 import numpy as np  # noqa: E402
 
-from optigrip.formulations import Settings, solve_problem  # noqa: E402
-from optigrip.formulations.backend import available_solvers, build_solver, compiled, run  # noqa: E402
-from optigrip.formulations.force_closure import grip, search  # noqa: E402
-from optigrip.formulations.force_closure.nlp import epsilon_nlp  # noqa: E402
-from optigrip.formulations.force_closure.proposition3 import enumerate_case  # noqa: E402
-from optigrip.models.closure import FingerLine, directions_can_close  # noqa: E402
-from optigrip.models.spec import parse_problem  # noqa: E402
-from optigrip.models.wrench import angle_direction  # noqa: E402
+import optigrip  # noqa: E402
+from optigrip.backends import build_solver, compile, nlps, run  # noqa: E402
+from optigrip.references import proposition3  # noqa: E402
 
 TARGETS_MS = {"nlp": 2.0, "analytic": 0.1, "octagon": 10_000.0, "24-gon": 500.0}
 SPEEDUP_TARGET = 5.0
 
 
+def _raw_problem(ang, tau, lo, hi):
+    return optigrip.from_dict({"problem": "fourth-finger", "torque_weight": 1.0,
+                               "wrenches": [{"angle": float(a), "torque": float(t)} for a, t in zip(ang[:3], tau)],
+                               "free": {"angle": float(ang[3]), "torque_range": [float(lo), float(hi)]}})
+
+
 def instances(count: int, seed: int = 1):
-    """Random raw-form fourth-finger instances with a closure witness: (fingers, witness, prop3 args)."""
+    """Random raw-form fourth-finger problems that admit closure (their solve is optimal with an agreeing
+    check): (problem, (nlp, instance) at its closure-witness start, Proposition 3's arguments)."""
     rng = np.random.default_rng(seed)
     out = []
     while len(out) < count:
         ang = rng.uniform(0, 2 * np.pi, 4)
-        if not directions_can_close(np.c_[np.cos(ang), np.sin(ang)]):
-            continue
         tau = rng.uniform(-1.5, 1.5, 3)
         lo = rng.uniform(-3, 2)
         hi = lo + rng.uniform(0.2, 3)
-        lines = [FingerLine(angle_direction(a), t, 0.0, 0.0, 0.0) for a, t in zip(ang[:3], tau)]
-        lines.append(FingerLine(angle_direction(ang[3]), lo, hi - lo, 0.0, 1.0))
-        fingers = grip.Fingers(tuple(lines), (True, True, True, False), (None,) * 4, 1.0, raw=True)
-        wit = search.closure_witnesses(fingers)
-        if wit:
-            out.append((fingers, wit[0], (ang[:3].tolist(), tau.tolist(), float(ang[3]), (lo, hi))))
+        prob = _raw_problem(ang, tau, lo, hi)
+        res = optigrip.solve(prob)
+        if res.status == "optimal" and res.check.agrees:
+            out.append((prob, nlps(prob)[0], (ang[:3].tolist(), tau.tolist(), float(ang[3]), (lo, hi))))
     return out
 
 
@@ -63,15 +62,14 @@ def _per_call(fn, reps: int) -> float:
 
 def _nlp_rows(data, plugin: str, n_rebuild: int) -> list[dict]:
     """Compiled-once vs rebuilt solver for one NLP plugin on the same instances."""
-    nlp = epsilon_nlp()
-    fn = compiled(nlp, plugin)
-    insts = [grip.instance(f, w.orientation, w.at) for f, w, _ in data]
+    nlp = data[0][1][0]
+    fn = compile(nlp, plugin)
+    insts = [inst for _, (_, inst), _ in data]
     run(fn, nlp, insts[0], plugin)  # warm
     t_nlp = [_per_call(lambda i=i: run(fn, nlp, i, plugin), 1) for i in insts]
     t_reb = [_per_call(lambda i=i: run(build_solver(nlp, plugin), nlp, i, plugin), 1) for i in insts[:n_rebuild]]
-    # what code without a structure cache does: formulate the symbolic NLP, build nlpsol, solve
-    t_naive = [_per_call(lambda i=i: run(build_solver(epsilon_nlp.__wrapped__(), plugin), nlp, i, plugin), 1)
-               for i in insts[:n_rebuild]]
+    # the whole library call per instance: validate, NLP (compiled once), Proposition 3 and qhull checks
+    t_naive = [_per_call(lambda p=p: optigrip.solve(p, solver=plugin), 1) for p, _, _ in data[:n_rebuild]]
     med_nlp, med_reb, med_naive = (1e3 * statistics.median(v) for v in (t_nlp, t_reb, t_naive))
     speedup = med_reb / med_nlp
     return [
@@ -80,7 +78,7 @@ def _nlp_rows(data, plugin: str, n_rebuild: int) -> list[dict]:
         {"case": f"fourth-finger NLP ({plugin}), build_solver per instance", "instances": len(t_reb),
          "median_ms": med_reb, "target": f"≥ {SPEEDUP_TARGET:g}× compiled (got {speedup:.1f}×)",
          "met": speedup >= SPEEDUP_TARGET},
-        {"case": f"fourth-finger NLP ({plugin}), formulate + build + solve per instance", "instances": len(t_naive),
+        {"case": f"fourth-finger optigrip.solve ({plugin}): NLP + checks per instance", "instances": len(t_naive),
          "median_ms": med_naive, "target": f"(info: {med_naive / med_nlp:.1f}× compiled)", "met": None},
     ]
 
@@ -90,30 +88,29 @@ def rows(quick: bool = False) -> list[dict]:
     n_inst, n_rebuild = (60, 8) if quick else (300, 30)
     data = instances(n_inst)
     out = _nlp_rows(data, "ipopt", n_rebuild)
-    t_ana = [_per_call(lambda a=a: enumerate_case(*a), 20) for _, _, a in data]
+    t_ana = [_per_call(lambda a=a: proposition3(*a), 20) for _, _, a in data]
     med_ana = 1e3 * statistics.median(t_ana)
     out.append({"case": "Proposition 3 enumeration", "instances": len(t_ana), "median_ms": med_ana,
                 "target": f"≤ {TARGETS_MS['analytic']} ms", "met": med_ana <= TARGETS_MS["analytic"]})
     oct_vertices = [[float(np.cos(a)), float(1.2 * np.sin(a))] for a in 0.1 + 2 * np.pi * np.arange(8) / 8]
-    octagon = parse_problem({"problem": "force-closure", "object": {"vertices": oct_vertices}}, "octagon.yaml")
+    octagon = optigrip.from_polygon(oct_vertices, "force-closure", name="octagon")
     t0 = time.perf_counter()
-    res = solve_problem(octagon, Settings(progress=False))
+    res = optigrip.solve(octagon)
     t_oct = time.perf_counter() - t0
-    out.append({"case": f"octagon search ({res.extra['search']['candidates']} multisets, {res.solver.solves} NLP "
+    out.append({"case": f"octagon search ({res.search.candidates} multisets, {res.solver.solves} NLP "
                         f"solves + certificate, ε={res.objective.value:.6f}, check "
                         f"{'agrees' if res.check.agrees else 'DISAGREES'})",
                 "instances": 1, "median_ms": 1e3 * t_oct, "target": f"≤ {TARGETS_MS['octagon'] / 1e3:g} s",
                 "met": t_oct * 1e3 <= TARGETS_MS["octagon"] and res.check.agrees})
     a24 = 0.1 + 2 * np.pi * np.arange(24) / 24
-    gon = parse_problem({"problem": "force-closure", "object": {"vertices": np.c_[np.cos(a24), np.sin(a24)].tolist()}},
-                        "24-gon.yaml")
-    res = solve_problem(gon, Settings(progress=False))
+    gon = optigrip.from_polygon(np.c_[np.cos(a24), np.sin(a24)], "force-closure", name="24-gon")
+    res = optigrip.solve(gon)
     st = res.search
     out.append({"case": f"24-gon pruned search alone ({st.candidates} multisets, {st.solved} solved, "
                         f"{st.pruned_by_bound} pruned by bound; see bench_scale.py for growth)",
                 "instances": 1, "median_ms": 1e3 * st.seconds, "target": f"≤ {TARGETS_MS['24-gon'] / 1e3:g} s",
                 "met": st.seconds * 1e3 <= TARGETS_MS["24-gon"] and res.check.agrees})
-    if "sqpmethod" in available_solvers():
+    if "sqpmethod" in optigrip.available_solvers():
         out += _nlp_rows(data, "sqpmethod", n_rebuild)
     return out
 

@@ -20,10 +20,8 @@ if str(ROOT) not in sys.path:
 
 import numpy as np  # noqa: E402
 
-from optigrip.formulations import solve_problem  # noqa: E402
-from optigrip.formulations.friction import bnb  # noqa: E402
-from optigrip.formulations.friction.geometry import epsilon_batch  # noqa: E402
-from optigrip.models.spec import parse_problem  # noqa: E402
+import optigrip  # noqa: E402
+from optigrip.references import contact_sampler  # noqa: E402
 
 TARGETS_S = {(2, 48): 0.5, (2, 96): 2.0, (3, 12): 2.0, (3, 24): 10.0}
 CASES = ((2, 24), (2, 48), (2, 96), (3, 12), (3, 24))
@@ -36,16 +34,15 @@ def polygon(n: int) -> list[list[float]]:
 
 
 def problem(k: int, n: int):
-    return parse_problem({"problem": "friction-grasp", "name": f"{k}-contacts-{n}-gon",
-                          "object": {"vertices": polygon(n)}, "contacts": k, "friction": MU}, "bench")
+    return optigrip.from_dict({"problem": "friction-grasp", "name": f"{k}-contacts-{n}-gon",
+                               "object": {"vertices": polygon(n)}, "contacts": k, "friction": MU}, "bench")
 
 
 def sampling(prob, k: int, seconds: float, seed: int = 0, chunk: int = 4096) -> tuple[float, int]:
     """Best exact ε over uniform random grips within ``seconds`` of wall time, and how many were drawn."""
-    from optigrip.formulations.friction.spec import torque_weight
     rng = np.random.default_rng(seed)
-    poly, g = prob.polygon, prob.center
-    lam = torque_weight(prob.spec, poly, g)
+    poly = prob.polygon
+    score = contact_sampler(prob).epsilon  # the exact ε, vectorised (μ, λ and quality of the problem)
     best, drawn, t0 = -np.inf, 0, time.perf_counter()
     while time.perf_counter() - t0 < seconds or drawn == 0:
         if k == 2:
@@ -53,9 +50,7 @@ def sampling(prob, k: int, seconds: float, seed: int = 0, chunk: int = 4096) -> 
         else:
             e = rng.integers(0, poly.n, (chunk, k))
         a = rng.random((chunk, k))
-        b = bnb.make_batch(poly, g, e, a, a, MU, lam, "l1")
-        W = np.concatenate([b.D, (b.Z0 + b.Z1 * a[:, b.owner])[..., None]], axis=-1)
-        best = max(best, float(epsilon_batch(W, "l1", b.per).max()))
+        best = max(best, float(score(e, a).max()))
         drawn += chunk
     return best, drawn
 
@@ -67,7 +62,7 @@ def rows(reps: int = 3, cases=CASES) -> list[dict]:
         times, res = [], None
         for _ in range(reps):
             t0 = time.perf_counter()
-            res = solve_problem(prob)
+            res = optigrip.solve(prob)
             times.append(time.perf_counter() - t0)
         med = statistics.median(times)
         eps = res.objective.value

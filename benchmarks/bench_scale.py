@@ -7,13 +7,13 @@ Prints Markdown tables (timings on a shared machine are noisy: compare the colum
    same run (a subprocess killed after :data:`EXHAUSTIVE_LIMIT_S`; skipped for larger n once one size
    has run out of time), whether the two optima agree, and the target;
 2. force closure: a sampling baseline — uniform random contacts with the exact vectorised ε
-   (:func:`optigrip.formulations.force_closure.bounds.epsilon`), given the pruned search's time — and the
+   (:func:`optigrip.references.contact_sampler`), given the pruned search's time — and the
    fraction of the optimum it reaches;
 3. stacked Ipopt vs one Ipopt call per instance vs SciPy SLSQP (CasADi derivatives), per-instance ms
    against K on the same force-closure search candidates, with the largest |Δε| against single Ipopt.
 
 **Hook for other families**: add a :class:`Family` to :data:`FAMILIES` (the YAML keys of a search
-problem on a polygon, the sizes, the targets in seconds); rows are timed through ``solve_problem`` on
+problem on a polygon, the sizes, the targets in seconds); rows are timed through ``optigrip.solve`` on
 the generated polygons, nothing family-specific needed.  ``rows(family, quick)`` returns the dicts.
 """
 from __future__ import annotations
@@ -33,8 +33,7 @@ if str(ROOT) not in sys.path:
 
 import numpy as np  # noqa: E402
 
-from optigrip.formulations import Settings, solve_problem  # noqa: E402
-from optigrip.models.spec import parse_problem  # noqa: E402
+import optigrip  # noqa: E402
 
 EXHAUSTIVE_LIMIT_S = 60.0
 SHAPES = ("regular", "random", "elongated")
@@ -76,14 +75,14 @@ def polygon(shape: str, n: int, seed: int = 0) -> np.ndarray:
 def problem(kind: str, shape: str, n: int, keys: Mapping):
     data = {"problem": kind, "name": f"{shape}-{n}", "object": {"vertices": polygon(shape, n).tolist()},
             **dict(keys)}
-    return parse_problem(data, f"{shape}-{n}.yaml")
+    return optigrip.from_dict(data, f"{shape}-{n}.yaml")
 
 
 def timed_solve(kind: str, shape: str, n: int, keys: Mapping, exhaustive: bool = False) -> dict:
     """Solve one generated problem; time, value, candidates, NLPs, check."""
     prob = problem(kind, shape, n, keys)
     t0 = time.perf_counter()
-    res = solve_problem(prob, Settings(progress=False, exhaustive=exhaustive))
+    res = optigrip.solve(prob, exhaustive=exhaustive)
     sec = time.perf_counter() - t0
     st = res.search
     return {"seconds": sec, "value": res.objective.value, "status": res.status, "agrees": res.check.agrees,
@@ -108,7 +107,7 @@ def exhaustive_in_subprocess(kind: str, shape: str, n: int, limit: float = EXHAU
 
 
 def _warm(fam: Family) -> None:
-    solve_problem(problem(fam.kind, "random", 10, fam.keys), Settings(progress=False))
+    optigrip.solve(problem(fam.kind, "random", 10, fam.keys))
 
 
 def growth_rows(fam: Family, quick: bool, shapes=SHAPES, exhaustive: bool = True) -> list[dict]:
@@ -138,16 +137,16 @@ def growth_rows(fam: Family, quick: bool, shapes=SHAPES, exhaustive: bool = True
 def sampling_row(shape: str, n: int, budget: float, optimum: float, seed: int = 0) -> dict:
     """Uniform random contacts (4 random edges, uniform fractions) scored by the exact vectorised ε for
     ``budget`` seconds; the best value found as a fraction of the search's optimum."""
-    from optigrip.formulations.force_closure import bounds, grip
+    from optigrip.references import contact_sampler
 
     prob = problem("force-closure", shape, n, {})
-    ed = bounds.EdgeData.from_polygon(prob.polygon, prob.center, prob.spec.margin, grip.torque_weight(prob))
+    ed = contact_sampler(prob)
     rng = np.random.default_rng(seed)
     best, samples, t0 = 0.0, 0, time.perf_counter()
     while time.perf_counter() - t0 < budget:
         edges = rng.integers(0, n, (20_000, 4))
         at = ed.lo[edges] + rng.uniform(0, 1, (20_000, 4)) * (ed.hi - ed.lo)[edges]
-        best = max(best, float(bounds.epsilon(ed, edges, at).max()))
+        best = max(best, float(ed.epsilon(edges, at).max()))
         samples += len(edges)
     return {"shape": shape, "n": n, "budget_s": budget, "samples": samples, "best": best, "optimum": optimum,
             "fraction": best / optimum if optimum else None}
@@ -156,7 +155,9 @@ def sampling_row(shape: str, n: int, budget: float, optimum: float, seed: int = 
 def stacked_rows(quick: bool, ks=(10, 25, 50, 100)) -> list[dict]:
     """Per-instance ms: single Ipopt, SLSQP, stacked Ipopt at several K, on the same instances (the
     cell-centre starts of the candidates of a random 16-gon's pruned search)."""
-    from optigrip.formulations import backend
+    from dataclasses import replace
+
+    from optigrip import backends as backend
     from optigrip.formulations.force_closure import bounds, grip
     from optigrip.formulations.force_closure.nlp import epsilon_nlp
 
@@ -174,7 +175,7 @@ def stacked_rows(quick: bool, ks=(10, 25, 50, 100)) -> list[dict]:
         at0 = bounds.cell_centre(er, q[None], np.array([cell[qi[k], si[k]]]), 2)[0]
         inst = grip.instance(fingers, s, at0)
         t0 = float(bounds.epsilon(er, q, at0, orientation=s))
-        insts.append(backend.replace(inst, x0=np.r_[inst.x0[:4], t0 if np.isfinite(t0) else -1.0]))
+        insts.append(replace(inst, x0=np.r_[inst.x0[:4], t0 if np.isfinite(t0) else -1.0]))
     nlp = epsilon_nlp()
     backend.solve(nlp, insts[0])
     backend.solve(nlp, insts[0], "slsqp")

@@ -21,8 +21,7 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from optigrip.formulations import Settings, solve_problem  # noqa: E402
-from optigrip.models.spec import parse_problem  # noqa: E402
+import optigrip  # noqa: E402
 
 SIZES = (8, 12, 16, 20, 24, 32, 48)
 
@@ -49,13 +48,13 @@ SHAPES = {"regular": regular, "random": random_round, "elongated-3:1": elongated
 
 
 def _problem(vertices, objective: str):
-    return parse_problem({"problem": "semiclosure", "objective": objective,
-                          "object": {"vertices": [list(map(float, v)) for v in vertices]}}, "bench.yaml")
+    return optigrip.from_dict({"problem": "semiclosure", "objective": objective,
+                               "object": {"vertices": [list(map(float, v)) for v in vertices]}}, "bench.yaml")
 
 
 def _timed(problem, exhaustive: bool):
     t0 = time.perf_counter()
-    r = solve_problem(problem, Settings(top=1, progress=False, exhaustive=exhaustive))
+    r = optigrip.solve(problem, top=1, exhaustive=exhaustive)
     return time.perf_counter() - t0, r
 
 

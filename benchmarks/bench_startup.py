@@ -17,8 +17,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 CASE3 = ROOT / "problems" / "fourth-finger-case3.yaml"
 
-EAGER_IMPORTS = ("import optigrip, cvxpy, matplotlib.pyplot; from optigrip.models import registry; "
-                 "[registry.family_for(k).solver_module() for k in registry.kinds()]")
+EAGER_IMPORTS = ("import optigrip, cvxpy, matplotlib.pyplot; "
+                 "[f.solver_module() for f in optigrip.families().values()]")
 CASES = {
     "import optigrip": ([sys.executable, "-c", "import optigrip"], "≤ 0.5 s"),
     "import optigrip + every solver module, cvxpy, matplotlib (eager)": ([sys.executable, "-c", EAGER_IMPORTS],

@@ -25,22 +25,20 @@ for entry in (ROOT, ROOT / "benchmarks"):
 
 import numpy as np  # noqa: E402
 
+import optigrip  # noqa: E402  (the public API only: optigrip.*, optigrip.backends)
+
 #: Benchmarks beside the families' own (declared in their registrations): start-up cost and batches.
 EXTRA_BENCHES = {"bench_startup": {}, "bench_batch": {"parts": 40}}
 
 
 def family_benches() -> dict[str, dict]:
     """Benchmark script stem -> keyword arguments of its ``rows``: every family's declared bench, then the extras."""
-    from optigrip.models import registry
-
-    return {**{f.bench: {} for f in registry.families().values() if f.bench}, **EXTRA_BENCHES}
+    return {**{f.bench: {} for f in optigrip.families().values() if f.bench}, **EXTRA_BENCHES}
 
 
 def searches() -> dict:
     """Search kinds -> YAML keys of a search problem on a polygon, as the families declare them."""
-    from optigrip.models import registry
-
-    return registry.searches()
+    return {kind: keys for fam in optigrip.families().values() for kind, keys in fam.searches.items()}
 
 
 def median_time(fn: Callable[[], object], repeat: int) -> tuple[float, object]:
@@ -70,17 +68,15 @@ def ms(seconds: float | None) -> float | None:
 
 
 def kinds_available() -> list[str]:
-    from optigrip.formulations import family_module
-    from optigrip.models import registry
     out = []
-    for kind in registry.kinds():
+    for fam in optigrip.families().values():
         try:
-            mod = family_module(kind)
+            mod = fam.solver_module()
         except ImportError:
             continue
         if hasattr(mod, "solve") and hasattr(mod, "nlps"):  # a package still being written has neither
-            out.append(kind)
-    return out
+            out.extend(fam.kinds)
+    return sorted(out)
 
 
 # --- 1. the families' benchmarks -----------------------------------------------------------------
@@ -106,17 +102,13 @@ def family_rows(quick: bool) -> str:
 
 # --- 2. NLP vs analytic per bundled problem -----------------------------------------------------
 def bundled(repeat: int, kinds: Sequence[str]) -> str:
-    from optigrip.formulations import Settings, solve_problem
-    from optigrip.models.spec import load_problem
-
     rows = []
     for path in sorted((ROOT / "problems").glob("*.yaml")):
-        problem = load_problem(path)
+        problem = optigrip.load(path)
         if problem.kind not in kinds:
             continue
-        settings = Settings.for_problem(problem, progress=False)
-        solve_problem(problem, settings)  # warm: compile outside the timing
-        wall, r = median_time(lambda: solve_problem(problem, settings), repeat)
+        optigrip.solve(problem)  # warm: compile outside the timing
+        wall, r = median_time(lambda: optigrip.solve(problem), repeat)
         gap = None if r.objective.value is None or r.check.value is None else abs(r.objective.value - r.check.value)
         rows.append([problem.name, problem.kind, r.status, r.objective.value, r.check.value, gap,
                      r.check.method, r.solver.solves, ms(r.solver.seconds), ms(wall), "yes" if r.ok else "NO"])
@@ -127,23 +119,19 @@ def bundled(repeat: int, kinds: Sequence[str]) -> str:
 # --- 3. + 4. per structure: compile once vs rebuild; plugins vs SLSQP ------------------------------
 def representatives(kinds: Sequence[str]):
     """(label, nlp, instance) per kind from the first bundled problem of that kind."""
-    from optigrip.formulations import family_module
-    from optigrip.models.spec import load_problem
-
     seen, out = set(), []
     for path in sorted((ROOT / "problems").glob("*.yaml")):
-        problem = load_problem(path)
+        problem = optigrip.load(path)
         if problem.kind in seen or problem.kind not in kinds:
             continue
         seen.add(problem.kind)
-        nlp, inst = family_module(problem.kind).nlps(problem)[0]
+        nlp, inst = optigrip.backends.nlps(problem)[0]
         out.append((f"{problem.kind} ({problem.name})", nlp, inst))
     return out
 
 
 def compile_vs_rebuild(reps, repeat: int) -> str:
-    from optigrip.formulations.backend import build_solver, run
-    from optigrip.reporting.quiet import solver_output
+    from optigrip.backends import build_solver, run, solver_output
 
     rows = []
     with solver_output():
@@ -158,8 +146,7 @@ def compile_vs_rebuild(reps, repeat: int) -> str:
 
 
 def solvers_vs_slsqp(reps, solvers: Sequence[str], repeat: int) -> str:
-    from optigrip.formulations.backend import compiled, run
-    from optigrip.reporting.quiet import solver_output
+    from optigrip.backends import compile, run, solver_output
 
     rows = []
     with solver_output():
@@ -167,7 +154,7 @@ def solvers_vs_slsqp(reps, solvers: Sequence[str], repeat: int) -> str:
             row, values = [label], []
             for s in solvers:
                 try:
-                    fn = compiled(nlp, s)
+                    fn = compile(nlp, s)
                     t, sol = median_time(lambda: run(fn, nlp, inst, s), 5 * repeat)
                     values.append(sol.f if sol.ok else None)
                     row.append(f"{ms(t):.3g} ({sol.status}, {sol.iterations} it)")
@@ -206,9 +193,7 @@ def timed_search(fn: Callable[[], object], repeat: int, single: float = 5.0) -> 
 
 def growth(kinds: Sequence[str], sizes: Sequence[int], repeat: int, budget: float) -> str:
     """Median search time per n; a kind stops growing once one search takes longer than ``budget`` s."""
-    from optigrip.formulations import Settings, solve_problem
-    from optigrip.models.spec import parse_problem
-    from optigrip.reporting.quiet import solver_output
+    from optigrip.backends import solver_output
 
     rows = []
     search_keys = searches()
@@ -220,18 +205,16 @@ def growth(kinds: Sequence[str], sizes: Sequence[int], repeat: int, budget: floa
                     row.append("skipped")
                     continue
                 data = {"problem": kind, "object": {"vertices": polygons(n, family).tolist()}, **search_keys[kind]}
-                problem = parse_problem(data, f"growth-{kind}-{family}-{n}.yaml")
-                settings = Settings.for_problem(problem, top=1, progress=False)
+                problem = optigrip.from_dict(data, f"growth-{kind}-{family}-{n}.yaml")
                 try:
                     with solver_output():
-                        t, r = timed_search(lambda: solve_problem(problem, settings), repeat)
+                        t, r = timed_search(lambda: optigrip.solve(problem, top=1), repeat)
                 except Exception as exc:  # one kind failing must not hide the others
                     row.append(f"error: {type(exc).__name__}")
                     over = True
                     continue
                 verdict = "" if r.ok else f", {r.status}{'' if r.check.agrees else ', check disagrees'}"
-                search = r.extra.get("search") if isinstance(r.extra.get("search"), dict) else {}
-                cands = f"{search['candidates']} cand., " if "candidates" in search else ""
+                cands = f"{r.search.candidates} cand., " if r.search is not None else ""
                 row.append(f"{t:.3g} s ({cands}{r.solver.solves} NLPs{verdict})")
                 over = t > budget
             rows.append(row)
@@ -244,7 +227,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--solvers", default="ipopt,sqpmethod,slsqp", help="plugins for section 4")
     parser.add_argument("--out", help="also write the Markdown to this file")
     args = parser.parse_args(argv)
-    from optigrip.formulations.backend import available_solvers
+    available_solvers = optigrip.available_solvers
 
     kinds = kinds_available()
     repeat = 1 if args.quick else 5

@@ -25,7 +25,7 @@ if not (Path(__file__).parent / "models").is_dir() and (_root / "models" / "__in
 _API = {
     "load": "optigrip.api", "loads": "optigrip.api", "from_dict": "optigrip.api", "from_polygon": "optigrip.api",
     "solve": "optigrip.api", "available_solvers": "optigrip.api", "problem_kinds": "optigrip.api",
-    "schema": "optigrip.api",
+    "schema": "optigrip.api", "families": "optigrip.models.registry", "run_batch": "optigrip.executors",
     "Problem": "optigrip.models.spec", "Result": "optigrip.models.result", "Settings": "optigrip.formulations",
     "InputError": "optigrip.models.errors",
 }

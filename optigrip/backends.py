@@ -9,6 +9,8 @@ For benchmarks and for users who time or drive the NLPs themselves::
     solver = backends.compile(nlp, "ipopt")         # one nlpsol per structure and options (cached)
     solution = backends.run(solver, nlp, instance, "ipopt")
     many = backends.solve_stacked(nlp, [instance] * 30)   # K same-structure instances in one Ipopt solve
+    with backends.solver_output():                  # silence the solvers' own printing (C-level stdout)
+        backends.solve(nlp, instance, "slsqp")
 
 Importing this module loads CasADi (``import optigrip`` does not).
 """
@@ -27,9 +29,10 @@ from optigrip.formulations.backend import (
 from optigrip.formulations.backend import compiled as compile  # noqa: A001 - the CasADi verb
 from optigrip.formulations.epigraph import SymbolicNLP
 from optigrip.models import registry
+from optigrip.reporting.quiet import solver_output
 
 __all__ = ["STACK_K", "Instance", "Solution", "SymbolicNLP", "available_solvers", "build_solver", "compile",
-           "nlps", "run", "solve", "solve_stacked"]
+           "nlps", "run", "solve", "solve_stacked", "solver_output"]
 
 
 def nlps(problem) -> list[tuple[SymbolicNLP, Instance]]:

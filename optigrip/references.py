@@ -1,0 +1,71 @@
+"""Independent references and sampling baselines, callable on their own (what benchmarks compare with).
+
+* :func:`proposition3`: paper 001's analytic case enumeration for one free finger (raw wrench form);
+* :func:`contact_sampler`: the exact ε of many contact placements at once, vectorised with numpy, for a
+  force-closure or friction-grasp problem, with each edge's admissible fraction range: what a
+  practitioner's random-sampling baseline scores its samples with.
+
+Importing this module loads numpy and the families' geometry (no solver).
+"""
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["ContactSampler", "contact_sampler", "proposition3"]
+
+
+def proposition3(angles: Sequence[float], torques: Sequence[float], free_angle: float,
+                 torque_range: tuple[float, float], torque_weight: float = 1.0):
+    """Paper 001's Proposition 3 for three fixed wrenches (``angles`` of their forces in radians, their
+    ``torques``) and a free one (its force angle and the range of its torque): the optimum ``Q``,
+    ``tau_opt``, ``R_fc`` and every candidate it compared (a record with those attributes)."""
+    from optigrip.formulations.force_closure.proposition3 import enumerate_case
+
+    return enumerate_case(list(angles), list(torques), float(free_angle), tuple(torque_range), float(torque_weight))
+
+
+@dataclass(frozen=True)
+class ContactSampler:
+    """Exact ε of contact placements on a problem's part: ``epsilon(edges, at)`` for ``edges`` (N, k)
+    edge indices and ``at`` (N, k) fractions along them; ``lo``/``hi`` (per edge) the admissible fractions
+    (NaN for an edge with no room); ``contacts`` the k a placement has."""
+
+    lo: np.ndarray
+    hi: np.ndarray
+    contacts: int
+    epsilon: Callable[[np.ndarray, np.ndarray], np.ndarray]
+
+    @property
+    def n_edges(self) -> int:
+        return len(self.lo)
+
+
+def contact_sampler(problem) -> ContactSampler:
+    """A :class:`ContactSampler` for a ``force-closure`` (four frictionless fingers) or ``friction-grasp``
+    problem (its contacts, μ and quality), with the problem's λ and margin."""
+    if problem.kind == "force-closure":
+        from optigrip.formulations.force_closure import bounds, grip
+
+        ed = bounds.EdgeData.from_polygon(problem.polygon, problem.center, problem.spec.margin,
+                                          grip.torque_weight(problem))
+        return ContactSampler(ed.lo, ed.hi, 4, lambda edges, at: bounds.epsilon(ed, np.asarray(edges),
+                                                                                np.asarray(at, float)))
+    if problem.kind == "friction-grasp":
+        from optigrip.formulations.friction import bnb
+        from optigrip.formulations.friction.geometry import epsilon_batch
+        from optigrip.formulations.friction.spec import torque_weight
+
+        spec, poly, g = problem.spec, problem.polygon, problem.center
+        lam, mu, quality = torque_weight(spec, poly, g), float(spec.friction), spec.quality
+
+        def epsilon(edges, at):
+            a = np.asarray(at, float)
+            b = bnb.make_batch(poly, g, np.asarray(edges), a, a, mu, lam, quality)
+            W = np.concatenate([b.D, (b.Z0 + b.Z1 * a[:, b.owner])[..., None]], axis=-1)
+            return epsilon_batch(W, quality, b.per)
+
+        return ContactSampler(np.zeros(poly.n), np.ones(poly.n), spec.n_contacts, epsilon)
+    raise ValueError(f"no contact sampler for {problem.kind!r}; it covers force-closure and friction-grasp")

@@ -47,6 +47,21 @@ def elongated(n: int) -> np.ndarray:
     return v * [3.0 / np.ptp(v[:, 0]), 1.0 / np.ptp(v[:, 1])]
 
 
+def ellipse_random(n: int, seed: int = 0) -> np.ndarray:
+    """Random angles on a 1.2 × 0.8 ellipse (the prehension benchmark's convex outlines)."""
+    rng = np.random.default_rng(2024 + n + seed)
+    while True:
+        a = np.sort(rng.uniform(0, 2 * np.pi, n))
+        if np.diff(np.r_[a, a[0] + 2 * np.pi]).max() < 0.9 * np.pi and np.diff(a).min() > min(0.05, 0.3 / n):
+            return np.c_[1.2 * np.cos(a), 0.8 * np.sin(a)]
+
+
+def ellipse_regular(n: int) -> np.ndarray:
+    """Equal angles on a 1.3 × 1 ellipse (the friction benchmark's outlines)."""
+    a = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    return np.c_[1.3 * np.cos(a), np.sin(a)]
+
+
 def concave(n: int) -> np.ndarray:
     """A star-like outline: radii alternating 1 and 0.8 (n/2 reflex vertices)."""
     a = 2 * np.pi * np.arange(n) / n
@@ -86,15 +101,18 @@ def search_cases() -> list[tuple[str, str, np.ndarray, dict, float]]:
                     {"problem": semi, "objective": objective}, 2.0))
         out.append(("9", f"semiclosure 48-gon elongated 3:1 {objective}", elongated(48),
                     {"problem": semi, "objective": objective}, 5.0))
-    out.append(("9", "prehension 100-gon", random_convex(100), {"problem": pre, "friction": 0.5}, 1.0))
-    out.append(("9", "prehension 200-gon", random_convex(200), {"problem": pre, "friction": 0.5}, 3.0))
+    out.append(("9", "prehension 100-gon (random, 1.2:0.8 ellipse)", ellipse_random(100),
+                {"problem": pre, "friction": 0.5}, 1.0))
+    out.append(("9", "prehension 200-gon (random, 1.2:0.8 ellipse)", ellipse_random(200),
+                {"problem": pre, "friction": 0.5}, 3.0))
     out.append(("9", "prehension concave 40-gon", concave(40), {"problem": pre, "friction": 0.5}, 3.0))
     jaw, three = {"problem": "friction-grasp", "contacts": 2, "friction": 0.5}, {"problem": "friction-grasp",
                                                                                  "contacts": 3, "friction": 0.5}
-    out.append(("12", "parallel jaw 48-gon", regular(48), jaw, 0.5))
-    out.append(("12", "parallel jaw 96-gon", regular(96), jaw, 2.0))
-    out.append(("12", "three contacts 12-gon", regular(12), three, 2.0))
-    out.append(("12", "three contacts 24-gon", regular(24), three, 10.0))
+    for shape, make in (("1.3:1 ellipse", ellipse_regular), ("regular", regular)):
+        out.append(("12", f"parallel jaw 48-gon ({shape})", make(48), jaw, 0.5))
+        out.append(("12", f"parallel jaw 96-gon ({shape})", make(96), jaw, 2.0))
+        out.append(("12", f"three contacts 12-gon ({shape})", make(12), three, 2.0))
+        out.append(("12", f"three contacts 24-gon ({shape})", make(24), three, 10.0))
     return out
 
 
@@ -123,12 +141,13 @@ def search_rows(repeat: int) -> list[dict]:
     return rows
 
 
-def _fc_instances(n: int = 24, count: int = 60):
+def _fc_instances(n: int = 24, count: int = 200):
     """Force-closure candidates: edge quadruples of an n-gon, each problem's NLP and closure-witness start."""
     v = regular(n)
     out = []
     for i in range(n):
-        for gaps in ((5, 6, 6), (6, 6, 6), (5, 7, 6), (6, 5, 7)):
+        for gaps in ((5, 6, 6), (6, 6, 6), (5, 7, 6), (6, 5, 7), (4, 7, 6), (7, 5, 6), (5, 5, 7), (6, 7, 5),
+                     (4, 8, 6)):
             edges = np.cumsum((i, *gaps)) % n
             if len(set(edges.tolist())) < 3:
                 continue
@@ -139,15 +158,20 @@ def _fc_instances(n: int = 24, count: int = 60):
     return out
 
 
+STACK_KS = (25, 50, 100)
+
+
 def stacked_rows(repeat: int) -> list[dict]:
-    """Per-instance ms of one Ipopt call each, SciPy SLSQP each, and the stacked batch, on the same instances."""
+    """Per-instance ms of one Ipopt call each, SciPy SLSQP each, and the stacked batch (the best of
+    :data:`STACK_KS` blocks per solve), on the same instances."""
     be = optigrip.backends
     pairs = _fc_instances()
     nlp = pairs[0][0]
     insts = [inst for _, inst in pairs]
     fn = be.compile(nlp, "ipopt")
     be.run(fn, nlp, insts[0], "ipopt")
-    be.solve_stacked(nlp, insts[:be.STACK_K])  # compile the stacked solver
+    for k in STACK_KS:
+        be.solve_stacked(nlp, insts[:k], k)  # compile the stacked solvers
 
     def per_instance(fn_all) -> tuple[float, list]:
         times, sols = [], None
@@ -158,13 +182,16 @@ def stacked_rows(repeat: int) -> list[dict]:
         return 1e3 * statistics.median(times) / len(insts), sols
 
     single_ms, single = per_instance(lambda: [be.run(fn, nlp, i, "ipopt") for i in insts])
-    stacked_ms, stacked = per_instance(lambda: be.solve_stacked(nlp, insts))
+    by_k = {k: per_instance(lambda k=k: be.solve_stacked(nlp, insts, k)) for k in STACK_KS}
+    best_k = min(by_k, key=lambda k: by_k[k][0])
+    stacked_ms, stacked = by_k[best_k]
     slsqp_ms, _ = per_instance(lambda: [be.solve(nlp, i, "slsqp") for i in insts])
     both = [(a.f, b.f) for a, b in zip(single, stacked) if a.ok and b.ok]
     diff = max((abs(a - b) for a, b in both), default=float("nan"))
     same = len(both) == len(insts) and diff <= 1e-7
     return [
-        {"issue": "9", "figure": f"stacked Ipopt per instance ({len(insts)} force-closure candidates)",
+        {"issue": "9", "figure": f"stacked Ipopt per instance ({len(insts)} force-closure candidates, best K = "
+                                 f"{best_k} of {', '.join(map(str, STACK_KS))})",
          "measured": f"{stacked_ms:.3g} ms (single {single_ms:.3g} ms, SLSQP {slsqp_ms:.3g} ms)",
          "target": "≤ 0.2 ms", "met": stacked_ms <= 0.2},
         {"issue": "9", "figure": "stacked vs one Ipopt call per instance", "measured": f"{single_ms / stacked_ms:.2f}×",

@@ -155,14 +155,14 @@ def test_prehension_shows_weight_h_and_friction_loads(rendered):
     text = _texts(fig)
     assert f"W = {problem.spec.weight:g}" in text and "H" in text
     for f in result.fingers:
-        assert f"load {f.extras['vertical_load']:.4g}" in text
+        assert f"load {f.extras.vertical_load:.4g}" in text
     assert "lines of action" in text  # H explained in the legend
 
 
 def test_semiclosure_draws_the_worst_push_and_four_answers(rendered):
     problem, result, fig, _ = rendered["semiclosure-octagon.yaml"]
     ax = _grip_axes(fig)
-    u = np.asarray(result.extra["worst_direction"], float)
+    u = np.asarray(result.extras.worst_direction, float)
     g = problem.center
     size = np.ptp(problem.polygon.vertices)
 
@@ -182,7 +182,7 @@ def test_semiclosure_draws_the_worst_push_and_four_answers(rendered):
 def test_force_closure_hull_ball_is_the_qhull_inradius(rendered):
     _, result, fig, _ = rendered["force-closure-hexagon.yaml"]
     (ax3,) = [ax for ax in fig.axes if ax.name == "3d"]
-    hull = ConvexHull(np.array(result.extra["wrenches"], float))
+    hull = ConvexHull(np.array(result.extras.wrenches, float))
     inradius = float(np.min(-hull.equations[:, 3]))
     faces = [np.asarray(c._faces) for c in ax3.collections if type(c).__name__ == "Poly3DCollection"]
     hull_faces, ball = sorted(faces, key=len)  # 4 triangles, then the sphere's quads
@@ -212,5 +212,5 @@ def test_search_bars_sorted_best_first(rendered):
     _, result, fig, _ = rendered["force-closure-hexagon.yaml"]
     (bars,) = [ax for ax in fig.axes if ax.get_xlabel().startswith("epsilon")]
     widths = [p.get_width() for p in bars.patches]
-    assert widths == sorted(widths, reverse=True) and len(widths) == len(result.extra["ranking"])
+    assert widths == sorted(widths, reverse=True) and len(widths) == len(result.extras.ranking)
     assert widths[0] == pytest.approx(result.objective.value)

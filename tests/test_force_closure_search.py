@@ -85,13 +85,13 @@ def test_search_matches_brute_force():
     best = res.objective.value
     grid = {edges: dense_best(poly, problem.center, edges, 15)[0] for edges in multisets(poly.n)}
     assert max(grid.values()) <= best + 1e-7
-    top = res.extra["edges"]
+    top = res.extras.edges
     fine, _ = dense_best(poly, problem.center, top, 41)
     assert best - 0.01 <= fine <= best + 1e-7
     assert max(grid, key=grid.get) == tuple(top) or max(grid.values()) <= grid[tuple(top)] + 0.01
-    ranking = res.extra["ranking"]
-    assert ranking[0]["value"] == best and all(r["value"] <= best for r in ranking)
-    assert len(ranking) == min(Settings().top, res.extra["search"]["solved"])
+    ranking = res.extras.ranking
+    assert ranking[0].value == best and all(r.value <= best for r in ranking)
+    assert len(ranking) == min(Settings().top, res.search.solved)
 
 
 def test_octagon_search_compiles_once():
@@ -100,9 +100,9 @@ def test_octagon_search_compiles_once():
     builds = CACHE.builds
     res = solve_problem(problem, Settings(progress=False, top=3))
     assert CACHE.builds == builds
-    assert res.ok and len(res.extra["ranking"]) == 3 and res.solver.solves >= res.extra["search"]["solved"]
+    assert res.ok and len(res.extras.ranking) == 3 and res.solver.solves >= res.search.solved
     # regular octagon: by symmetry the edges {0,2,4,6} and {1,3,5,7} tie for the best value
-    assert {tuple(r["edges"]) for r in res.extra["ranking"][:2]} == {(0, 2, 4, 6), (1, 3, 5, 7)}
+    assert {tuple(r.edges) for r in res.extras.ranking[:2]} == {(0, 2, 4, 6), (1, 3, 5, 7)}
 
 
 @pytest.mark.parametrize("solver", solver_params())
@@ -176,8 +176,8 @@ def test_search_invariant_under_reversal_and_motion():
     other = solve_problem(make_problem("force-closure", moved), Settings(progress=False))
     assert base.ok and other.ok
     assert abs(base.objective.value - other.objective.value) <= 1e-6
-    best_sets = {tuple(r["edges"]) for r in other.extra["ranking"] if abs(r["value"] - other.objective.value) < 1e-6}
-    assert tuple(sorted((n - 2 - e) % n for e in base.extra["edges"])) in best_sets
+    best_sets = {tuple(r.edges) for r in other.extras.ranking if abs(r.value - other.objective.value) < 1e-6}
+    assert tuple(sorted((n - 2 - e) % n for e in base.extras.edges)) in best_sets
 
 
 def _elongated_polygon(rng, n):
@@ -194,8 +194,8 @@ def _compare_pruned_exhaustive(vertices, top=4):
     assert pruned.ok and full.ok, (pruned.check, full.check)
     scale = full.objective.value
     assert abs(pruned.objective.value - scale) <= 1e-6 * scale
-    pv = [r["value"] for r in pruned.extra["ranking"]]
-    fv = [r["value"] for r in full.extra["ranking"]]
+    pv = [r.value for r in pruned.extras.ranking]
+    fv = [r.value for r in full.extras.ranking]
     assert len(pv) == len(fv) == top
     assert np.max(np.abs(np.subtract(pv, fv))) <= 1e-6 * scale
     st = pruned.search
@@ -250,10 +250,10 @@ def test_audit_flags_a_wrong_bound(monkeypatch):
 
     # every multiset that reaches the optimum (ties exist: a finger on a shared vertex), by the exhaustive route
     full = solve_problem(make_problem("force-closure", v), Settings(progress=False, top=50, exhaustive=True))
-    winners = np.array([sorted(r["edges"]) for r in full.extra["ranking"]
-                        if r["value"] is not None and r["value"] >= good.objective.value * (1 - 1e-6)])
-    runner_up = max(r["value"] for r in full.extra["ranking"]
-                    if r["value"] is not None and r["value"] < good.objective.value * (1 - 1e-6))
+    winners = np.array([sorted(r.edges) for r in full.extras.ranking
+                        if r.value is not None and r.value >= good.objective.value * (1 - 1e-6)])
+    runner_up = max(r.value for r in full.extras.ranking
+                    if r.value is not None and r.value < good.objective.value * (1 - 1e-6))
 
     def halved(table, quads, chunk=200_000):
         b, cell = real(table, quads, chunk)

@@ -114,7 +114,7 @@ def test_paper_q_omits_the_fixed_face():
     """Proposition 3's Q(τ4) is the minimum over the three faces through ω4; the face ω1ω2ω3 is a face
     of the tetrahedron too.  On the bundled hexagon problem it is the binding one: ε = D_123."""
     _, res = _solve("fourth-finger-hexagon.yaml")
-    W = np.array(res.extra["wrenches"])
+    W = np.array(res.extras.wrenches)
 
     def D(idx):
         a, b, c = W[list(idx)]

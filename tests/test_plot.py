@@ -91,7 +91,7 @@ def test_prehension_figure_marks_h_and_scales_arrows(tmp_path):
     from matplotlib.patches import FancyArrowPatch
 
     problem, result = _solved("prehension-l-plate.yaml")
-    h = result.extra["H"]
+    h = result.extras.H
     ax = next(a for a in plot.figure_for(problem, result).axes if a.get_xlabel().startswith("x ["))
     xs = [(tuple(line.get_xdata()), tuple(line.get_ydata())) for line in ax.get_lines()]
     assert ((h[0],), (h[1],)) in xs  # H drawn as a marker where the family reports it

@@ -45,8 +45,8 @@ def test_paper_isosceles_side_contacts_at_1_plus_sin_alpha_g(alpha_deg, g_frac):
     assert right.point[1] == pytest.approx((1 + np.sin(alpha)) * g, rel=1e-6)
     assert left.point[1] == pytest.approx((1 + np.sin(alpha)) * g, rel=1e-6)
     assert sum(f.force for f in res.fingers) == pytest.approx(res.objective.value, rel=1e-9)
-    assert all(f.extras["friction_share"] == pytest.approx(1.0, abs=1e-6) for f in res.fingers)
-    assert sum(f.extras["vertical_load"] for f in res.fingers) == pytest.approx(3.0, rel=1e-9)
+    assert all(f.extras.friction_share == pytest.approx(1.0, abs=1e-6) for f in res.fingers)
+    assert sum(f.extras.vertical_load for f in res.fingers) == pytest.approx(3.0, rel=1e-9)
 
 
 def _random_triangle_cases(rng, count):
@@ -182,14 +182,14 @@ def test_l_plate_best_grip_uses_reflex_vertex_on_far_side():
     assert [f.vertex for f in vertex_fingers] == [3]
     assert res.objective.value == pytest.approx(1.0 / 0.5, rel=1e-6)     # the bound W/mu: a certificate
     assert res.check.method == "bound-W/mu"
-    assert vertex_fingers[0].extras["side"] == "behind" and res.extra["far_side_used"] is True
+    assert vertex_fingers[0].extras.side == "behind" and res.extras.grip.far_side_used is True
     # no edges-only grip of the L-plate reaches the bound (its runners-up are anti-parallel pairs)
-    others = [r for r in res.extra["ranking"][1:] if "vertex" not in r["contacts"]]
-    assert others and all(r["total_force"] > 2.0 * 1.05 for r in others)
+    others = [r for r in res.extras.ranking[1:] if "vertex" not in r.contacts]
+    assert others and all(r.total_force > 2.0 * 1.05 for r in others)
     # the reported forces balance in the plane and carry the weight
     F = sum(f.force * np.array(f.direction) for f in res.fingers)
     assert np.allclose(F, 0, atol=1e-6)
-    assert sum(f.extras["vertical_load"] for f in res.fingers) == pytest.approx(1.0)
+    assert sum(f.extras.vertical_load for f in res.fingers) == pytest.approx(1.0)
 
 
 NOTCH = [[0, 0], [4, 0], [4, 3], [2, 1.5], [0, 3]]   # a V-notch at the top: vertex 3 is reflex
@@ -207,14 +207,14 @@ def test_reflex_vertex_triple_nlp_against_dense_sampling(objective, edges):
     vertex = res.fingers[1]                              # the user's finger order is kept
     assert vertex.vertex == 3 and vertex.edge is None and vertex.at is None
     assert vertex.point == pytest.approx((2.0, 1.5))
-    assert vertex.extras["side"] in ("ahead", "behind")
-    assert res.extra["far_side_used"] == (vertex.extras["side"] == "behind")
+    assert vertex.extras.side in ("ahead", "behind")
+    assert res.extras.grip.far_side_used == (vertex.extras.side == "behind")
     # the vertex force lies in the vertex's normal cone and its line of action passes through H
     poly = make_problem("prehension", NOTCH).polygon
     na, nb = poly.vertex_normal_cone(3)
     c = np.linalg.solve(np.column_stack([na, nb]), vertex.direction)
     assert (c >= -1e-9).all()
-    r = np.array(res.extra["H"]) - np.array(vertex.point)
+    r = np.array(res.extras.H) - np.array(vertex.point)
     assert abs(_cross2(r, vertex.direction)) <= 1e-6 * np.linalg.norm(r)
 
 
@@ -228,7 +228,7 @@ def test_objectives_total_and_max_on_an_edge_triangle():
     angles = [make_problem("prehension", V).polygon.interior_angle(j) for j in range(3)]
     sig = np.sin(angles) / np.sin(angles).sum()
     assert mx.objective.value == pytest.approx(2.0 / 0.8 * sig.max(), rel=1e-6)
-    assert mx.extra["H"] == pytest.approx(tot.extra["H"], abs=1e-6)
+    assert mx.extras.H == pytest.approx(tot.extras.H, abs=1e-6)
 
 
 @pytest.mark.parametrize("contacts,key,fragment", [

@@ -103,7 +103,7 @@ def test_search_matches_brute_force(vertices, center):
     assert res.status == "optimal" and res.check.agrees
     assert res.objective.value <= best_brute * (1 + 1e-7)        # a grid only finds worse (or equal) grips
     assert res.objective.value >= best_brute * (1 - 0.02)        # ... and not much worse
-    ranked = [r["total_force"] for r in res.extra["ranking"]]
+    ranked = [r.total_force for r in res.extras.ranking]
     third = sorted(1.0 / q for q in brute.values())[:3]
     assert all(x <= y * (1 + 1e-7) for x, y in zip(ranked, ranked[1:]))
     assert np.allclose(ranked, third, rtol=0.02)
@@ -115,10 +115,10 @@ def test_ranking_length_ties_and_compile_once():
     hexagon = np.c_[np.cos(a), np.sin(a)]
     pb = make_problem("prehension", hexagon)
     res = solve_problem(pb, Settings(top=4, progress=False))
-    rows = res.extra["ranking"]
-    assert len(rows) == 4 and [r["rank"] for r in rows] == [1, 2, 3, 4]
-    assert all(r["total_force"] == pytest.approx(1.0) for r in rows)
-    maxima = [r["max_force"] for r in rows]
+    rows = res.extras.ranking
+    assert len(rows) == 4 and [r.rank for r in rows] == [1, 2, 3, 4]
+    assert all(r.total_force == pytest.approx(1.0) for r in rows)
+    maxima = [r.max_force for r in rows]
     assert all(x <= y * (1 + 1e-7) for x, y in zip(maxima, maxima[1:]))
     assert maxima[0] == pytest.approx(1.0 / 3, rel=1e-6)      # alternate edges: equal shares
     builds = backend.CACHE.builds
@@ -127,7 +127,7 @@ def test_ranking_length_ties_and_compile_once():
     solve_problem(make_problem("prehension", NOTCH), Settings(top=2, progress=False))
     assert backend.CACHE.builds - builds <= 3                   # EEV, EVV... structures at most once each
     one = solve_problem(make_problem("prehension", NOTCH), Settings(top=1, progress=False))
-    assert len(one.extra["ranking"]) == 1
+    assert len(one.extras.ranking) == 1
 
 
 def test_nlps_lists_structures_by_kind_only():
@@ -189,8 +189,8 @@ def test_search_invariance(tr):
                         Settings(top=3, progress=False))
     assert res.check.agrees
     assert res.objective.value == pytest.approx(base.objective.value, rel=1e-6)
-    assert [r["total_force"] for r in res.extra["ranking"]] == pytest.approx(
-        [r["total_force"] for r in base.extra["ranking"]], rel=1e-6)
+    assert [r.total_force for r in res.extras.ranking] == pytest.approx(
+        [r.total_force for r in base.extras.ranking], rel=1e-6)
 
     def label(fg):
         if fg.vertex is not None:

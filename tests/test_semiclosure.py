@@ -42,7 +42,7 @@ def test_triangle_closed_form(name):
     f = np.array([fi.force for fi in r.fingers])
     W = primal.wrench_matrix([fi.direction for fi in r.fingers], [fi.torque for fi in r.fingers])
     # the reported forces balance the reported worst disturbing force and cost the reported value
-    assert W @ f == pytest.approx(np.r_[-np.array(r.extra["worst_direction"]), 0.0], abs=1e-7)
+    assert W @ f == pytest.approx(np.r_[-np.array(r.extras.worst_direction), 0.0], abs=1e-7)
     assert f.sum() == pytest.approx(r.objective.value, rel=1e-6)
 
 
@@ -150,6 +150,6 @@ def test_regular_octagon_optimum_is_four_fingers_through_G(objective):
     assert r.objective.value == pytest.approx(ref, rel=1e-9)
     assert r.check.details["primal_game"] == pytest.approx(ref, rel=1e-6)
     if objective == "total":
-        assert r.extra["grip_source"] == "through-G"
-        assert sorted(r.extra["edges"]) in ([0, 2, 4, 6], [1, 3, 5, 7])
+        assert r.extras.grip.grip_source == "through-G"
+        assert sorted(r.extras.grip.edges) in ([0, 2, 4, 6], [1, 3, 5, 7])
         assert all(abs(f.torque) < 1e-12 for f in r.fingers)

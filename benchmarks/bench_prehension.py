@@ -17,13 +17,13 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from optigrip.formulations import Settings, backend, solve_problem  # noqa: E402
+import optigrip  # noqa: E402
+from optigrip.backends import compile as compile_nlp  # noqa: E402
 from optigrip.formulations.prehension import analytic, sampling  # noqa: E402
 from optigrip.formulations.prehension.geometry import all_features, frame_for  # noqa: E402
 from optigrip.formulations.prehension.grips import Candidate, grip_at, solve_nlp, structure, triple_instance  # noqa: E402
 from optigrip.formulations.prehension.search import nlp_options  # noqa: E402
 from optigrip.models.polygon import Polygon  # noqa: E402
-from optigrip.models.spec import parse_problem  # noqa: E402
 
 N_TRIANGLES = 200
 
@@ -46,9 +46,9 @@ def _nlp_runs(cands, solver, options):
     (for sqpmethod: Ipopt re-solves when SQP stalls).  Returns (median ms, success rate); success means
     the solver reported success and the grip, re-evaluated, reaches the enumeration's optimum."""
     nlp = structure(cands[0], "total")
-    backend.compiled(nlp, solver, options)   # compile outside the timing
+    compile_nlp(nlp, solver, options)   # compile outside the timing
     if solver == "sqpmethod":
-        backend.compiled(nlp, "ipopt", nlp_options("ipopt", {}))
+        compile_nlp(nlp, "ipopt", nlp_options("ipopt", {}))
     times, ok = [], 0
     for cand in cands:
         H0 = sampling.seeds(cand.features, "total", m=8)[0][1]
@@ -129,12 +129,12 @@ def _concave12(rng):
 
 
 def _search_seconds(vertices, repeat=3):
-    pb = parse_problem({"problem": "prehension", "object": {"vertices": vertices.tolist()}}, "bench.yaml")
-    solve_problem(pb, Settings(progress=False))  # compile the structures once
+    pb = optigrip.from_dict({"problem": "prehension", "object": {"vertices": vertices.tolist()}}, "bench.yaml")
+    optigrip.solve(pb)  # compile the structures once
     times, res = [], None
     for _ in range(repeat):
         t0 = time.perf_counter()
-        res = solve_problem(pb, Settings(progress=False))
+        res = optigrip.solve(pb)
         times.append(time.perf_counter() - t0)
     assert res.status == "optimal" and res.check.agrees, res.check
     return min(times), pb
@@ -188,16 +188,15 @@ def _concave(rng, n, reflex, jitter=0.002):
 
 
 def _reflex(vertices):
-    from optigrip.models.polygon import Polygon
-    return Polygon.from_vertices(vertices).reflex_vertices
+    return optigrip.from_polygon(vertices, "prehension").polygon.reflex_vertices
 
 
 def _one_search(vertices, objective, exhaustive):
-    pb = parse_problem({"problem": "prehension", "object": {"vertices": vertices.tolist()},
-                        "objective": objective}, "bench.yaml")
-    solve_problem(pb, Settings(progress=False, top=1))  # compile once
+    pb = optigrip.from_dict({"problem": "prehension", "object": {"vertices": vertices.tolist()},
+                             "objective": objective}, "bench.yaml")
+    optigrip.solve(pb, top=1)  # compile once
     t0 = time.process_time()
-    res = solve_problem(pb, Settings(progress=False, top=1, exhaustive=exhaustive))
+    res = optigrip.solve(pb, top=1, exhaustive=exhaustive)
     return time.process_time() - t0, res
 
 

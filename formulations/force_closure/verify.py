@@ -27,11 +27,3 @@ def epsilon_qhull(wrenches) -> float:
         return 0.0
     normals = hull.equations[:, :3] * scale
     return float(np.min(-hull.equations[:, -1] / np.linalg.norm(normals, axis=1)))
-
-
-def agree(a: float | None, b: float | None, tol: float = 1e-5, scale: float = 1.0) -> bool:
-    """Agreement of ε values (:func:`optigrip.formulations.agreement.agree`, with ``scale`` ε's own size
-    ``κ = min(1, λℓ)``); kept for callers of this module."""
-    from optigrip.formulations.agreement import agree as shared
-
-    return shared(a, b, tol, scale)

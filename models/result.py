@@ -1,5 +1,10 @@
 """Results in the user's terms (SPEC §4 JSON): fingers, objective, cross-check, solver, expectation.
 
+What a family adds is typed: :class:`Extras` records (frozen dataclasses each family declares in its
+``extras.py``) on :attr:`Result.extras` and :attr:`Finger.extras`, beside the common records
+(:class:`SearchStats`, ``warnings``, ``outline``); their JSON keys are written at the document's top level
+(or the finger's), so the format does not change with the typing.
+
 JSON encoding (``FORMAT_VERSION``): every document carries ``optigrip_version`` and ``format_version``;
 a non-finite number is never written as a bare number — a value that is unknown or undefined is ``null``,
 and a range that is unbounded on one side is an object ``{"lower": ..., "upper": ...}`` whose missing

@@ -29,8 +29,9 @@ _API = {
     "Problem": "optigrip.models.spec", "Result": "optigrip.models.result", "Settings": "optigrip.formulations",
     "InputError": "optigrip.models.errors",
 }
-#: Sub-modules of the public API, imported on first access (``optigrip.backends`` loads CasADi).
-_MODULES = ("backends",)
+#: Sub-modules of the public API, imported on first access (``backends`` loads CasADi; ``references`` the
+#: families' geometry): the surface below the problem level.
+_MODULES = ("backends", "references")
 __all__ = ["__version__", *_API, *_MODULES]
 
 

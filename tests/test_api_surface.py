@@ -21,7 +21,7 @@ BENCHES = ("figures.py", "run.py", "bench_startup.py", "bench_batch.py", "bench_
 
 def test_all_lists_the_surface_and_import_stays_lean():
     for name in ("backends", "references", "families", "run_batch", "solve", "from_polygon"):
-        assert name in optigrip.__all__ or name == "references"
+        assert name in optigrip.__all__
     out = subprocess.run([sys.executable, "-c", "import sys, optigrip; optigrip.__all__; "
                           "print(sorted(m for m in ('casadi', 'matplotlib', 'cvxpy', 'scipy') if m in sys.modules))"],
                          cwd=ROOT, capture_output=True, text=True, check=True)

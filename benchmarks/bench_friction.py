@@ -26,10 +26,8 @@ if str(ROOT) not in sys.path:
 
 import numpy as np  # noqa: E402
 
-from optigrip.formulations import solve_problem  # noqa: E402
-from optigrip.formulations.friction import bnb  # noqa: E402
-from optigrip.formulations.friction.geometry import epsilon_batch  # noqa: E402
-from optigrip.models.spec import parse_problem  # noqa: E402
+import optigrip  # noqa: E402
+from optigrip.references import contact_sampler, friction_bound  # noqa: E402
 
 TARGETS_S = {(2, 48): 0.5, (2, 96): 2.0, (3, 12): 2.0, (3, 24): 10.0}
 CASES = ((2, 24), (2, 48), (2, 96), (3, 12), (3, 24), (3, 12, "linf"), (3, 24, "linf"))
@@ -43,17 +41,16 @@ def polygon(n: int) -> list[list[float]]:
 
 
 def problem(k: int, n: int, quality: str = "l1"):
-    return parse_problem({"problem": "friction-grasp", "name": f"{k}-contacts-{n}-gon",
-                          "object": {"vertices": polygon(n)}, "contacts": k, "friction": MU, "quality": quality},
-                         "bench")
+    return optigrip.from_dict({"problem": "friction-grasp", "name": f"{k}-contacts-{n}-gon",
+                               "object": {"vertices": polygon(n)}, "contacts": k, "friction": MU,
+                               "quality": quality}, "bench")
 
 
 def sampling(prob, k: int, seconds: float, seed: int = 0, chunk: int = 4096) -> tuple[float, int]:
     """Best exact ε over uniform random grips within ``seconds`` of wall time, and how many were drawn."""
-    from optigrip.formulations.friction.spec import torque_weight
     rng = np.random.default_rng(seed)
-    poly, g = prob.polygon, prob.center
-    lam = torque_weight(prob.spec, poly, g)
+    poly = prob.polygon
+    score = contact_sampler(prob).epsilon  # the exact ε, vectorised (μ, λ and quality of the problem)
     best, drawn, t0 = -np.inf, 0, time.perf_counter()
     while time.perf_counter() - t0 < seconds or drawn == 0:
         if k == 2:
@@ -61,10 +58,7 @@ def sampling(prob, k: int, seconds: float, seed: int = 0, chunk: int = 4096) -> 
         else:
             e = rng.integers(0, poly.n, (chunk, k))
         a = rng.random((chunk, k))
-        q = prob.spec.quality
-        b = bnb.make_batch(poly, g, e, a, a, MU, lam, q)
-        W = np.concatenate([b.D, (b.Z0 + b.Z1 * a[:, b.owner])[..., None]], axis=-1)
-        best = max(best, float(epsilon_batch(W, q, b.per).max()))
+        best = max(best, float(score(e, a).max()))
         drawn += chunk
     return best, drawn
 
@@ -76,7 +70,7 @@ def rows(reps: int = 3, cases=CASES) -> list[dict]:
         times, res = [], None
         for _ in range(reps):
             t0 = time.perf_counter()
-            res = solve_problem(prob)
+            res = optigrip.solve(prob)
             times.append(time.perf_counter() - t0)
         med = statistics.median(times)
         eps = res.objective.value
@@ -92,25 +86,20 @@ def rows(reps: int = 3, cases=CASES) -> list[dict]:
 
 def timed(prob, bound: str, reps: int):
     """Median wall time of the whole solve with ``bound``, and the last result."""
-    import optigrip.formulations.friction as fr
-    saved, fr.BOUND = fr.BOUND, bound
-    try:
+    with friction_bound(bound):
         times, res = [], None
         for _ in range(max(1, reps)):
             t0 = time.perf_counter()
-            res = solve_problem(prob)
+            res = optigrip.solve(prob)
             times.append(time.perf_counter() - t0)
         return statistics.median(times), res
-    finally:
-        fr.BOUND = saved
 
 
 def comparison(reps: int = 3, old_reps: int = 1) -> list[dict]:
     """Old (first-order) vs new (second-order) bound, side by side, on the three-contact cases."""
-    from optigrip.models.spec import load_problem
     out = []
     for label, prob in (("3 contacts, 12-gon", problem(3, 12)), ("3 contacts, 24-gon", problem(3, 24)),
-                        ("hexagon demo", load_problem(HEXAGON))):
+                        ("hexagon demo", optigrip.load(HEXAGON))):
         row = {"case": label}
         for tag, bound, r in (("new", "second", reps), ("old", "first", old_reps)):
             med, res = timed(prob, bound, r)

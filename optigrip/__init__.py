@@ -25,14 +25,21 @@ if not (Path(__file__).parent / "models").is_dir() and (_root / "models" / "__in
 _API = {
     "load": "optigrip.api", "loads": "optigrip.api", "from_dict": "optigrip.api", "from_polygon": "optigrip.api",
     "solve": "optigrip.api", "available_solvers": "optigrip.api", "problem_kinds": "optigrip.api",
-    "schema": "optigrip.api",
+    "schema": "optigrip.api", "families": "optigrip.models.registry", "run_batch": "optigrip.executors",
     "Problem": "optigrip.models.spec", "Result": "optigrip.models.result", "Settings": "optigrip.formulations",
     "InputError": "optigrip.models.errors",
 }
-__all__ = ["__version__", *_API]
+#: Sub-modules of the public API, imported on first access (``backends`` loads CasADi; ``references`` the
+#: families' geometry): the surface below the problem level.
+_MODULES = ("backends", "references")
+__all__ = ["__version__", *_API, *_MODULES]
 
 
 def __getattr__(name: str):
+    if name in _MODULES:
+        import importlib
+
+        return importlib.import_module(f"optigrip.{name}")
     if name in _API:
         import importlib
 

@@ -14,18 +14,24 @@ from dataclasses import replace
 
 import numpy as np
 
+from optigrip.formulations.agreement import RTOL, above, agree, within
 from optigrip.formulations.backend import Instance
 from optigrip.formulations.epigraph import SymbolicNLP
 from optigrip.formulations.force_closure import grip, search
 from optigrip.formulations.force_closure.certificate import certify
+from optigrip.formulations.force_closure.extras import (
+    FixedFlag,
+    ForceClosureExtras,
+    FreeFinger,
+    RankedAssignment,
+    TorqueWeight,
+)
 from optigrip.formulations.force_closure.nlp import epsilon_nlp
 from optigrip.formulations.force_closure.proposition3 import enumerate_case
-from optigrip.formulations.force_closure.verify import agree, epsilon_qhull
+from optigrip.formulations.force_closure.verify import epsilon_qhull
 from optigrip.models.closure import directions_can_close, multisets
-from optigrip.models.result import Check, Finger, Objective, Result, SearchStats, SolverInfo, interval, objective_for
+from optigrip.models.result import Check, Finger, Objective, Result, SearchStats, SolverInfo, objective_for
 from optigrip.models.spec import Problem
-
-TOL = 1e-5
 
 
 def _prop3(fingers: grip.Fingers):
@@ -39,39 +45,37 @@ def _prop3(fingers: grip.Fingers):
 
 
 def plausible(value: float | None, kappa: float) -> bool:
-    """An ε the physics allows: finite and in ``(0, κ]`` (up to the check's tolerance), or None."""
-    return value is None or (bool(np.isfinite(value)) and 0.0 < value <= kappa * (1.0 + TOL))
+    """An ε the physics allows: finite and in ``(0, κ]`` (up to the agreement band), or None."""
+    return value is None or (bool(np.isfinite(value)) and 0.0 < value and not above(value, kappa))
 
 
-def cross_check(fingers: grip.Fingers, a: search.Assignment) -> tuple[Check, dict]:
-    """Independent checks of an assignment's answer; returns the Check and plot/report extras."""
+def cross_check(fingers: grip.Fingers, a: search.Assignment) -> tuple[Check, FreeFinger | None]:
+    """Independent checks of an assignment's answer; returns the Check and, for one free finger, its
+    Proposition 3 record (plots and reports draw it)."""
     value = a.value
     kappa = fingers.epsilon_scale  # ε ≤ κ: every tolerance below is relative to it
     qh = epsilon_qhull(fingers.wrenches(a.at)) if a.at is not None else None
     details = {"qhull": qh, "epsilon_scale": kappa}
-    extra: dict = {}
+    extra = None
     free = fingers.free
     if len(free) == 1:
         e = _prop3(fingers)
         ref = e.Q if e.feasible and e.Q > 0.0 else None
         details.update(e.details())
         details["candidates"] = [{"equation": q, "tau": t, "Q": v, "accepted": ok} for q, t, v, ok in e.candidates]
-        extra = {"free_finger": free[0], "torque_range": interval(*e.R_4),
-                 "R_fc": None if e.R_fc is None else interval(*e.R_fc),
-                 "tau_opt": e.tau_opt}
+        extra = FreeFinger(free[0], tuple(e.R_4), None if e.R_fc is None else tuple(e.R_fc), e.tau_opt)
         method = "proposition3+qhull"
     elif len(free) >= 2:
         c = certify(fingers.lines, fingers.torque_weight)
         ref = c.lower
         details.update(c.details())
         method = "bisection-certificate+qhull"
-        if ref is not None and value is not None and not (c.lower - TOL * (c.lower + kappa) <= value
-                                                          <= c.upper + TOL * (c.upper + kappa)):
+        if ref is not None and value is not None and not within(value, c.lower, c.upper, RTOL, kappa):
             ref = c.upper  # outside the bracket: make the disagreement visible below
     else:
         ref = qh if qh is not None and qh > 0.0 else None
         method = "qhull"
-    agrees = agree(value, ref, TOL, kappa) and (value is None or agree(value, qh, TOL, kappa))
+    agrees = agree(value, ref, RTOL, kappa) and (value is None or agree(value, qh, RTOL, kappa))
     if a.status == "failed" or not plausible(value, kappa):
         agrees = False
     return Check(method, ref, agrees, details), extra
@@ -85,7 +89,7 @@ def _fingers_out(fingers: grip.Fingers, at) -> tuple[Finger, ...]:
     angles = fingers.angles
     out = []
     for k, ln in enumerate(fingers.lines):
-        extras = {"fixed": fingers.fixed[k]}
+        extras = FixedFlag(bool(fingers.fixed[k]))
         if fingers.raw:
             out.append(Finger(None, None, None, None, None, float(tau[k]), float(beta[k]),
                               angle=float(angles[k]), extras=extras))
@@ -102,31 +106,29 @@ def _with_points(problem: Problem, fingers: tuple[Finger, ...]) -> tuple[Finger,
     return tuple(replace(f, point=tuple(float(x) for x in problem.polygon.point(f.edge, f.at))) for f in fingers)
 
 
-def _result(problem: Problem, a: search.Assignment, check: Check, info: SolverInfo, extra: dict) -> Result:
+def _result(problem: Problem, a: search.Assignment, check: Check, info: SolverInfo,
+            extras: ForceClosureExtras) -> Result:
     name, sense = objective_for(problem.kind)
     if a.status == "optimal" and not plausible(a.value, a.fingers.epsilon_scale):
         a = replace(a, status="failed")  # non-finite or absurd ε is never reported optimal
-        extra = {**extra, "reason": "the NLP's ε is outside (0, κ]: not a force-closure optimum"}
-    extra = {**extra, **_lambda_report(problem)}
+        extras = replace(extras, reason="the NLP's ε is outside (0, κ]: not a force-closure optimum")
     if a.status == "optimal":
         fingers = _with_points(problem, _fingers_out(a.fingers, a.at))
-        extra = {**extra, "orientation": a.orientation, "wrenches": a.fingers.wrenches(a.at)}
+        extras = replace(extras, orientation=a.orientation,
+                         wrenches=tuple(tuple(map(float, w)) for w in a.fingers.wrenches(a.at)))
     else:
         fingers = ()
     return Result(name=problem.name, problem=problem.kind, status=a.status,
                   objective=Objective(name, sense, a.value if a.status == "optimal" else None),
-                  fingers=fingers, check=check, solver=info, extra=extra)
+                  fingers=fingers, check=check, solver=info, extras=extras)
 
 
-def _lambda_report(problem: Problem) -> dict:
+def _lambda_report(problem: Problem) -> TorqueWeight:
     """The λ used and its units (SPEC §1), for the result."""
     mode = "auto" if problem.spec.torque_weight == "auto" else "given"
     units = "none (raw wrench form)" if problem.raw_form else "1/length (length: the unit of object.vertices)"
-    out = {"torque_weight": grip.torque_weight(problem), "torque_weight_mode": mode,
-           "torque_weight_units": units}
-    if mode == "auto" and not problem.raw_form:
-        out["rho"] = problem.polygon.radius_about(problem.center)
-    return out
+    rho = problem.polygon.radius_about(problem.center) if mode == "auto" and not problem.raw_form else None
+    return TorqueWeight(grip.torque_weight(problem), mode, units, rho)
 
 
 def _info(settings, chosen, solves) -> SolverInfo:
@@ -147,7 +149,7 @@ def _certify_unsolved(out: search.SearchOutcome, best: search.Assignment, check:
         c = certify(a.fingers.lines, a.fingers.torque_weight)
         rows.append({"edges": list(a.fingers.edges), "nlp": a.value, "certified_lower": c.lower,
                      "certified_upper": c.upper})
-        beaten |= c.lower is not None and c.lower > best.value + TOL * (best.value + a.fingers.epsilon_scale)
+        beaten |= c.lower is not None and above(c.lower, best.value, RTOL, a.fingers.epsilon_scale)
     return replace(check, agrees=check.agrees and not beaten,
                    details={**check.details, "failed_nlp_certified": rows})
 
@@ -169,7 +171,7 @@ def _audit_pruned(problem: Problem, out, settings, check: Check, summary: dict) 
         a = search.solve_assignment(fingers, settings.solver, settings.options)
         val = epsilon_qhull(fingers.wrenches(a.at)) if a.status == "optimal" else 0.0
         worst = max(worst, val)
-    ok = worst <= kth * (1 + TOL)  # relative: ε scales with λ and the part
+    ok = not above(worst, kth)  # relative: ε scales with λ and the part
     audit = {"pruned_resolved": len(top), "best_value": worst, "kth_best": kth, "ok": ok}
     return replace(check, agrees=check.agrees and ok,
                    details={**check.details, "search": {**summary, "audit": audit}})
@@ -206,25 +208,25 @@ def _solve_search(problem: Problem, settings) -> Result:
     out, summary, stats = _run_search(problem, settings)
     solves = [s for a in out.ranked for s in a.solves]
     best = out.best
-    ranking = [{"rank": r + 1, "edges": list(a.fingers.edges), "at": None if a.at is None else a.at.tolist(),
-                "value": a.value, "status": a.status}
-               for r, a in enumerate(out.ranked[:max(settings.top, 1)])]
+    ranking = tuple(RankedAssignment(r + 1, tuple(a.fingers.edges), None if a.at is None else tuple(a.at.tolist()),
+                                     a.value, a.status) for r, a in enumerate(out.ranked[:max(settings.top, 1)]))
+    lam = _lambda_report(problem)
     if best is None:
         a = search.Assignment(None, "infeasible", None, None, 1, None)
         check = Check("closure-lp", None, True, {"reason": "no 4-multiset of edges admits force closure",
                                                  "search": summary})
-        return replace(_result(problem, a, check, _info(settings, None, solves), {"search": summary, "ranking": []}),
+        return replace(_result(problem, a, check, _info(settings, None, solves), ForceClosureExtras(lam, ranking=())),
                        search=stats)
     if best.value is None:  # every NLP failed: a failed search, reported as such
         check = Check("none", None, False, {"reason": f"the NLP failed on all {len(out.ranked)} candidates",
                                             "search": summary})
         return replace(_result(problem, best, check, _info(settings, best.solution, solves),
-                               {"search": summary, "ranking": ranking}), search=stats)
-    check, extra = cross_check(best.fingers, best)
+                               ForceClosureExtras(lam, ranking=ranking)), search=stats)
+    check, free = cross_check(best.fingers, best)
     check = _certify_unsolved(out, best, check)
     check = _audit_pruned(problem, out, settings, check, summary)
-    extra.update({"edges": list(best.fingers.edges), "search": summary, "ranking": ranking})
-    return replace(_result(problem, best, check, _info(settings, best.solution, solves), extra), search=stats)
+    extras = ForceClosureExtras(lam, free, edges=tuple(best.fingers.edges), ranking=ranking)
+    return replace(_result(problem, best, check, _info(settings, best.solution, solves), extras), search=stats)
 
 
 def solve(problem: Problem, settings) -> Result:
@@ -233,10 +235,11 @@ def solve(problem: Problem, settings) -> Result:
         return _solve_search(problem, settings)
     fingers = grip.from_problem(problem)
     a = search.solve_assignment(fingers, settings.solver, settings.options)
-    check, extra = cross_check(fingers, a)
-    if len(fingers.free) == 1 and a.status == "optimal":
-        extra["tau_nlp"] = float(fingers.torques(a.at)[fingers.free[0]])
-    return _result(problem, a, check, _info(settings, a.solution, list(a.solves)), extra)
+    check, free = cross_check(fingers, a)
+    if free is not None and a.status == "optimal":
+        free = replace(free, tau_nlp=float(fingers.torques(a.at)[fingers.free[0]]))
+    return _result(problem, a, check, _info(settings, a.solution, list(a.solves)),
+                   ForceClosureExtras(_lambda_report(problem), free))
 
 
 def nlps(problem: Problem) -> list[tuple[SymbolicNLP, Instance]]:

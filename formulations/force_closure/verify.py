@@ -27,14 +27,3 @@ def epsilon_qhull(wrenches) -> float:
         return 0.0
     normals = hull.equations[:, :3] * scale
     return float(np.min(-hull.equations[:, -1] / np.linalg.norm(normals, axis=1)))
-
-
-def agree(a: float | None, b: float | None, tol: float = 1e-5, scale: float = 1.0) -> bool:
-    """``|a − b| ≤ tol·(|b| + scale)``; two Nones (both infeasible) agree.
-
-    ``scale`` is the size of the quantity compared (for ε: ``κ = min(1, λℓ)``, its upper bound), so
-    the test is relative to the problem's own scale, never to an absolute 1.
-    """
-    if a is None or b is None:
-        return a is None and b is None
-    return bool(abs(a - b) <= tol * (abs(b) + scale))

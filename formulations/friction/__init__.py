@@ -11,24 +11,26 @@ are also cross-checked by Nguyen's theorem and, for L1, by the bisection certifi
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from itertools import combinations, combinations_with_replacement
 
 import numpy as np
 
+from optigrip.formulations.agreement import BISECTION_SCALE, BRACKET_RTOL, EPSILON_UNIT, above, agree
 from optigrip.formulations.backend import Instance, Solution
 from optigrip.formulations.backend import solve as nlp_solve
 from optigrip.formulations.epigraph import SymbolicNLP
 from optigrip.formulations.force_closure.certificate import _faces
 from optigrip.formulations.friction import bnb
+from optigrip.formulations.friction.extras import Bracket, ContactCone, FrictionExtras, RankedTuple
 from optigrip.formulations.friction.geometry import Grip, contact, epsilon_qhull, make_grip, nguyen_closure
 from optigrip.formulations.friction.nlp import N_WIDTH, rows_nlp, support_choice, tetra_nlp
 from optigrip.formulations.friction.spec import torque_weight
 from optigrip.models.result import Check, Finger, Objective, Result, SearchStats, SolverInfo, objective_for
 from optigrip.models.spec import Problem
 
-#: Relative optimality gap the bracket must reach (issue 12).
-GAP_TOL = 1e-6
+#: Relative optimality gap the bracket must reach (issue 12; the shared agreement definition's).
+GAP_TOL = BRACKET_RTOL
 #: Branch-and-bound tolerances: a coarse pass to find the basin, then the proof.
 RTOL_COARSE, RTOL_PROOF = 1e-3, 8e-7
 MAX_NODES = 400_000
@@ -37,8 +39,6 @@ MAX_NODES_PAIR = 40_000
 #: Which bound proves the answer: "second" (:mod:`.second_order`, the default) or "first" (the first-order
 #: bound alone, as built before; kept for the benchmark's comparison).
 BOUND = "second"
-#: NLP value vs qhull at its own grip (relative to ε's scale, the force part's size ~ 1).
-AGREE_TOL = 1e-6
 
 
 @dataclass(frozen=True)
@@ -142,7 +142,7 @@ def _fingers(problem: Problem, grip: Grip, at, fixed) -> tuple[Finger, ...]:
     for j, (c, a) in enumerate(zip(grip.contacts, at)):
         p = c.point(a)
         tau = float((p - g)[0] * c.normal[1] - (p - g)[1] * c.normal[0])
-        extras = {"cone_edges": cones[j].tolist(), "fixed": bool(fixed[j]) if fixed else False}
+        extras = ContactCone(tuple(tuple(map(float, e)) for e in cones[j]), bool(fixed[j]) if fixed else False)
         out.append(Finger(c.edge, None, float(a), tuple(map(float, p)), tuple(map(float, c.normal)), tau, None,
                           extras=extras))
     return tuple(out)
@@ -188,8 +188,7 @@ def solve(problem: Problem, settings) -> Result:
     st = setup(problem)
     name, sense = objective_for(problem.kind)
     k = st.edges.shape[1]
-    base_extra = {"friction": st.mu, "torque_weight": st.lam, "quality": st.quality, "contacts": k,
-                  "max_width": st.max_width}
+    base_extra = FrictionExtras(st.mu, st.lam, st.quality, k, st.max_width)
     info0 = SolverInfo(settings.solver, "not solved", 0, 0.0, 0)
     if st.mu == 0 and k < 4:
         check = Check("wrench-count", 0.0, True, {"reason": f"at μ = 0, {k} contacts give {k} wrenches; fewer than "
@@ -242,7 +241,7 @@ def solve(problem: Problem, settings) -> Result:
                "bnb_nodes": state.evaluated, "bnb_rounds": state.rounds, "bnb_best_centre": state.best_value,
                "bnb_bound": f"{BOUND}-order"}
     method = "qhull+branch-and-bound"
-    agrees = ok and abs(nlp_value - q) <= AGREE_TOL * max(1.0, abs(q)) and gap <= GAP_TOL
+    agrees = ok and agree(nlp_value, q, BRACKET_RTOL, EPSILON_UNIT) and gap <= GAP_TOL
     if k == 2:
         ng = nguyen_closure(grip, at)
         details["nguyen_closure"] = ng
@@ -253,18 +252,17 @@ def solve(problem: Problem, settings) -> Result:
             cert = certify_pair(grip, st.max_width)
             details["bisection_certificate"] = {kk: cert[kk] for kk in ("lower", "upper", "orientation", "steps")}
             if cert["upper"] is not None:
-                agrees = agrees and cert["lower"] <= lower * (1 + GAP_TOL) + 1e-9 and lower <= cert["upper"] * (
-                    1 + GAP_TOL) + 1e-9
+                agrees = agrees and not above(cert["lower"], lower, BRACKET_RTOL, BISECTION_SCALE) and not above(
+                    lower, cert["upper"], BRACKET_RTOL, BISECTION_SCALE)
             method += "+bisection"
     check = Check(method, lower, bool(agrees), details)
     cand_up, cand_lb = state.candidate_upper(), state.best_lb
     order = np.argsort(-cand_lb)[:max(settings.top, 1)]
-    ranking = [{"rank": r + 1, "edges": st.edges[c].tolist(), "best_found": float(cand_lb[c]),
-                "upper_bound": float(cand_up[c])} for r, c in enumerate(order) if np.isfinite(cand_lb[c])]
+    ranking = tuple(RankedTuple(r + 1, tuple(st.edges[c].tolist()), float(cand_lb[c]), float(cand_up[c]))
+                    for r, c in enumerate(order) if np.isfinite(cand_lb[c]))
     W = grip.wrenches(at)
-    extra = {**base_extra, "edges": st.edges[cid].tolist(), "wrenches": W, "bracket": {"lower": lower, "upper": upper,
-                                                                                       "gap": gap},
-             "ranking": ranking}
+    extra = replace(base_extra, edges=tuple(st.edges[cid].tolist()), wrenches=tuple(tuple(map(float, w)) for w in W),
+                    bracket=Bracket(lower, upper, gap), ranking=ranking)
     n_solves = len(solves)
     info = SolverInfo(settings.solver, sol.raw_status if sol is not None else "not solved",
                       sum(s.iterations for s in solves), sum(s.seconds for s in solves), n_solves)

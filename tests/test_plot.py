@@ -127,3 +127,24 @@ def test_friction_cone_edges_make_the_friction_angle(cone):
         assert np.arccos(e @ d) == pytest.approx(np.arctan(0.5), abs=1e-12)
     assert np.sign(edges[0][0]) == -np.sign(edges[1][0])
     assert cone_edges("nonsense", d) == [] and cone_edges(None, d) == []
+
+
+@pytest.mark.parametrize("name", ["friction-hexagon-three.yaml", "friction-l-bracket-jaw.yaml"])
+def test_friction_figure_draws_each_cone_and_the_wrench_set(name):
+    """Issue 12.4: the cones n ± μt at every contact (their half-angle is atan μ, recomputed here from the
+    drawn lines and the part's edge normals) and, beside the grip, the hull whose inscribed ball is ε."""
+    problem, result = _solved(name)
+    fig = plot.figure_for(problem, result)
+    ax = next(a for a in fig.axes if a.get_xlabel().startswith("x ["))
+    cones = [line for line in ax.get_lines() if line.get_gid() == "cone"]
+    assert len(cones) == 2 * len(result.fingers)
+    mu = problem.spec.friction
+    for k, f in enumerate(result.fingers):
+        n = np.asarray(problem.polygon.inward_normal(f.edge))
+        for line in cones[2 * k:2 * k + 2]:
+            (qx, px), (qy, py) = line.get_xdata(), line.get_ydata()
+            d = np.array([px - qx, py - qy]) / np.hypot(px - qx, py - qy)  # the push: outside towards p
+            assert np.isclose(np.arccos(np.clip(d @ n, -1, 1)), np.arctan(mu), rtol=1e-9)
+            assert np.allclose([px, py], f.point)
+    hull_ax = next(a for a in fig.axes if a.name == "3d")
+    assert f"{result.objective.value:.4g}" in hull_ax.get_title()  # qhull's inradius of the drawn set = ε

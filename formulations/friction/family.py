@@ -24,6 +24,7 @@ FAMILY = register(Family(
     extras=extras.TYPES,
     validate=check_meaning,
     searches={KIND: {"contacts": 2, "friction": 0.5}},
+    plot="optigrip.formulations.friction.plot",
     bench="bench_friction",
     search_limit=search_limit,
 ))

@@ -160,8 +160,9 @@ def _fingers(ax, problem: Problem, result: Result, panel: Panel, size: float, bo
     # a hook may put another arrow on the fingers' scale (semiclosure: the unit push they answer)
     fmax = max(fmax, getattr(hook, "force_scale_floor", lambda r: 0.0)(result))
     pushes = getattr(hook, "pushing", lambda r, f: False)  # fingers drawn in the push colour (a free 4th)
-    panel.handles.append(Line2D([], [], color=FORCE, lw=2, marker=">", label="finger force (length ∝ magnitude; "
-                                "label: finger: force)"))
+    label = ("finger force (length ∝ magnitude; label: finger: force)" if forces else
+             "finger at its contact, along the inward normal (label: finger)")  # ε grips carry no forces
+    panel.handles.append(Line2D([], [], color=FORCE, lw=2, marker=">", label=label))
     cones = False
     for k, f in enumerate(result.fingers):
         if f.point is None or f.direction is None:

@@ -13,10 +13,28 @@ from optigrip.models.spec import Problem
 from optigrip.reporting.plots.geometry import closes, epsilon_curve, face_distances, interval
 
 
+def _hull_of(points: np.ndarray) -> tuple[list[np.ndarray], float]:
+    """(triangles of the hull of ``points``, ε: the origin's distance to it, 0 when outside) by qhull."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    try:
+        hull = ConvexHull(points)
+    except QhullError:
+        return [], 0.0
+    offsets = -hull.equations[:, 3]  # outward unit normals: n·x + c <= 0 inside, so the origin's distance is -c
+    return [points[s] for s in hull.simplices], float(offsets.min()) if np.all(offsets > 0) else 0.0
+
+
 def draw_hull(ax, problem: Problem, result: Result) -> list[str]:
-    """conv{ω} of the four unit wrenches (a tetrahedron) and the ball of radius ε about the origin."""
+    """conv{ω} of the four unit wrenches (a tetrahedron) — or the points the family's plot hook gives
+    (``hull_points``: a friction grasp's primitive wrenches or Minkowski sum) — and the ball of radius ε."""
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
+    from optigrip.models import registry
+
+    hook = registry.plot_hook(result.problem)
+    if hasattr(hook, "hull_points"):
+        return _draw_points(ax, *hook.hull_points(result), Poly3DCollection)
     w = np.array(result.extras.wrenches, dtype=float)
     eps = float(face_distances(w).min()) if closes(w) else 0.0
     faces = [w[list(c)] for c in combinations(range(len(w)), 3)]
@@ -43,6 +61,29 @@ def draw_hull(ax, problem: Problem, result: Result) -> list[str]:
     return [f"Right: the hull of the unit wrenches ω = (n_x, n_y, λτ), λ = {lam:.4g}; the "
             f"orange ball of radius ε = {eps:.4g} (recomputed from the faces) is the largest about the origin "
             "inside it."]
+
+
+def _draw_points(ax, points: np.ndarray, caption: str, lam: float, Poly3DCollection) -> list[str]:
+    faces, eps = _hull_of(points)
+    ax.add_collection3d(Poly3DCollection(faces, facecolor="#5dade2", edgecolor="#1b4f72", alpha=0.14, lw=0.5))
+    ax.scatter(points[:, 0], points[:, 1], points[:, 2], color="#c0392b", s=10, depthshade=False)
+    if eps > 0:
+        uu, vv = np.mgrid[0:2 * np.pi:24j, 0:np.pi:13j]
+        ax.plot_surface(eps * np.cos(uu) * np.sin(vv), eps * np.sin(uu) * np.sin(vv), eps * np.cos(vv),
+                        color="#f5b041", alpha=0.55, linewidth=0)
+    ax.scatter([0], [0], [0], color="black", s=10)
+    r = float(np.abs(points).max()) * 1.15
+    for set_lim in (ax.set_xlim, ax.set_ylim, ax.set_zlim):
+        set_lim(-r, r)
+    ax.set_box_aspect((1, 1, 1))
+    ax.set_xlabel("force x", fontsize=8)
+    ax.set_ylabel("force y", fontsize=8)
+    ax.set_zlabel("λ·torque", fontsize=8)
+    ax.tick_params(labelsize=6)
+    ax.view_init(elev=22, azim=-58)
+    ax.set_title(f"wrench space and the inscribed ball ε = {eps:.4g}", fontsize=9)
+    return [f"Right: {caption}, torques weighted by λ = {lam:.4g}; the orange ball of radius ε = {eps:.4g} "
+            "(recomputed by qhull) is the largest about the origin inside it."]
 
 
 def hull_handles() -> list:

@@ -8,7 +8,7 @@ optimum it reaches.  Times are wall medians on a shared machine (noisy).  ``rows
 as a list of dicts.
 
 The second table compares, in the same run, the branch and bound's proof with the second-order bound
-(``friction.BOUND = "second"``, the default) and with the first-order bound alone (``"first"``, the
+(``friction.solver.BOUND = "second"``, the default) and with the first-order bound alone (``"first"``, the
 bound as built before) on the three-contact 12- and 24-gons and the bundled hexagon demo: time, nodes,
 final gap.  The first-order runs are long (minutes): ``--old-reps`` repetitions (default 1).
 """

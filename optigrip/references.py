@@ -81,7 +81,7 @@ def friction_bound(order: str) -> Iterator[None]:
     (exact support over the box for directions fixed at its centre; gaps close as O(width))."""
     if order not in ("first", "second"):
         raise ValueError(f"order must be 'first' or 'second', got {order!r}")
-    import optigrip.formulations.friction as fr
+    import optigrip.formulations.friction.solver as fr
 
     saved, fr.BOUND = fr.BOUND, order
     try:

@@ -1,7 +1,7 @@
 """Friction grasps' typed extras: μ, λ, the quality, the contacts' friction cones, the certified bracket
 and the ranking of the edge tuples.
 
-Declared in the family's registry entry (:mod:`.family`); built by :mod:`optigrip.formulations.friction`.
+Declared in the family's registry entry (:mod:`.family`); built by :mod:`optigrip.formulations.friction.solver`.
 """
 from __future__ import annotations
 

@@ -118,6 +118,9 @@ def _search_proof(problem, settings, outcomes, ranked, pr, skipped, answer, t0) 
             verified[st.name] = {"pruned": len(st.quads), "violations": bad}
             least = min(least, lo)
             ok = ok and bad == 0
+        bad = search_check.verify_no_closure(problem.polygon.vertices, problem.center, spec.margin, pr.no_closure)
+        verified["no-closure"] = {"pruned": len(pr.no_closure), "violations": bad}
+        ok = ok and bad == 0 and pr.flat_incumbent >= answer * (1 - 1e-9)  # flat grips priced by the incumbent
         proven, unproven = list(pr.proven_at_answer), list(pr.unproven)
         details.update({"candidates": pr.candidates, "pruned_by_stage": verified,
                         "pruned_by_socp": len(pr.socp_pruned), "least_pruned_bound": least,
@@ -134,9 +137,10 @@ def _search_proof(problem, settings, outcomes, ranked, pr, skipped, answer, t0) 
     details.update({"solved": len(outcomes), "failed": len(failed), "runners_up_proven_by_socp": len(proven),
                     "unproven": [list(e) for e in unproven], "proof": (
                         "every quadruple is pruned by a dual certificate of the torque-box relaxation "
-                        "(F >= |p| / g, re-verified from the raw geometry), pruned by the certificate's SOCP at "
-                        "t = incumbent, or solved; solved runners-up below the answer are proven by the SOCP "
-                        "at t = answer" if pr is not None else
+                        "(F >= |p| / g, re-verified from the raw geometry), pruned by the sign test (no strict closure "
+                        "in the torque box, re-verified at its corners; flat grips priced by the best flat grip), "
+                        "pruned by the certificate's SOCP at t = incumbent, or solved; solved runners-up below the "
+                        "answer are proven by the SOCP at t = answer" if pr is not None else
                         "every quadruple solved; runners-up whose box bound is below the answer are proven by "
                         "the certificate's SOCP at t = answer")})
     stats = SearchStats(candidates=candidates, pruned_by_bound=n_pruned, solved=len(outcomes), failed=len(failed),

@@ -23,6 +23,10 @@ sum x_i d_i = -f, sum x_i tau_i = 0, x >= 0}``.  Take ``f = -p / |p|`` and any f
   15 linear systems for the total force, 68 for the largest (active rows ``sum_{i in P} r_i = 1``,
   ``r_j = 0`` for ``j`` in ``Z``, ``alpha = 0`` / ``beta = 0``).  Torque-aware: it sees that a finger whose
   torque cannot change sign must be balanced by another.
+* :func:`closure_possible`: not a dual point but the sign test's necessary condition, vectorised: a
+  strict-closure grip in orientation ``s`` needs every ``s D_m`` (linear in the torques) positive somewhere
+  in the box.  A quadruple failing it in both orientations has only flat or mixed grips, whose value is
+  ``F0`` of three or four fingers at G's projections (SPEC §3): never below the best flat grip.
 * :func:`cell_bound`: the box split into ``k`` parts per finger (in the fractions); the quadruple's bound
   is the minimum over cells of their box bounds (each cell's grips obey its own bound).
 
@@ -122,7 +126,7 @@ def box_bound(d, lo, hi, objective: str, chunk: int = 20000) -> tuple[np.ndarray
         base[:, :4, 3] = hh
         base[:, 4, 2] = 1.0
         base[:, 5, 3] = 1.0
-        A = np.einsum("sij,mjk->msik", S, base)  # (m, systems, 4, 4)
+        A = np.matmul(S[None], base[:, None])  # (m, systems, 4, 4); matmul beats einsum here
         det = np.linalg.det(A)
         ok = np.abs(det) > 1e-12
         A[~ok] = np.eye(4)
@@ -134,6 +138,33 @@ def box_bound(d, lo, hi, objective: str, chunk: int = 20000) -> tuple[np.ndarray
         best[sl] = val[np.arange(m), j]
         wit[sl] = x[np.arange(m), j]
     return best, wit
+
+
+def torque_cofactors(d) -> np.ndarray:
+    """``C`` (``(M, 4, 4)``) with ``(-1)^m det(others_m) = sum_k C[:, m, k] tau_k`` for unit wrenches
+    ``(d_k, tau_k)``, ``d`` ``(M, 4, 2)``: the determinants expanded along the torque row."""
+    C = np.zeros(d.shape[:1] + (4, 4))
+    for m in range(4):
+        idx = [k for k in range(4) if k != m]
+        for pos, k in enumerate(idx):
+            i, j = d[:, idx[(pos + 1) % 3]], d[:, idx[(pos + 2) % 3]]
+            C[:, m, k] = (-1) ** m * (i[:, 0] * j[:, 1] - i[:, 1] * j[:, 0])
+    return C
+
+
+def closure_possible(d, lo, hi) -> np.ndarray:
+    """``(M, 2)`` booleans, orientations ``s = +1, -1``: ``False`` proves that no torques in the box
+    ``[lo, hi]`` (``(M, 4)``) put the fingers ``d`` in strict closure with orientation ``s``.  The maximum
+    of the linear ``s D_m`` over the box is at a corner, in closed form; a maximum within rounding of 0
+    counts as possible (the exact tests downstream decide)."""
+    C = torque_cofactors(d)
+    lo, hi = lo[:, None, :], hi[:, None, :]
+    scale = (np.abs(C) * np.maximum(np.abs(lo), np.abs(hi))).sum(axis=2)
+    out = []
+    for s in (1.0, -1.0):
+        top = np.maximum(s * C * lo, s * C * hi).sum(axis=2)  # (M, 4): max of s D_m over the box
+        out.append(np.all(top >= -1e-12 * scale, axis=1))
+    return np.stack(out, axis=1)
 
 
 def cells(k: int) -> np.ndarray:
@@ -153,9 +184,10 @@ def cell_boxes(tau0, tau1, flo, fhi, k: int) -> tuple[np.ndarray, np.ndarray]:
     return np.minimum(t0, t1), np.maximum(t0, t1)
 
 
-def cell_bound(d, tau0, tau1, flo, fhi, objective: str, k: int = 2) -> tuple[np.ndarray, np.ndarray]:
+def cell_bound(d, tau0, tau1, flo, fhi, objective: str, k: int = 2, whole=None) -> tuple[np.ndarray, np.ndarray]:
     """``(bound, witnesses)``: the minimum over the ``k^4`` cells of each cell's box bound, and the
-    witness of every cell (``(M, k^4, 4)``)."""
+    witness of every cell (``(M, k^4, 4)``).  ``whole``: the whole box's :func:`box_bound` if the caller
+    has it already (it is recomputed otherwise)."""
     lo, hi = cell_boxes(tau0, tau1, flo, fhi, k)
     M, C = lo.shape[:2]
     dd = np.repeat(d[:, None], C, axis=1).reshape(M * C, 4, 2)
@@ -163,8 +195,10 @@ def cell_bound(d, tau0, tau1, flo, fhi, objective: str, k: int = 2) -> tuple[np.
     val, wit = val.reshape(M, C), wit.reshape(M, C, 4)
     # the whole box's certificate holds in every cell: where the vertex enumeration of a cell is weaker
     # (a polyhedron unbounded in p, where the true bound is infinite), keep the whole box's
-    a, b = tau0 + flo * tau1, tau0 + fhi * tau1
-    whole, w_whole = box_bound(d, np.minimum(a, b), np.maximum(a, b), objective)
+    if whole is None:
+        a, b = tau0 + flo * tau1, tau0 + fhi * tau1
+        whole = box_bound(d, np.minimum(a, b), np.maximum(a, b), objective)
+    whole, w_whole = whole
     weaker = val < whole[:, None]
     val = np.where(weaker, whole[:, None], val)
     wit = np.where(weaker[..., None], w_whole[:, None, :], wit)

@@ -5,7 +5,9 @@ Stages (every discarded quadruple is discarded by a certificate, see :mod:`.boun
 1. every 4-multiset of admissible edges (>= 3 distinct) gets ``F0``, vectorised;
 2. the incumbent is the best flat grip: four fingers at G's projections have value ``F0`` exactly
    (``F0`` bounds every grip below and they attain it); three such fingers are the multiset repeating one;
-3. quadruples with ``F0`` below the incumbent get the torque-aware box bound, then the cell bound;
+3. quadruples with ``F0`` below the incumbent get the torque-aware box bound; those left that cannot be
+   in strict closure in either orientation (the sign test's corner condition, vectorised) are pruned:
+   their grips are flat or mixed, priced by the flat incumbent; the rest get the cell bound;
 4. survivors in ascending order of bound: stop when the next bound reaches the incumbent; else one
    SOCP of the certificate at ``t = incumbent`` per orientation proves the quadruple cannot win, or
    the NLP solves it (and may lower the incumbent);
@@ -92,6 +94,7 @@ class Pruned:
     seconds: float
     flat_incumbent: float = np.inf
     notes: dict = field(default_factory=dict)
+    no_closure: np.ndarray = field(default_factory=lambda: np.zeros((0, 4), dtype=int))  # polygon edge rows
 
     @property
     def ranked(self) -> list[Outcome]:
@@ -99,7 +102,7 @@ class Pruned:
 
     @property
     def pruned_by_bound(self) -> int:
-        return sum(len(s.quads) for s in self.stages) + len(self.socp_pruned)
+        return sum(len(s.quads) for s in self.stages) + len(self.socp_pruned) + len(self.no_closure)
 
 
 def quadruple_array(m: int) -> np.ndarray:
@@ -217,8 +220,13 @@ def search_pruned(polygon: Polygon, center, objective: str, solver: str, options
     B, wB = bounds.box_bound(d[idx], np.minimum(a, b), np.maximum(a, b), objective)
     keep = ~cut(B)
     stages.append(Stage("box", E.index[Q[idx[~keep]]], wB[~keep]))
+    # no strict closure in either orientation: every grip is flat or mixed, worth F0 of fingers through G
+    # (never below the flat incumbent); most survivors of the box bound on round polygons are such
+    shut = ~bounds.closure_possible(d[idx], np.minimum(a, b), np.maximum(a, b)).any(axis=1) & keep
+    no_closure = E.index[Q[idx[shut]]]
+    keep &= ~shut
     idx, tau0, tau1, flo, fhi = idx[keep], tau0[keep], tau1[keep], flo[keep], fhi[keep]
-    Bc, wC = bounds.cell_bound(d[idx], tau0, tau1, flo, fhi, objective, cells)
+    Bc, wC = bounds.cell_bound(d[idx], tau0, tau1, flo, fhi, objective, cells, (B[keep], wB[keep]))
     keep = ~cut(Bc)
     stages.append(Stage(f"cells{cells}", E.index[Q[idx[~keep]]], wC[~keep], cells ** 4))
     order = np.argsort(Bc[keep], kind="stable")
@@ -261,4 +269,5 @@ def search_pruned(polygon: Polygon, center, objective: str, solver: str, options
     proven, unproven = prove_runners_up(outcomes, solved_bounds, answer, objective)
     gap = float(answer - Bc[stop]) if stop < len(idx) and np.isfinite(answer) else None  # at the stop rule
     return Pruned(E, len(Q), tuple(outcomes), tuple(stages), tuple(socp_pruned), tuple(proven), tuple(unproven),
-                  gap, time.perf_counter() - t_start, float(F0[flat_best]) if flat_best is not None else np.inf)
+                  gap, time.perf_counter() - t_start, float(F0[flat_best]) if flat_best is not None else np.inf,
+                  no_closure=no_closure)

@@ -6,6 +6,10 @@ normals, the fraction intervals after the margin and the torque boxes are recomp
 vertices and G with plain numpy (not through :class:`~models.polygon.Polygon` or the search's
 :class:`~.pruned.Edges`), the cells are rebuilt from their index, and ``g`` is evaluated again; every
 discarded quadruple must have every cell's value at or above the answer.
+
+Quadruples discarded because no torque in their box gives strict closure (:func:`verify_no_closure`) are
+re-checked by evaluating the four signed determinants with ``numpy.linalg.det`` at the 16 corners of the
+torque box (each determinant is linear in the torques, so its maximum over the box is at a corner).
 """
 from __future__ import annotations
 
@@ -64,3 +68,20 @@ def verify_stage(vertices, center, margin: float, edges, witnesses, cells: int, 
         t0, t1 = ts[:, None] + a0 * tk[:, None], ts[:, None] + a1 * tk[:, None]
         val = _value(d[:, None], np.minimum(t0, t1), np.maximum(t0, t1), witnesses, objective).min(axis=1)
     return int(np.sum(val < answer * (1 - rtol))), float(val.min())
+
+
+def verify_no_closure(vertices, center, margin: float, edges) -> int:
+    """How many of ``edges`` (rows of polygon edge indices ``(m, 4)``) could after all be in strict
+    closure in some orientation: every ``s (-1)^m det(others_m)`` positive at some corner of the torque
+    box (0 is the expected answer)."""
+    if len(edges) == 0:
+        return 0
+    normal, ts, tk, flo, fhi = _edge_geometry(vertices, center, margin)
+    E = np.asarray(edges, dtype=int)
+    d, ends = normal[E], np.stack([ts[E] + flo[E] * tk[E], ts[E] + fhi[E] * tk[E]])  # ends (2, m, 4)
+    corners = np.array(list(product((0, 1), repeat=4)))  # (16, 4)
+    tau = ends.transpose(1, 2, 0)[:, np.arange(4)[None, :], corners]  # (m, 16, 4): finger k at its end c_k
+    w = np.concatenate([np.broadcast_to(d[:, None], tau.shape + (2,)), tau[..., None]], axis=-1)  # (m,16,4,3)
+    dets = np.stack([(-1) ** k * np.linalg.det(np.delete(w, k, axis=2)) for k in range(4)], axis=-1)
+    top = [np.max(s * dets, axis=1) for s in (1, -1)]  # (m, 4): max over the corners
+    return int(np.sum(np.all(top[0] > 0, axis=1) | np.all(top[1] > 0, axis=1)))

@@ -195,6 +195,11 @@ def solve(nlp: SymbolicNLP, inst: Instance, solver: str = DEFAULT_SOLVER,
 STACK_K = 25
 #: Ipopt iterations allowed to a whole batch: one hard block must not stall the others.
 STACK_MAX_ITER = 50
+#: Ipopt options of the stacked solve (measured on force-closure candidates, K = 10...100, same optima to
+#: 1e-7): no mandatory iterative-refinement step (Ipopt still refines when the residual ratio asks for it:
+#: the same iterates, one backsolve fewer per step), and the constraint multipliers started at 0 rather
+#: than at a least-squares estimate (one factorisation fewer per batch, 1-7 % fewer iterations in total).
+STACK_IPOPT = {"min_refinement_steps": 0, "constr_mult_init_max": 0.0}
 #: A batch with fewer real instances than this is solved one by one (padding would cost more).
 STACK_MIN = 8
 #: A block passes its own check when its scaled KKT residuals are below this (Ipopt's tol is 1e-8).
@@ -216,9 +221,10 @@ def _build_stacked(nlp: SymbolicNLP, k: int, options: Mapping[str, Any]) -> _Sta
     one = ca.Function("block", [nlp.x, nlp.p], [nlp.f, nlp.g])
     X, P = ca.SX.sym("X", nlp.nx, k), ca.SX.sym("P", nlp.np, k)
     f, g = one.map(k)(X, P)
-    capped = merge_options(plugins.plugin("ipopt").defaults, {"ipopt": {"max_iter": STACK_MAX_ITER}})
+    capped = merge_options(plugins.plugin("ipopt").defaults, {"ipopt": {"max_iter": STACK_MAX_ITER, **STACK_IPOPT}})
     opts = merge_options(capped, options)
     opts.setdefault("expand", True)
+    opts.setdefault("calc_lam_p", False)  # the multipliers of the parameters are never read: skip them
     solver = ca.nlpsol(plugins.function_name(f"{nlp.key}_stack{k}", "ipopt"), "ipopt",
                        {"x": ca.vec(X), "p": ca.vec(P), "f": ca.sum2(f), "g": ca.vec(g)}, opts)
     lam_g, lam_x = ca.SX.sym("lam_g", nlp.ng), ca.SX.sym("lam_x", nlp.nx)
@@ -291,42 +297,45 @@ def solve_stacked(nlp: SymbolicNLP, instances, k: int = STACK_K, options: Mappin
     if not instances:
         return out
     st = compiled_stack(nlp, k, options)
+    lbg, ubg = np.tile(nlp.lbg, k), np.tile(nlp.ubg, k)  # the same for every batch
+
+    def alone(chunk):
+        return [replace(sol, extra={**sol.extra, "route": "single"})
+                for sol in (solve(nlp, i, fallback) for i in chunk)]
+
     for start in range(0, len(instances), k):
         chunk = instances[start:start + k]
         if len(chunk) < min(STACK_MIN, k):
-            out.extend(replace(sol, extra={**sol.extra, "route": "single"})
-                       for sol in (solve(nlp, inst, fallback) for inst in chunk))
+            out.extend(alone(chunk))
             continue
         pad = chunk + [chunk[-1]] * (k - len(chunk))
-        col = lambda name: np.column_stack([getattr(i, name) for i in pad])  # noqa: E731
-        lbx, ubx = col("lbx"), col("ubx")
+        # one concatenation per input: block b's entries are contiguous (column-major (rows, k) layout)
+        x0, p, lbx, ubx = (np.concatenate([getattr(i, name) for i in pad]) for name in ("x0", "p", "lbx", "ubx"))
         t0 = time.perf_counter()
         try:
-            res = st.solver(x0=col("x0").ravel(order="F"), p=col("p").ravel(order="F"),
-                            lbx=lbx.ravel(order="F"), ubx=ubx.ravel(order="F"),
-                            lbg=np.tile(nlp.lbg, k), ubg=np.tile(nlp.ubg, k))
+            res = st.solver(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
             stats = st.solver.stats()
         except RuntimeError:
             res, stats = None, {}
         seconds = (time.perf_counter() - t0) / len(chunk)
         if res is None:
-            out.extend(replace(sol, extra={**sol.extra, "route": "single"})
-                       for sol in (solve(nlp, inst, fallback) for inst in chunk))
+            out.extend(alone(chunk))
             continue
-        shape = lambda v, rows: np.asarray(v).reshape(rows, k, order="F")  # noqa: E731
-        x, g = shape(res["x"], nlp.nx), shape(res["g"], nlp.ng)
-        lam_g, lam_x = shape(res["lam_g"], nlp.ng), shape(res["lam_x"], nlp.nx)
-        stat, fb = (np.asarray(v) for v in st.kkt(x, col("p"), lam_g, lam_x))
-        err = block_residuals(nlp, x, g, lam_g, lam_x, lbx, ubx, stat)
-        scale = 1.0 + np.abs(np.where(np.isfinite(x), x, 0.0)).max(0)
-        good = (np.all(np.isfinite(x), axis=0) & (err["primal"] <= tol * scale) & (err["dual"] <= tol * scale)
-                & (err["compl"] <= tol * scale))
+        x, g, lam_g, lam_x = (np.asarray(res[name]).reshape(k, rows).T for name, rows in
+                              (("x", nlp.nx), ("g", nlp.ng), ("lam_g", nlp.ng), ("lam_x", nlp.nx)))
+        lbx2, ubx2 = lbx.reshape(k, nlp.nx).T, ubx.reshape(k, nlp.nx).T
+        stat, fb = (np.asarray(v) for v in st.kkt(x, p.reshape(k, nlp.np).T, lam_g, lam_x))
+        err = block_residuals(nlp, x, g, lam_g, lam_x, lbx2, ubx2, stat)
+        bound = tol * (1.0 + np.abs(np.where(np.isfinite(x), x, 0.0)).max(0))
+        good = (np.all(np.isfinite(x), axis=0) & (err["primal"] <= bound) & (err["dual"] <= bound)
+                & (err["compl"] <= bound))
         iters = int(stats.get("iter_count", 0))
         raw = str(stats.get("return_status", ""))
+        xs, gs, ls, fs = x.T.copy(), g.T.copy(), lam_g.T.copy(), fb[0].tolist()  # rows: one block each
         for b, inst in enumerate(chunk):
             if good[b]:
-                out.append(Solution(x[:, b].copy(), float(fb[0, b]), g[:, b].copy(), "optimal", raw, iters,
-                                    seconds, "ipopt", {"lam_g": lam_g[:, b].copy(), "route": "stacked"}))
+                out.append(Solution(xs[b], fs[b], gs[b], "optimal", raw, iters, seconds, "ipopt",
+                                    {"lam_g": ls[b], "route": "stacked"}))
             else:
-                out.append(_resolve_alone(nlp, inst, x[:, b], fallback))
+                out.append(_resolve_alone(nlp, inst, xs[b], fallback))
     return out

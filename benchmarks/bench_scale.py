@@ -153,9 +153,10 @@ def sampling_row(shape: str, n: int, budget: float, optimum: float, seed: int = 
             "fraction": best / optimum if optimum else None}
 
 
-def stacked_rows(quick: bool, ks=(10, 25, 50, 100)) -> list[dict]:
+def stacked_rows(quick: bool, ks=(10, 25, 50, 100), repeats: int = 3) -> list[dict]:
     """Per-instance ms: single Ipopt, SLSQP, stacked Ipopt at several K, on the same instances (the
-    cell-centre starts of the candidates of a random 16-gon's pruned search)."""
+    cell-centre starts of the candidates of a random 16-gon's pruned search); the median of ``repeats``
+    interleaved runs of every route (wall clock)."""
     from optigrip.formulations import backend
     from optigrip.formulations.force_closure import bounds, grip
     from optigrip.formulations.force_closure.nlp import epsilon_nlp
@@ -178,12 +179,26 @@ def stacked_rows(quick: bool, ks=(10, 25, 50, 100)) -> list[dict]:
     nlp = epsilon_nlp()
     backend.solve(nlp, insts[0])
     backend.solve(nlp, insts[0], "slsqp")
-    t0 = time.perf_counter()
-    single = [backend.solve(nlp, i) for i in insts]
-    t_single = (time.perf_counter() - t0) / len(insts)
-    t0 = time.perf_counter()
-    slsqp = [backend.solve(nlp, i, "slsqp") for i in insts]
-    t_slsqp = (time.perf_counter() - t0) / len(insts)
+    for k in ks:
+        backend.solve_stacked(nlp, insts[:k], k)  # compile outside the timing
+
+    def timed(run):
+        t0 = time.perf_counter()
+        out = run()
+        return (time.perf_counter() - t0) / len(insts), out
+
+    # every route once per repeat, interleaved, so that the machine's load falls on all of them alike
+    routes = {"single": lambda: [backend.solve(nlp, i) for i in insts],
+              "slsqp": lambda: [backend.solve(nlp, i, "slsqp") for i in insts],
+              **{k: (lambda k=k: backend.solve_stacked(nlp, insts, k)) for k in ks}}
+    times: dict = {name: [] for name in routes}
+    sols: dict = {}
+    for _ in range(repeats):
+        for name, run in routes.items():
+            t, sols[name] = timed(run)
+            times[name].append(t)
+    med = {name: float(np.median(v)) for name, v in times.items()}
+    t_single, t_slsqp, single, slsqp = med["single"], med["slsqp"], sols["single"], sols["slsqp"]
     ref = np.array([s.x[-1] for s in single])
     ok = np.array([s.ok for s in single])
 
@@ -205,10 +220,7 @@ def stacked_rows(quick: bool, ks=(10, 25, 50, 100)) -> list[dict]:
              "resolved": 0, "instances": len(insts), "failed": sum(not s.ok for s in slsqp),
              "outside": outside(slsqp)}]
     for k in ks:
-        backend.solve_stacked(nlp, insts[:k], k)  # compile outside the timing
-        t0 = time.perf_counter()
-        st = backend.solve_stacked(nlp, insts, k)
-        t = (time.perf_counter() - t0) / len(insts)
+        t, st = med[k], sols[k]
         rows.append({"route": "stacked Ipopt", "K": k, "ms": 1e3 * t, "max_dev": dev(st),
                      "resolved": sum(s.extra.get("route") != "stacked" for s in st), "instances": len(insts),
                      "failed": sum(not s.ok for s in st), "outside": outside(st), "vs_single": t_single / t,

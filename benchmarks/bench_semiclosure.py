@@ -2,10 +2,11 @@
 
 ``python benchmarks/bench_semiclosure.py [--quick] [--sizes 8,12,...] [--budget 60]`` prints a Markdown
 table; ``rows()`` returns it as a list of dicts.  Per polygon (regular, random round, elongated 3:1) and
-objective: candidates, pruned by bound (F0 / box / cells / stop rule / SOCP), NLPs solved, the pruned
-search's time (whole ``solve_problem``, check included, and the search alone) and the exhaustive
-search's time in the same run where it is predicted to finish within the budget (from its measured
-time per quadruple on a smaller polygon), with the two optima and their relative difference.
+objective: candidates, pruned by bound (F0 / box / cells / stop rule), by the sign test (no strict
+closure in the torque box) and by SOCP, NLPs solved, the pruned search's time (whole ``solve_problem``,
+check included, and the search alone) and the exhaustive search's time in the same run where it is
+predicted to finish within the budget (from its measured time per quadruple on a smaller polygon), with
+the two optima and their relative difference.
 Times are wall-clock on a shared machine: noisy, compare the ratios within one run.
 """
 from __future__ import annotations
@@ -75,8 +76,9 @@ def rows(sizes=SIZES, objectives=("total", "max"), budget: float = 60.0, quick: 
                 s, sd = r.search, r.check.details.get("search", {})
                 stages = {k: v["pruned"] for k, v in sd.get("pruned_by_stage", {}).items()}
                 row = {"objective": objective, "shape": shape, "n": n, "candidates": s.candidates,
-                       "pruned_F0": stages.get("F0", 0), "pruned_box_cells": sum(v for k, v in stages.items()
-                                                                             if k != "F0"),
+                       "pruned_F0": stages.get("F0", 0),
+                       "pruned_box_cells": sum(v for k, v in stages.items() if k not in ("F0", "no-closure")),
+                       "pruned_sign_test": stages.get("no-closure", 0),
                        "pruned_socp": sd.get("pruned_by_socp", 0), "nlps": s.solved,
                        "value": r.objective.value, "agrees": r.check.agrees, "seconds": t_new,
                        "search_seconds": s.seconds, "exhaustive_seconds": None, "exhaustive_value": None,
@@ -94,8 +96,9 @@ def rows(sizes=SIZES, objectives=("total", "max"), budget: float = 60.0, quick: 
     return out
 
 
-COLUMNS = ("objective", "shape", "n", "candidates", "pruned_F0", "pruned_box_cells", "pruned_socp", "nlps",
-           "value", "agrees", "seconds", "search_seconds", "exhaustive_seconds", "speedup", "rel_diff")
+COLUMNS = ("objective", "shape", "n", "candidates", "pruned_F0", "pruned_box_cells", "pruned_sign_test",
+           "pruned_socp", "nlps", "value", "agrees", "seconds", "search_seconds", "exhaustive_seconds", "speedup",
+           "rel_diff")
 
 
 def _cell(v) -> str:

@@ -218,7 +218,9 @@ class _Stacked:
 
 def _build_stacked(nlp: SymbolicNLP, k: int, options: Mapping[str, Any]) -> _Stacked:
     """K copies of ``nlp`` side by side (``Function.map``), objective the sum of the blocks."""
-    one = ca.Function("block", [nlp.x, nlp.p], [nlp.f, nlp.g])
+    # common subexpressions merged once per block: the derivatives Ipopt calls every iteration evaluate
+    # fewer operations (the same ones, so the same numbers)
+    one = ca.Function("block", [nlp.x, nlp.p], [ca.cse(nlp.f), ca.cse(nlp.g)])
     X, P = ca.SX.sym("X", nlp.nx, k), ca.SX.sym("P", nlp.np, k)
     f, g = one.map(k)(X, P)
     capped = merge_options(plugins.plugin("ipopt").defaults, {"ipopt": {"max_iter": STACK_MAX_ITER, **STACK_IPOPT}})

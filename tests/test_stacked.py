@@ -87,3 +87,21 @@ def test_stacked_any_k(k):
     insts = _instances(25, seed=11)
     for a, b in zip((solve(nlp, i) for i in insts), solve_stacked(nlp, insts, k=k)):
         assert abs(a.x[-1] - b.x[-1]) <= 1e-7 * max(1.0, abs(a.x[-1]))
+
+
+def test_stacked_ipopt_options_keep_the_optima():
+    """The stacked route's own Ipopt options (no mandatory refinement step, zero initial constraint
+    multipliers) against Ipopt's defaults restored through ``options`` and against single solves: the same
+    ε to 1e-7 on every block."""
+    nlp = epsilon_nlp()
+    insts = _instances(24, seed=11)
+    restored = {"ipopt": {"min_refinement_steps": 1, "constr_mult_init_max": 1000.0}}
+    assert set(restored["ipopt"]) == set(backend.STACK_IPOPT)
+    ours = solve_stacked(nlp, insts, k=12)
+    ipopt_defaults = solve_stacked(nlp, insts, k=12, options=restored)
+    for inst, a, b in zip(insts, ours, ipopt_defaults):
+        ref = solve(nlp, inst)
+        assert a.ok and b.ok and ref.ok
+        for sol in (a, b):
+            assert abs(sol.x[-1] - ref.x[-1]) <= 1e-7 * max(1.0, abs(ref.x[-1]))
+    assert sum(s.extra["route"] == "stacked" for s in ours) == len(insts)

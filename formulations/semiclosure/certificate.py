@@ -12,13 +12,11 @@ The linear maps are computed here with numpy, independently of the CasADi NLP.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cache
 from itertools import combinations
 
 import numpy as np
 
 from optigrip.formulations.bisection import Probe, bisect
-from optigrip.formulations.lazy import cvxpy as cp
 
 PAIRS = tuple(combinations(range(4), 2))
 
@@ -72,33 +70,69 @@ def linear_maps(directions, objective: str):
 
 @dataclass(frozen=True)
 class _Program:
-    problem: cp.Problem
-    t: cp.Parameter
-    N: tuple[cp.Parameter, ...]
-    A: cp.Parameter
-    lo: cp.Parameter
-    hi: cp.Parameter
-    tau: cp.Variable
-    kappa: cp.Variable
-    r: cp.Variable
+    """The SOCP of one quadruple and orientation in Clarabel's form ``min c.x`` s.t. ``A x + s = b``,
+    ``s`` in (zero 1, nonnegative 9, second-order 3 x k), ``x = (tau_1..tau_4, kappa, r)``; the rows whose
+    entries scale with ``t`` are ``t_rows`` (their ``tau`` columns hold ``-A[l(q)]``, multiplied by ``t``
+    when solved).  Built with numpy and ``scipy.sparse``; no modelling layer."""
+
+    base: np.ndarray  # (rows, 6) constraint matrix at t = 1
+    t_rows: np.ndarray  # row indices of the cone tops t * delta_l - r
+    b: np.ndarray
+    cones: tuple
 
 
-@cache
-def program(objective: str) -> _Program:
-    """The DPP-parametrised SOCP of one objective, built once (cvxpy caches its canonicalisation)."""
-    k = 4 if objective == "total" else 12
-    L = [m for m in range(4)] if objective == "total" else [l for i, j in PAIRS for l in range(4)
-                                                            if l not in (i, j)]
-    t = cp.Parameter(nonneg=True, name="t")
-    N = tuple(cp.Parameter((2, 4), name=f"N{q}") for q in range(k))
-    A = cp.Parameter((4, 4), name="A")
-    lo, hi = cp.Parameter(4, name="lo"), cp.Parameter(4, name="hi")
-    tau, kappa, r, delta = cp.Variable(4), cp.Variable(nonneg=True), cp.Variable(), cp.Variable(4)
-    cons = [delta == A @ tau, cp.sum(delta) == 1, tau >= kappa * lo, tau <= kappa * hi]
-    cons += [cp.norm(N[q] @ tau) + r <= t * delta[L[q]] for q in range(k)]
-    prob = cp.Problem(cp.Maximize(r), cons)
-    assert prob.is_dpp()
-    return _Program(prob, t, N, A, lo, hi, tau, kappa, r)
+def _program(N, L, A, lo, hi) -> _Program:
+    """The rows of ``max r`` s.t. ``sum(A tau) = 1``, ``kappa lo <= tau <= kappa hi``, ``kappa >= 0`` and
+    ``||N_q tau|| + r <= t (A tau)_l(q)`` (module docstring)."""
+    import clarabel
+
+    rows = [np.r_[A.sum(axis=0), 0.0, 0.0]]  # zero cone: sum delta = 1
+    for i in range(4):  # nonnegative: tau_i - kappa lo_i >= 0, kappa hi_i - tau_i >= 0
+        e = np.eye(4)[i]
+        rows.append(np.r_[-e, lo[i], 0.0])
+        rows.append(np.r_[e, -hi[i], 0.0])
+    rows.append(np.r_[np.zeros(4), -1.0, 0.0])  # kappa >= 0
+    t_rows = []
+    for Nq, l in zip(N, L):  # s = (t A_l tau - r, N_q tau) in the second-order cone
+        t_rows.append(len(rows))
+        rows.append(np.r_[-A[l], 0.0, 1.0])
+        rows.extend(np.c_[-Nq, np.zeros((2, 2))])
+    base = np.array(rows)
+    b = np.zeros(len(rows))
+    b[0] = 1.0
+    cones = (clarabel.ZeroConeT(1), clarabel.NonnegativeConeT(9)) + tuple(clarabel.SecondOrderConeT(3) for _ in N)
+    return _Program(base, np.array(t_rows), b, cones)
+
+
+@dataclass(frozen=True)
+class _Solved:
+    status: str  # optimal | optimal_inaccurate | infeasible | failed
+    r: float
+    tau: np.ndarray
+    kappa: float
+
+
+_STATUS = {"Solved": "optimal", "AlmostSolved": "optimal_inaccurate", "PrimalInfeasible": "infeasible",
+           "AlmostPrimalInfeasible": "infeasible"}
+
+
+def _solve(prog: _Program, t: float) -> _Solved:
+    """Clarabel on the program at ``t`` (its default tolerances, as cvxpy would call it)."""
+    import clarabel
+    from scipy import sparse
+
+    M = prog.base.copy()
+    M[prog.t_rows, :4] *= t
+    P = sparse.csc_matrix((6, 6))
+    q = np.r_[np.zeros(5), -1.0]
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    sol = clarabel.DefaultSolver(P, q, sparse.csc_matrix(M), prog.b, list(prog.cones), settings).solve()
+    status = _STATUS.get(str(sol.status), "failed")
+    x = np.asarray(sol.x, dtype=float)
+    if status in ("infeasible", "failed") or not np.all(np.isfinite(x)):
+        return _Solved(status if status == "infeasible" else "failed", np.nan, np.full(4, np.nan), np.nan)
+    return _Solved(status, float(x[5]), x[:4], float(x[4]))
 
 
 @dataclass(frozen=True)
@@ -118,17 +152,12 @@ class Certificate:
 
 
 def _load(directions, torque_lo, torque_hi, orientation: int, objective: str) -> tuple[_Program, float]:
-    """The objective's SOCP with this quadruple's maps and box set (torques rescaled to O(1))."""
-    prog = program(objective)
-    N, _, A = linear_maps(directions, objective)
+    """The objective's SOCP with this quadruple's maps and box (torques rescaled to O(1)), and the scale."""
+    N, L, A = linear_maps(directions, objective)
     lo_box = np.minimum(torque_lo, torque_hi)
     hi_box = np.maximum(torque_lo, torque_hi)
     scale = max(float(np.abs(np.r_[lo_box, hi_box]).max()), 1e-300)
-    prog.lo.value, prog.hi.value = lo_box / scale, hi_box / scale
-    prog.A.value = orientation * A
-    for par, mat in zip(prog.N, N):
-        par.value = mat
-    return prog, scale
+    return _program(N, L, orientation * A, lo_box / scale, hi_box / scale), scale
 
 
 #: ``r*`` below ``-R_TOL * t`` proves ``t < F*`` (the SOCP's rows are O(1) after normalising).
@@ -140,13 +169,12 @@ def exceeds(directions, torque_lo, torque_hi, orientation: int, objective: str, 
     orientation ``orientation`` has ``F <= t``; ``False`` when it cannot be proven (a ray with ``r* >= 0``
     exists, or the solver did not finish).  Flat grips lie outside the normalised cone: price them apart."""
     prog, _ = _load(directions, torque_lo, torque_hi, orientation, objective)
-    prog.t.value = float(t)
-    prog.problem.solve(solver=cp.CLARABEL)
-    if prog.problem.status == "infeasible":
+    sol = _solve(prog, float(t))
+    if sol.status == "infeasible":
         return True  # no ray of the box has sum s D = 1: no strict closure in this orientation
-    if prog.problem.status != "optimal":
+    if sol.status != "optimal":
         return False
-    return float(prog.r.value) < -R_TOL * float(t)
+    return sol.r < -R_TOL * float(t)
 
 
 def certify(directions, torque_lo, torque_hi, orientation: int, objective: str = "total",
@@ -158,13 +186,10 @@ def certify(directions, torque_lo, torque_hi, orientation: int, objective: str =
     first = 1.0 if objective == "total" else 0.25
 
     def probe(trial: float) -> Probe:
-        prog.t.value = trial
-        prog.problem.solve(solver=cp.CLARABEL)
-        if prog.problem.status not in ("optimal", "optimal_inaccurate"):
+        sol = _solve(prog, trial)
+        if sol.status not in ("optimal", "optimal_inaccurate"):
             return Probe(False, stop=True)
-        r = float(prog.r.value)
-        tau = np.asarray(prog.tau.value, dtype=float)
-        kappa = float(prog.kappa.value)
+        r, tau, kappa = sol.r, sol.tau, sol.kappa
         value = game_value(directions, tau, orientation, objective) if kappa > 0 else np.inf
         # refuted when the slack is negative, or when r ~ 0 within the solver's tolerance but the witness
         # does not beat t (then t is the optimum there)

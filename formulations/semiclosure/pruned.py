@@ -24,7 +24,6 @@ from itertools import chain, combinations
 
 import numpy as np
 
-from optigrip.formulations.lazy import cvxpy as cp
 from optigrip.formulations.progress import track
 from optigrip.formulations.semiclosure import bounds, certificate
 from optigrip.formulations.semiclosure.search import Outcome, quadruple, solve_quadruple
@@ -132,20 +131,14 @@ def _socp_proves(quad, objective: str, t: float) -> bool:
     """No strict-closure grip of ``quad`` has ``F <= t``: per orientation, impossible by the corner test
     or proven by the certificate's SOCP at ``t`` (flat grips are priced by the flat incumbent)."""
     lo, hi = quad.torque_box
-    try:
-        return all(not _orientation_possible(quad, s) or certificate.exceeds(quad.directions, lo, hi, s, objective, t)
-                   for s in (1, -1))
-    except cp.error.SolverError:
-        return False
+    return all(not _orientation_possible(quad, s) or certificate.exceeds(quad.directions, lo, hi, s, objective, t)
+               for s in (1, -1))
 
 
 def _certified_lower(quad, objective: str) -> float:
     """The bisection's global lower bound over both orientations (flat grips priced apart)."""
     lo, hi = quad.torque_box
-    try:
-        return min(certificate.certify(quad.directions, lo, hi, s, objective).lower for s in (1, -1))
-    except cp.error.SolverError:
-        return -np.inf
+    return min(certificate.certify(quad.directions, lo, hi, s, objective).lower for s in (1, -1))
 
 
 def _seed(E: Edges, Q, d, F0, objective: str, top: int = 400, k: int = 3):

@@ -1,4 +1,4 @@
-"""The primal game of paper 000 eq. (8) evaluated at one grip, by linear programming (scipy HiGHS).
+"""The primal game of paper 000 eq. (8) evaluated at one grip, by linear programming (HiGHS).
 
 The opponent picks a unit force ``f`` through G; we answer with finger magnitudes ``x >= 0`` such that
 ``sum_i x_i (d_i, tau_i) = (-f, 0)``, paying ``sum x`` (L1) or ``max x`` (L-infinity).  The value is
@@ -11,6 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from optigrip.models.closure import _highs, highspy  # one quiet HiGHS instance per process, shared
 
 
 @dataclass(frozen=True)
@@ -38,11 +40,10 @@ def wrench_matrix(directions, torques) -> np.ndarray:
     return np.vstack([d[:, 0], d[:, 1], np.asarray(torques, dtype=float)])
 
 
-def inner_lp(W: np.ndarray, force, objective: str = "total") -> InnerLP:
-    """``min sum x`` (or ``min max x``) with ``W x = (-force, 0)``, ``x >= 0``; ``inf`` if none."""
+def _inner_scipy(W: np.ndarray, b: np.ndarray, objective: str):
+    """``(value, x, equality duals)`` through ``scipy.optimize.linprog`` (only without highspy)."""
     from scipy.optimize import linprog  # imported here: loading the family must stay cheap
 
-    b = np.r_[-np.asarray(force, dtype=float), 0.0]
     k = W.shape[1]
     if objective == "total":
         res = linprog(np.ones(k), A_eq=W, b_eq=b, bounds=[(0, None)] * k, method="highs")
@@ -53,8 +54,46 @@ def inner_lp(W: np.ndarray, force, objective: str = "total") -> InnerLP:
                       b_eq=b, bounds=[(0, None)] * (k + 1), method="highs")
         x = None if res.status != 0 else res.x[:k]
     if x is None:
+        return None
+    return float(res.fun), x, np.asarray(res.eqlin.marginals, dtype=float)
+
+
+def _inner_highs(W: np.ndarray, b: np.ndarray, objective: str):
+    """The same LP passed to HiGHS directly (scipy's per-call layer costs several times HiGHS's solve):
+    rows ``W x = b`` first (their duals are the answer's), then for the largest force ``x_i - z <= 0``."""
+    k = W.shape[1]
+    inf = highspy.kHighsInf
+    if objective == "total":
+        A, cost, row_lo, row_hi = W, np.ones(k), b, b
+    else:
+        A = np.vstack([np.hstack([W, np.zeros((3, 1))]), np.hstack([np.eye(k), -np.ones((k, 1))])])
+        cost, row_lo, row_hi = np.r_[np.zeros(k), 1.0], np.r_[b, np.full(k, -inf)], np.r_[b, np.zeros(k)]
+    lp = highspy.HighsLp()
+    lp.num_col_, lp.num_row_ = A.shape[1], A.shape[0]
+    lp.col_cost_ = cost
+    lp.col_lower_, lp.col_upper_ = np.zeros(A.shape[1]), np.full(A.shape[1], inf)
+    lp.row_lower_, lp.row_upper_ = row_lo, row_hi
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kRowwise
+    lp.a_matrix_.start_ = np.arange(0, A.size + 1, A.shape[1])
+    lp.a_matrix_.index_ = np.tile(np.arange(A.shape[1]), A.shape[0])
+    lp.a_matrix_.value_ = A.ravel()
+    h = _highs()
+    h.passModel(lp)
+    h.run()
+    if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
+        return None
+    sol = h.getSolution()
+    return (float(h.getInfo().objective_function_value), np.asarray(sol.col_value)[:k],
+            np.asarray(sol.row_dual, dtype=float)[:3])
+
+
+def inner_lp(W: np.ndarray, force, objective: str = "total") -> InnerLP:
+    """``min sum x`` (or ``min max x``) with ``W x = (-force, 0)``, ``x >= 0``; ``inf`` if none."""
+    b = np.r_[-np.asarray(force, dtype=float), 0.0]
+    out = (_inner_highs if highspy is not None else _inner_scipy)(W, b, objective)
+    if out is None:
         return InnerLP(np.inf, None, None)
-    return InnerLP(float(res.fun), x, np.asarray(res.eqlin.marginals, dtype=float))
+    return InnerLP(*out)
 
 
 def _unit(angle: float) -> np.ndarray:

@@ -183,21 +183,25 @@ def stacked_rows(quick: bool, ks=(10, 25, 50, 100), repeats: int = 3) -> list[di
         backend.solve_stacked(nlp, insts[:k], k)  # compile outside the timing
 
     def timed(run):
-        t0 = time.perf_counter()
+        """Wall and CPU seconds per instance (CPU time is less disturbed by the other users' load)."""
+        t0, c0 = time.perf_counter(), time.process_time()
         out = run()
-        return (time.perf_counter() - t0) / len(insts), out
+        return (time.perf_counter() - t0) / len(insts), (time.process_time() - c0) / len(insts), out
 
     # every route once per repeat, interleaved, so that the machine's load falls on all of them alike
     routes = {"single": lambda: [backend.solve(nlp, i) for i in insts],
               "slsqp": lambda: [backend.solve(nlp, i, "slsqp") for i in insts],
               **{k: (lambda k=k: backend.solve_stacked(nlp, insts, k)) for k in ks}}
     times: dict = {name: [] for name in routes}
+    cpu: dict = {name: [] for name in routes}
     sols: dict = {}
     for _ in range(repeats):
         for name, run in routes.items():
-            t, sols[name] = timed(run)
+            t, c, sols[name] = timed(run)
             times[name].append(t)
+            cpu[name].append(c)
     med = {name: float(np.median(v)) for name, v in times.items()}
+    med_cpu = {name: float(np.median(v)) for name, v in cpu.items()}
     t_single, t_slsqp, single, slsqp = med["single"], med["slsqp"], sols["single"], sols["slsqp"]
     ref = np.array([s.x[-1] for s in single])
     ok = np.array([s.ok for s in single])
@@ -214,14 +218,16 @@ def stacked_rows(quick: bool, ks=(10, 25, 50, 100), repeats: int = 3) -> list[di
         val = np.array([s.x[-1] if s.ok else -np.inf for s in sols])
         return int(np.sum((val > 0) != (np.where(ok, ref, -np.inf) > 0)))
 
-    rows = [{"route": "Ipopt, one call per instance", "K": 1, "ms": 1e3 * t_single, "max_dev": 0.0,
+    rows = [{"route": "Ipopt, one call per instance", "K": 1, "ms": 1e3 * t_single, "cpu_ms": 1e3 * med_cpu["single"],
+             "max_dev": 0.0,
              "resolved": 0, "instances": len(insts), "failed": int((~ok).sum()), "outside": 0},
-            {"route": "SciPy SLSQP (CasADi derivatives)", "K": 1, "ms": 1e3 * t_slsqp, "max_dev": dev(slsqp),
+            {"route": "SciPy SLSQP (CasADi derivatives)", "K": 1, "ms": 1e3 * t_slsqp, "cpu_ms": 1e3 * med_cpu["slsqp"],
+             "max_dev": dev(slsqp),
              "resolved": 0, "instances": len(insts), "failed": sum(not s.ok for s in slsqp),
              "outside": outside(slsqp)}]
     for k in ks:
         t, st = med[k], sols[k]
-        rows.append({"route": "stacked Ipopt", "K": k, "ms": 1e3 * t, "max_dev": dev(st),
+        rows.append({"route": "stacked Ipopt", "K": k, "ms": 1e3 * t, "cpu_ms": 1e3 * med_cpu[k], "max_dev": dev(st),
                      "resolved": sum(s.extra.get("route") != "stacked" for s in st), "instances": len(insts),
                      "failed": sum(not s.ok for s in st), "outside": outside(st), "vs_single": t_single / t,
                      "vs_slsqp": t_slsqp / t})
@@ -280,11 +286,12 @@ def main(argv=None) -> int:
             print()
     st = stacked_rows(args.quick)
     print("### stacked Ipopt vs single Ipopt vs SLSQP (force-closure candidates, per instance)\n")
-    print("(max |Δε|: against single Ipopt where both report optimal with ε > 0; other local optimum: one of "
+    print("(medians of 3 interleaved repeats of every route; ms: wall clock, CPU ms: this process's CPU time; "
+          "max |Δε|: against single Ipopt where both report optimal with ε > 0; other local optimum: one of "
           "the two ends outside closure; failed: reported failed)\n")
-    print(markdown(["route", "K", "ms/instance", "× single", "× SLSQP", "max |Δε|", "other local optimum",
-                    "re-solved alone", "failed", "instances"],
-                   [[r["route"], r["K"], r["ms"], r.get("vs_single"), r.get("vs_slsqp"), r["max_dev"],
+    print(markdown(["route", "K", "ms/instance", "CPU ms/instance", "× single", "× SLSQP", "max |Δε|",
+                    "other local optimum", "re-solved alone", "failed", "instances"],
+                   [[r["route"], r["K"], r["ms"], r["cpu_ms"], r.get("vs_single"), r.get("vs_slsqp"), r["max_dev"],
                      r["outside"], r["resolved"], r["failed"], r["instances"]] for r in st]))
     best = min((r for r in st if r["route"] == "stacked Ipopt"), key=lambda r: r["ms"])
     print(f"\nbest stacked K = {best['K']}: {best['ms']:.3g} ms/instance (target ≤ 0.2), "

@@ -156,28 +156,9 @@ def stacked_rows(quick: bool, ks=(10, 25, 50, 100), repeats: int = 3) -> list[di
     """Per-instance ms: single Ipopt, SLSQP, stacked Ipopt at several K, on the same instances (the
     cell-centre starts of the candidates of a random 16-gon's pruned search); the median of ``repeats``
     interleaved runs of every route (wall clock)."""
-    from dataclasses import replace
-
     from optigrip import backends as backend
-    from optigrip.formulations.force_closure import bounds, grip
-    from optigrip.formulations.force_closure.nlp import epsilon_nlp
 
-    prob = problem("force-closure", "random", 16, {})
-    ed = bounds.EdgeData.from_polygon(prob.polygon, prob.center, 0.0, grip.torque_weight(prob))
-    quads, ranked, _ = bounds.candidate_quadruples(ed)
-    er = ed.take(ranked)
-    qb, cell = bounds.quadruple_bounds(bounds.TripleTable(er), quads)
-    qi, si = np.nonzero(qb > 0)
-    order = np.argsort(-qb[qi, si])[: (200 if quick else 600)]
-    insts = []
-    for k in order:
-        q, s = quads[qi[k]], (1, -1)[si[k]]
-        fingers = grip.on_edges(prob.polygon, prob.center, ranked[q], 0.0, grip.torque_weight(prob))
-        at0 = bounds.cell_centre(er, q[None], np.array([cell[qi[k], si[k]]]), 2)[0]
-        inst = grip.instance(fingers, s, at0)
-        t0 = float(bounds.epsilon(er, q, at0, orientation=s))
-        insts.append(replace(inst, x0=np.r_[inst.x0[:4], t0 if np.isfinite(t0) else -1.0]))
-    nlp = epsilon_nlp()
+    nlp, insts, _ = backend.instances(problem("force-closure", "random", 16, {}), 200 if quick else 600)
     backend.solve(nlp, insts[0])
     backend.solve(nlp, insts[0], "slsqp")
     for k in ks:

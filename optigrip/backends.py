@@ -9,6 +9,7 @@ For benchmarks and for users who time or drive the NLPs themselves::
     solver = backends.compile(nlp, "ipopt")         # one nlpsol per structure and options (cached)
     solution = backends.run(solver, nlp, instance, "ipopt")
     many = backends.solve_stacked(nlp, [instance] * 30)   # K same-structure instances in one Ipopt solve
+    nlp, batch, edges = backends.instances(optigrip.from_dict(...), 600)  # a force-closure search's own NLPs
     with backends.solver_output():                  # silence the solvers' own printing (C-level stdout)
         backends.solve(nlp, instance, "slsqp")
 
@@ -32,10 +33,20 @@ from optigrip.models import registry
 from optigrip.reporting.quiet import solver_output
 
 __all__ = ["STACK_K", "Instance", "Solution", "SymbolicNLP", "available_solvers", "build_solver", "compile",
-           "nlps", "run", "solve", "solve_stacked", "solver_output"]
+           "instances", "nlps", "run", "solve", "solve_stacked", "solver_output"]
 
 
 def nlps(problem) -> list[tuple[SymbolicNLP, Instance]]:
     """The compiled structures a problem uses, each with one representative instance (its family's
     ``nlps``; what ``optigrip compile`` shows)."""
     return list(registry.family_for(problem.kind).solver_module().nlps(problem))
+
+
+def instances(problem, limit: int = 600):
+    """The structure, the first ``limit`` instances a whole-polygon search of ``problem`` solves, and the
+    edges of each (its family's ``instances``: real same-structure NLPs, for solver benchmarks).
+    Families without one raise ``NotImplementedError``."""
+    module = registry.family_for(problem.kind).solver_module()
+    if not hasattr(module, "instances"):
+        raise NotImplementedError(f"the {problem.kind} family does not list its search's instances")
+    return module.instances(problem, limit)

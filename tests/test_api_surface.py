@@ -73,3 +73,24 @@ def test_contact_sampler_scores_the_solved_grip_as_the_solver_does():
         assert sampler.contacts == len(r.fingers) and sampler.n_edges == 6
         # independent of the NLP: the vectorised exact ε at the reported grip is the reported ε
         assert float(sampler.epsilon(edges, at)[0]) == pytest.approx(r.objective.value, rel=1e-6)
+
+
+def test_backends_instances_are_a_searchs_own_nlps():
+    """``optigrip.backends.instances``: same-structure NLPs of a force-closure search.  Scored by the
+    independent vectorised ε (``references.contact_sampler``) at each solution, none beats the search's
+    certified answer, and the best-bounded ones include it."""
+    import numpy as np
+
+    import optigrip
+    from optigrip import backends
+    from optigrip.references import contact_sampler
+
+    a = np.linspace(0, 2 * np.pi, 9)[:-1]
+    problem = optigrip.from_polygon(np.c_[1.4 * np.cos(a), np.sin(a)], "force-closure")
+    res = optigrip.solve(problem, top=1)
+    nlp, insts, edges = backends.instances(problem, 40)
+    sols = backends.solve_stacked(nlp, insts)
+    assert len(insts) == len(edges) == 40 and sum(s.ok for s in sols) >= 36
+    eps = contact_sampler(problem).epsilon(edges, np.array([s.x[:4] for s in sols]))
+    best = res.objective.value
+    assert eps.max() <= best * (1 + 1e-7) and eps.max() >= best * (1 - 1e-7)

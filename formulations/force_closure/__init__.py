@@ -260,3 +260,29 @@ def nlps(problem: Problem) -> list[tuple[SymbolicNLP, Instance]]:
     wit = search.closure_witnesses(fingers)
     s, at0 = (wit[0].orientation, wit[0].at) if wit else (1, 0.5 * np.add(*fingers.box()))
     return [(epsilon_nlp(), grip.instance(fingers, s, at0))]
+
+
+def instances(problem: Problem, limit: int = 600) -> tuple[SymbolicNLP, list[Instance], np.ndarray]:
+    """The NLP instances a whole-polygon search of ``problem`` would solve first: its ``limit`` best
+    candidate quadruples by their certified bound, each started at the centre of its best fraction cell
+    with ``t0 = ε(x0)`` — real instances of one structure, for solver benchmarks — and their edges
+    (``limit`` × 4).  The NLP's first four variables are the fractions on those edges; its last is its
+    epigraph variable, in the NLP's own scaling (score a solution's ε with ``references.contact_sampler``)."""
+    from optigrip.formulations.force_closure import bounds
+
+    lam = grip.torque_weight(problem)
+    ed = bounds.EdgeData.from_polygon(problem.polygon, problem.center, problem.spec.margin, lam)
+    quads, ranked, _ = bounds.candidate_quadruples(ed)
+    er = ed.take(ranked)
+    qb, cell = bounds.quadruple_bounds(bounds.TripleTable(er), quads)
+    qi, si = np.nonzero(qb > 0)
+    out, edges = [], []
+    for k in np.argsort(-qb[qi, si])[:limit]:
+        q, s = quads[qi[k]], (1, -1)[si[k]]
+        fingers = grip.on_edges(problem.polygon, problem.center, ranked[q], problem.spec.margin, lam)
+        at0 = bounds.cell_centre(er, q[None], np.array([cell[qi[k], si[k]]]), 2)[0]
+        inst = grip.instance(fingers, s, at0)
+        t0 = float(bounds.epsilon(er, q, at0, orientation=s))
+        out.append(replace(inst, x0=np.r_[inst.x0[:4], t0 if np.isfinite(t0) else -1.0]))
+        edges.append(ranked[q])
+    return epsilon_nlp(), out, np.array(edges, dtype=int).reshape(-1, 4)

@@ -73,10 +73,15 @@ class EdgeTriples:
     H: np.ndarray          # (M, 2) closed-form H* (meaningful where spans)
     fractions: np.ndarray  # (M, 3) edge fractions of H*'s projections
     lands: np.ndarray      # H* projects onto all three edges: the optimum, total = W/mu exactly
+    excess: np.ndarray | None = None  # (M,) certified lower bound of total / (W/mu) - 1 (off_strip_excess)
 
     def lower_bound(self, objective: str) -> np.ndarray:
-        """Certified lower bound on the force (units ``W/mu``); exact where ``lands``; inf: no grip."""
-        lb = np.ones(len(self.idx)) if objective == "total" else self.sigma.max(axis=1)
+        """Certified lower bound on the force (units ``W/mu``); exact where ``lands``; inf: no grip.
+
+        ``total >= (1 + excess) W/mu`` and ``max = max(sigma) total`` (:func:`off_strip_excess`).
+        """
+        tau = 1.0 + (np.zeros(len(self.idx)) if self.excess is None else np.nan_to_num(self.excess))
+        lb = tau if objective == "total" else self.sigma.max(axis=1) * tau
         return np.where(self.spans, lb, np.inf)
 
 
@@ -118,7 +123,65 @@ def edge_triples(E: EdgeArrays, idx: np.ndarray) -> EdgeTriples:
     lands = np.zeros(M, dtype=bool)
     lands[sel] = np.isfinite(f).all(axis=1) & (f >= E.lo[ii] - FRACTION_TOL).all(axis=1) & (
         f <= E.hi[ii] + FRACTION_TOL).all(axis=1)
-    return EdgeTriples(idx, spans, sigma, H, fr, lands)
+    excess = np.zeros(M)
+    off = ~lands[sel]
+    if off.any():
+        so = sel[off]
+        excess[so] = off_strip_excess(E, idx[so], sg[off], (m00[off], m01[off], m11[off]), f[off],
+                                      pair_diameters(E))
+    return EdgeTriples(idx, spans, sigma, H, fr, lands, excess)
+
+
+def pair_diameters(E: EdgeArrays) -> np.ndarray:
+    """``(n, n)`` largest distance between a point of the admissible part of edge p and one of edge q
+    (the largest distance between two segments is between two of their end points)."""
+    ends = np.stack([E.a + E.lo[:, None] * E.e, E.a + E.hi[:, None] * E.e], axis=1)   # (n, 2, 2)
+    d = np.linalg.norm(ends[:, None, :, None, :] - ends[None, :, None, :, :], axis=-1)  # (n, n, 2, 2)
+    return d.max(axis=(2, 3))
+
+
+def off_strip_excess(E: EdgeArrays, idx: np.ndarray, sigma: np.ndarray, M, fractions: np.ndarray,
+                     pair_diam: np.ndarray) -> np.ndarray:
+    """Certified lower bound ``r`` of ``total / (W/mu) - 1`` for edge triples whose ``H*`` does not land.
+
+    **Theorem.** Let ``tau(H) = 1/Q(H)`` (total force in units ``W/mu``) at an admissible ``H``, ``sigma``
+    the shares, ``P_i(H) = a_i + u_i u_i^T (H - a_i)`` the contacts, ``M = sum sigma_i u_i u_i^T`` and
+    ``D`` the largest distance between contacts (at most the largest distance between the admissible
+    parts of two of the edges, :func:`pair_diameters`).  Then, with ``sigma_min`` the smallest share,
+
+        ``tau(H) >= 1 + |M (H - H*)| / ((1 - sigma_min) D)``.
+
+    *Proof.* ``|lam_i| <= tau sigma_i`` by definition of ``Q``; with ``sum lam = sum sigma = 1`` the
+    differences ``c = lam - sigma`` satisfy ``c_i <= (tau - 1) sigma_i`` and
+    ``c_i = 1 - sum_{j != i} lam_j - sigma_i >= -(tau - 1)(1 - sigma_i)``, and ``sum c = 0``.  Let
+    ``s = sum_{c_i > 0} c_i = sum_{c_i < 0} |c_i|``; at most two ``c_i`` are positive (else ``s = 0``), so
+    ``s <= (tau - 1)(1 - sigma_min)``.  G (the origin) ``= sum lam_i P_i``, hence
+    ``sum sigma_i P_i(H) = -sum c_i P_i = -s (Pbar+ - Pbar-)`` with ``Pbar+-`` convex combinations of
+    contacts, of norm at most ``s D``.  The left side is affine in H with derivative ``M`` and vanishes at
+    ``H*`` (that is the closed form), so ``|M (H - H*)| <= s D`` and the claim follows.
+
+    Over the admissible set S (three strips), ``min_S |M (H - H*)| >= max_i rho_i`` with ``rho_i`` the
+    minimum over strip i alone: if ``H*``'s fraction on edge i misses ``[lo_i, hi_i]`` by ``g_i`` (in
+    fractions), every ``v = H - H*`` of the strip has ``|e_i . v| >= g_i |e_i|^2``, and the least
+    ``|M v|`` under ``|w . v| >= g`` is ``g / |M^-1 w|`` (put ``y = M v``: ``|w . M^-1 y| <= |M^-1 w| |y|``).
+    So ``r = max_i rho_i / ((1 - sigma_min) D)`` bounds ``tau - 1`` from below on all of S; for the
+    objective ``max = max(sigma) tau``.  The result is shrunk by a relative 1e-9 against rounding.
+    """
+    m00, m01, m11 = M
+    det = m00 * m11 - m01 * m01
+    i, j, k = idx[:, 0], idx[:, 1], idx[:, 2]
+    rho = np.zeros(len(idx))
+    for col in range(3):
+        p = idx[:, col]
+        ex, ey = E.e[p, 0], E.e[p, 1]
+        ee = ex * ex + ey * ey
+        miss = np.maximum(np.maximum(E.lo[p] - fractions[:, col], fractions[:, col] - E.hi[p]), 0.0)
+        wx, wy = (m11 * ex - m01 * ey) / det, (m00 * ey - m01 * ex) / det      # M^-1 e
+        rho = np.maximum(rho, miss * ee / np.hypot(wx, wy))
+    D = np.maximum(np.maximum(pair_diam[i, j], pair_diam[j, k]), pair_diam[i, k])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = rho / ((1.0 - sigma.min(axis=1)) * D)
+    return np.where(np.isfinite(r), r * (1 - 1e-9), 0.0)
 
 
 def anti_parallel(edges, tol: float = 1e-9) -> list[tuple[int, int]]:

@@ -41,6 +41,33 @@ def _vertex_bound(features, objective: str) -> float:
     return float(np.abs(lam).sum()) if objective == "total" else float(max(np.abs(lam).max(), np.abs(lam).sum() / 3))
 
 
+def _off_strip_excess(edges, idx: np.ndarray, sig: np.ndarray) -> np.ndarray:
+    """:func:`bounds.off_strip_excess` by another route: ``H*`` from ``numpy.linalg.solve`` of
+    ``sum sigma_i P_i(H) = G``, the strip distances ``g / |M^-1 w|`` by solves, and the contacts'
+    diameter from the twelve end-point distances of the triple's three edge pieces."""
+    if not len(idx):
+        return np.zeros(0)
+    A = np.array([f.a for f in edges])[idx]                     # (m, 3, 2)
+    e = np.array([f.e for f in edges])[idx]
+    lo, hi = np.array([f.lo for f in edges])[idx], np.array([f.hi for f in edges])[idx]
+    ee = (e * e).sum(axis=2)
+    uu = e[..., :, None] * e[..., None, :] / ee[..., None, None]             # (m, 3, 2, 2)
+    M = (sig[..., None, None] * uu).sum(axis=1)
+    # sum sigma_i (a_i + uu_i (H - a_i)) = 0  <=>  M H = sum sigma_i (uu_i a_i - a_i)
+    rhs = (sig[..., None] * (np.einsum("mkab,mkb->mka", uu, A) - A)).sum(axis=1)
+    Hs = np.linalg.solve(M, rhs[..., None])[..., 0]
+    fr = np.einsum("mka,mka->mk", Hs[:, None, :] - A, e) / ee
+    miss = np.maximum(np.maximum(lo - fr, fr - hi), 0.0) * ee                 # |e . (H - H*)| >= miss
+    Minv_e = np.linalg.solve(M[:, None].repeat(3, axis=1), e[..., None])[..., 0]
+    rho = (miss / np.linalg.norm(Minv_e, axis=2)).max(axis=1)
+    ends = np.stack([A + lo[..., None] * e, A + hi[..., None] * e], axis=2)    # (m, 3, 2 ends, 2)
+    pts = ends.reshape(len(idx), 6, 2)
+    D = np.linalg.norm(pts[:, :, None] - pts[:, None, :], axis=-1).max(axis=(1, 2))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = rho / ((1.0 - sig.min(axis=1)) * D)
+    return np.where(np.isfinite(r), r * (1 - 1e-9), 0.0)
+
+
 def verify(edges, vertices, outcome, objective: str, best: float, unit: float, sample: int = 6) -> dict:
     """Check the search's certificate independently; ``best`` is the answer in force units, ``unit`` W/mu.
 
@@ -58,6 +85,8 @@ def verify(edges, vertices, outcome, objective: str, best: float, unit: float, s
         lb = np.ones(len(idx)) if objective == "total" else np.where(spans, np.nanmax(np.where(
             spans[:, None], sig, 0.0), axis=1), np.inf)
         need = spans & (lb < target)
+        sub = np.flatnonzero(need)
+        need[sub] = lb[sub] * (1.0 + _off_strip_excess(edges, idx[sub], sig[sub])) < target
         missing = need & ~outcome.edge_solved
         bad += [" + ".join(f"edge {edges[i].index}" for i in row) for row in idx[missing][:10]]
         edge_needed = int(need.sum())

@@ -13,7 +13,7 @@ answer was solved (or reported as failed)*.  The other routes:
 """
 from __future__ import annotations
 
-from itertools import combinations
+from itertools import product
 
 import numpy as np
 
@@ -23,22 +23,82 @@ from optigrip.formulations.prehension import bounds, sampling
 REL = 1e-7
 
 
-def _vertex_bound(features, objective: str) -> float:
-    if not all(f.kind == "V" for f in features):
-        if objective == "total":
-            return 1.0
-        E = [f.n for f in features if f.kind == "E"]
-        if len(E) == 2:  # sigma_3 >= sin(g) / (sin(g) + 2 sin(g/2)) by the half-angle identity
-            g = float(np.arctan2(abs(E[0][0] * E[1][1] - E[0][1] * E[1][0]), E[0] @ E[1]))
-            return max(1.0 / 3.0, np.sin(g) / (np.sin(g) + 2 * np.sin(g / 2))) if g > 0 else 0.5
-        return 1.0 / 3.0
-    P = np.array([f.a for f in features])
-    M = np.vstack([P.T, np.ones(3)])
-    try:
-        lam = np.linalg.solve(M, np.array([0.0, 0.0, 1.0]))
-    except np.linalg.LinAlgError:
-        return np.inf
-    return float(np.abs(lam).sum()) if objective == "total" else float(max(np.abs(lam).max(), np.abs(lam).sum() / 3))
+def _sin_bounds(c: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds of ``sin(c + t)``, ``|t| <= h``: ``sin c cos t + cos c sin t`` with ``cos t in [cos h, 1]``."""
+    sh = np.where(h >= np.pi / 2, 1.0, np.sin(np.minimum(h, np.pi / 2)))
+    a, b = np.sin(c) * np.cos(h), np.sin(c)
+    spread = np.abs(np.cos(c)) * sh
+    return np.clip(np.minimum(a, b) - spread, -1, 1), np.clip(np.maximum(a, b) + spread, -1, 1)
+
+
+def _arc_bound(feats, idx: np.ndarray, objective: str, cells: int) -> np.ndarray:
+    """:func:`arc_bounds.arc_lower_bounds` by another route: cells by centre and half-width, ``sin``
+    bounded by the addition formula, ``|lam|`` from ``numpy.linalg`` (det and solve) at the corners."""
+    out = np.full(len(idx), np.inf)
+    if not len(idx):
+        return out
+    kinds = np.array([f.kind == "V" for f in feats])
+    centre, half, pts, dirs = [], [], [], []
+    for f in feats:
+        if f.kind == "E":
+            centre.append(np.arctan2(f.n[1], f.n[0]))
+            half.append(0.0)
+        else:
+            w = np.arccos(np.clip(f.na @ f.nb, -1, 1))
+            centre.append(np.arctan2(f.na[1], f.na[0]) + w / 2)
+            half.append(w / 2)
+        pts.append(f.a)
+        dirs.append(f.e if f.kind == "E" else np.zeros(2))
+    centre, half, pts, dirs = map(np.asarray, (centre, half, pts, dirs))
+    lo = np.array([f.lo if f.kind == "E" else 0.0 for f in feats])
+    hi = np.array([f.hi if f.kind == "E" else 0.0 for f in feats])
+    V = kinds[idx]
+    for pattern in {tuple(r) for r in V}:
+        rows = np.flatnonzero((V == pattern).all(axis=1))
+        v = np.array(pattern)
+        if not v.any():
+            continue
+        R = idx[rows]                                                         # (m, 3)
+        C = np.array(list(product(*[range(cells)] * 3)), dtype=float)        # (C, 3): one cell per column
+        cc = np.where(v, centre[R][:, None] - half[R][:, None] + (2 * C + 1) * half[R][:, None] / cells,
+                      centre[R][:, None])                                     # (m, C, 3)
+        hh = np.where(v, half[R][:, None] / cells, 0.0) * np.ones_like(cc)
+        corners = np.array(list(product((0.0, 1.0), repeat=3)))
+        span = (hi[R] - lo[R])[:, None, None]
+        fr = lo[R][:, None, None] + (C[None, :, None] + corners[None, None]) * span / cells     # (m, C, 8, 3)
+        P = pts[R][:, None, None] + np.where(v, 0.0, fr)[..., None] * dirs[R][:, None, None]  # (m, C, 8, 3, 2)
+        Mx = np.concatenate([np.swapaxes(P, -1, -2), np.ones(P.shape[:-2] + (1, 3))], axis=-2)
+        det = np.linalg.det(Mx)
+        good = np.abs(det) > 0
+        lam = np.zeros(det.shape + (3,))
+        rhs = np.zeros((int(good.sum()), 3, 1))
+        rhs[:, 2] = 1.0
+        lam[good] = np.linalg.solve(Mx[good], rhs)[..., 0]
+        N = lam * det[..., None]
+        d_ok = (det > 0).all(axis=-1) | (det < 0).all(axis=-1)
+        n_ok = (N > 0).all(axis=-2) | (N < 0).all(axis=-2)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            al = np.where(d_ok[..., None] & n_ok, np.abs(N).min(axis=-2) / np.abs(det).max(axis=-1)[..., None], 0.0)
+            al = np.nan_to_num(al, nan=0.0, posinf=0.0)
+            sb = [_sin_bounds(cc[..., (i + 2) % 3] - cc[..., (i + 1) % 3], hh[..., (i + 2) % 3] + hh[..., (i + 1) % 3])
+                  for i in range(3)]
+            smin, smax = np.stack([x[0] for x in sb], -1), np.stack([x[1] for x in sb], -1)
+            best = np.full(len(rows), np.inf)
+            for o in (1, -1):
+                s_lo, s_hi = (np.maximum(smin, 0), smax) if o > 0 else (np.maximum(-smax, 0), -smin)
+                ok = (s_hi > 0).all(axis=-1)
+                sig_lo = np.nan_to_num(s_lo / (s_hi.sum(-1, keepdims=True) - s_hi + s_lo), nan=0.0)
+                sig_hi = s_hi / (s_lo.sum(-1, keepdims=True) - s_lo + s_hi)
+                tau = np.maximum(np.maximum(1.0, al.sum(-1)), np.nan_to_num(al / sig_hi, nan=0.0).max(-1))
+                val = tau if objective == "total" else np.maximum(np.maximum(sig_lo.max(-1), 1 / 3) * tau,
+                                                                  al.max(-1))
+                if objective == "max" and v.sum() == 1:
+                    e1, e2 = np.flatnonzero(~v)
+                    g = np.arccos(np.clip(np.cos(centre[R][:, e1] - centre[R][:, e2]), -1, 1))
+                    val = np.maximum(val, (np.cos(g / 2) / (1 + np.cos(g / 2)))[:, None])
+                best = np.minimum(best, np.where(ok, val, np.inf).min(axis=1))
+        out[rows] = best * (1 - 1e-9)
+    return out
 
 
 def _off_strip_excess(edges, idx: np.ndarray, sig: np.ndarray) -> np.ndarray:
@@ -93,20 +153,28 @@ def verify(edges, vertices, outcome, objective: str, best: float, unit: float, s
     else:
         edge_needed = 0
     feats = list(edges) + list(vertices)
-    vertex_needed = sampled = 0
-    for combo in combinations(range(len(feats)), 3):
-        if combo[2] < len(edges):
-            continue
-        fs = tuple(feats[k] for k in combo)
-        if _vertex_bound(fs, objective) >= target:
-            continue
-        vertex_needed += 1
+    vidx = bounds.index_triples(len(feats))
+    vidx = vidx[vidx[:, 2] >= len(edges)] if len(vidx) else vidx
+    rb = _arc_bound(feats, vidx, objective, 1)
+    for cells in (3, 6):
+        low = np.flatnonzero(rb < target)
+        rb[low] = np.maximum(rb[low], _arc_bound(feats, vidx[low], objective, cells))
+    vertex_needed, sampled, bound_sampled = int((rb < target).sum()), 0, 0
+    proved = getattr(outcome, "vertex_proved", frozenset())
+    for row in vidx[rb < target]:
+        fs = tuple(feats[k] for k in row)
         key = tuple((f.kind, f.index) for f in fs)
         if key in outcome.vertex_done:
             continue
-        # ruled out by a no-grip proof in the search: sampling must find no grip either
-        sampled += 1
-        if sampling.seeds(fs, objective, m=sample):
+        found = sampling.seeds(fs, objective, m=sample)
+        if key in proved:  # ruled out by a no-grip proof in the search: sampling must find no grip either
+            sampled += 1
+            ok = not found
+        else:  # pruned at the stop by a bound this route re-derives lower: no sample may beat the answer
+            bound_sampled += 1
+            ok = not found or 1.0 / found[0][0] >= target
+        if not ok:
             bad.append(" + ".join(f"{'edge' if k == 'E' else 'vertex'} {i}" for k, i in key))
     return {"verified": not bad, "edge_needed": edge_needed, "vertex_needed": vertex_needed,
-            "proofs_sampled": sampled, "unsolved_needed": bad[:10]}
+            "proofs_sampled": sampled, "bounds_sampled": bound_sampled,
+            "unsolved_needed": bad[:10]}

@@ -9,6 +9,7 @@ half-plane, an empty strip region).  ``exhaustive`` solves every candidate.
 """
 from __future__ import annotations
 
+import heapq
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -18,7 +19,7 @@ from itertools import combinations, product
 import numpy as np
 
 from optigrip.formulations.backend import Solution
-from optigrip.formulations.prehension import analytic, bounds, sampling
+from optigrip.formulations.prehension import analytic, arc_bounds, bounds, sampling
 from optigrip.formulations.prehension.grips import (
     Candidate,
     Grip,
@@ -35,6 +36,9 @@ from optigrip.models.result import Check, SearchStats
 #: Relative tolerance for "same objective value" (ties) and for NLP/check agreement.
 TIE_TOL = 1e-7
 AGREE_TOL = 1e-5
+#: Cells per vertex arc and edge of the vertex-triple bounds (arc_bounds): the first for every triple,
+#: the others when a triple reaches the top of the best-first queue.
+REFINE = (1, 3, 6)
 
 @dataclass(frozen=True)
 class Ctx:
@@ -206,6 +210,7 @@ class SearchOutcome:
     edge_triples: object = None                     # the (M, 3) edge positions of every edge triple
     edge_solved: object = None                      # (M,) which edge triples were solved
     vertex_done: frozenset = frozenset()             # feature keys of triples with a vertex solved or failed
+    vertex_proved: frozenset = frozenset()           # feature keys of triples with a vertex proved to have no grip
 
 
 def _kth(values: list, k: int) -> float:
@@ -254,6 +259,7 @@ def search(edges, vertices, anti_parallel, ctx: Ctx, top: int, exhaustive: bool 
     lb_e = et.lower_bound(ctx.objective)
     edge_solved = et.lands.copy()
     vertex_done: set = set()
+    vertex_proved: set = set()
     land = np.flatnonzero(et.lands)
     counts["closed_form"] = len(land)
     if len(land):
@@ -273,41 +279,56 @@ def search(edges, vertices, anti_parallel, ctx: Ctx, top: int, exhaustive: bool 
             counts["solved_no_grip"] += 1  # the pair's closed form is exact: solved, with no grip
         else:
             known.append(g)
-    # the rest, with their lower bounds
-    opened: list[tuple[float, int, object]] = []
-    for m in np.flatnonzero(et.spans & ~et.lands):
-        opened.append((float(lb_e[m]), 0, int(m)))
+    # the rest, best first on their lower bounds: edge triples from a sorted array, triples with a
+    # vertex from a heap whose bounds are refined (finer cells, arc_bounds) when they reach its top
+    e_rest = np.flatnonzero(et.spans & ~et.lands)
+    e_rest = e_rest[np.argsort(lb_e[e_rest], kind="stable")]
     ne = len(edges)
-    for combo in combinations(range(len(feats)), 3):
-        if combo[2] < ne:
-            continue
-        counts["vertex_triples"] += 1
-        fs = tuple(feats[k] for k in combo)
-        opened.append((bounds.vertex_lower_bound(fs, ctx.objective), 1, fs))  # proofs: when popped
-    opened.sort(key=lambda r: r[0])
+    vidx = bounds.index_triples(len(feats))
+    vidx = vidx[vidx[:, 2] >= ne] if len(vidx) else vidx
+    counts["vertex_triples"] = len(vidx)
+    lb_v = arc_bounds.arc_lower_bounds(feats, vidx, ctx.objective, cells=REFINE[0])
+    heap = [(float(lb_v[r]), int(r), 1) for r in range(len(vidx))]
+    heapq.heapify(heap)
+    total_open, done, pe = len(e_rest) + len(heap), 0, 0
     pruned, stop_bound = 0, None
-    for k, (lb, kind, item) in enumerate(opened):
-        if callable(progress) and len(opened) >= MIN_TOTAL:
-            progress(k, len(opened), "prehension search")
+    while pe < len(e_rest) or heap:
+        take_edge = pe < len(e_rest) and (not heap or lb_e[e_rest[pe]] <= heap[0][0])
+        lb = float(lb_e[e_rest[pe]]) if take_edge else heap[0][0]
+        if callable(progress) and total_open >= MIN_TOTAL:
+            progress(done, total_open, "prehension search")
         kth = _kth([ctx.value(g) for g in known], top) / unit
         if not exhaustive and lb >= kth * (1 - TIE_TOL):
-            pruned, stop_bound = len(opened) - k, lb
+            pruned, stop_bound = len(e_rest) - pe + len(heap), lb
             break
-        if kind == 0:
+        if not take_edge:
+            _, r, level = heapq.heappop(heap)
+            if not exhaustive and level < len(REFINE):
+                finer = float(arc_bounds.arc_lower_bounds(feats, vidx[r:r + 1], ctx.objective,
+                                                          cells=REFINE[level])[0])
+                heapq.heappush(heap, (max(lb, finer), r, level + 1))
+                continue
+        done += 1
+        if take_edge:
+            item = int(e_rest[pe])
+            pe += 1
             cand = Candidate("triple", tuple(edges[i] for i in et.idx[item]))
             counts["enumerated"] += 1
             edge_solved[item] = True
             g = reference_grip(cand, analytic.edge_triple(cand.features))
             if g is None:
                 counts["solved_no_grip"] += 1  # the enumeration is exact: an empty strip region
-        elif bounds.halfplane_proof(item) or bounds.region_proof(item, analytic.halfplanes):
-            counts["no_grip_proof"] += 1
-            continue
         else:
+            item = tuple(feats[k] for k in vidx[r])
+            key_v = tuple((f.kind, f.index) for f in item)
+            if bounds.halfplane_proof(item) or bounds.region_proof(item, analytic.halfplanes):
+                counts["no_grip_proof"] += 1
+                vertex_proved.add(key_v)
+                continue
             cand = Candidate("triple", item)
             counts["vertex_solved"] += 1
             g, sols, _how = _vertex_value(cand, ctx)
-            vertex_done.add(tuple((f.kind, f.index) for f in item))
+            vertex_done.add(key_v)
             if g is None:
                 failed.append((cand.label, lb))
             else:
@@ -339,4 +360,5 @@ def search(edges, vertices, anti_parallel, ctx: Ctx, top: int, exhaustive: bool 
     details = {**counts, "pruned_by_bound_at_stop": pruned, "stop_bound": None if stop_bound is None else
                stop_bound * unit, "failed_could_win": beaten_by_failed,
                "certified": not beaten_by_failed}
-    return SearchOutcome(tuple(ranking), stats, details, others, et.idx, edge_solved, frozenset(vertex_done))
+    return SearchOutcome(tuple(ranking), stats, details, others, et.idx, edge_solved, frozenset(vertex_done),
+                         frozenset(vertex_proved))

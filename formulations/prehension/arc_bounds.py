@@ -1,0 +1,173 @@
+"""Certified lower bounds, vectorised over many triples, for prehension triples with reflex vertices.
+
+A reflex vertex's force direction is not fixed but it always lies in the vertex's normal cone (SPEC
+§2: whichever of ``+-(H - V)`` lies in the cone), an arc of angles ``[theta_a, theta_a + w]`` with
+``w < pi``; an edge's direction is its normal (an arc of width 0).  The shares ``sigma`` depend on the
+directions only, so bounds over the product of the arcs hold for every admissible grip.
+
+Each vertex arc is cut into ``K`` cells.  On a cell every angle lies in an interval, so every
+``Delta_i = theta_k - theta_j`` (``(i, j, k)`` cyclic) does too, and ``sin`` over an interval is known
+exactly (the end values, and ``+-1`` where the interval holds ``+-pi/2 + 2 pi m``).  For the
+orientation ``o = +-1`` the cross products ``s_i = o sin(Delta_i)`` must all be positive (the
+directions positively span the plane), so a cell where some ``o sin(Delta_i)`` is nowhere positive
+holds no grip of that orientation.  Otherwise ``s_i in [s_lo_i, s_hi_i]`` and, since
+``sigma_i = s_i / (s_i + sum_{j != i} s_j)`` increases with ``s_i`` and decreases with the others,
+
+* ``max(sigma) >= max_i s_lo_i / (s_lo_i + sum_{j != i} s_hi_j)`` and ``max(sigma) >= 1/3``;
+* ``sigma_i <= s_hi_i / (s_hi_i + sum_{j != i} s_lo_j)``.
+
+Forces (units ``W / mu``): ``total = 1/Q = max_i |lam_i| / sigma_i``, ``max = max(sigma) total``.  Always
+``total >= 1`` (``Q <= 1``).  With three vertices the contacts, hence ``lam``, are fixed and
+``total >= max(sum |lam_i|, max_i |lam_i| / sigma_hi_i)``, ``max >= max |lam_i|`` (since
+``max(sigma) / sigma_i >= 1``).  The bound of a triple is the least over its cells and orientations of
+``total_lb`` or ``max(sigma)_lb * total_lb``: every admissible grip lies in some cell, so it is a
+certificate.  Infinity means that no cell admits spanning directions (no grip at all).
+"""
+from __future__ import annotations
+
+from itertools import product
+
+import numpy as np
+
+#: Cells per vertex arc.
+CELLS = 8
+TWO_PI = 2 * np.pi
+
+
+def feature_arcs(features) -> tuple[np.ndarray, np.ndarray]:
+    """``(start, width)`` of each feature's direction arc (width 0 for an edge)."""
+    th = np.empty(len(features))
+    w = np.zeros(len(features))
+    for k, f in enumerate(features):
+        if f.kind == "E":
+            th[k] = np.arctan2(f.n[1], f.n[0])
+        else:
+            th[k] = np.arctan2(f.na[1], f.na[0])
+            w[k] = np.arctan2(f.na[0] * f.nb[1] - f.na[1] * f.nb[0], f.na @ f.nb)
+    return th, w
+
+
+def _contains(lo, hi, x):
+    """Whether ``[lo, hi]`` holds some ``x + 2 pi m``."""
+    return np.ceil((lo - x) / TWO_PI) <= np.floor((hi - x) / TWO_PI)
+
+
+def sin_range(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Exact ``(min, max)`` of ``sin`` over the intervals ``[lo, hi]``."""
+    a, b = np.sin(lo), np.sin(hi)
+    smin, smax = np.minimum(a, b), np.maximum(a, b)
+    smax = np.where(_contains(lo, hi, np.pi / 2), 1.0, smax)
+    smin = np.where(_contains(lo, hi, -np.pi / 2), -1.0, smin)
+    return smin, smax
+
+
+def cell_bounds(lo: np.ndarray, hi: np.ndarray, lam_lo: np.ndarray | None, objective: str) -> np.ndarray:
+    """Lower bound of the force on each cell: ``lo``, ``hi`` of shape (..., 3) bound the three angles;
+    ``lam_lo`` (..., 3) lower bounds of ``|lam_i|`` over the cell (or None: only ``total >= 1``)."""
+    best = np.full(lo.shape[:-1], np.inf)
+    dlo = np.stack([lo[..., (i + 2) % 3] - hi[..., (i + 1) % 3] for i in range(3)], axis=-1)
+    dhi = np.stack([hi[..., (i + 2) % 3] - lo[..., (i + 1) % 3] for i in range(3)], axis=-1)
+    smin, smax = sin_range(dlo, dhi)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        for o in (1.0, -1.0):
+            s_lo = np.maximum(0.0, smin if o > 0 else -smax)
+            s_hi = smax if o > 0 else -smin
+            ok = (s_hi > 0).all(axis=-1)
+            tot_hi, tot_lo = s_hi.sum(axis=-1, keepdims=True), s_lo.sum(axis=-1, keepdims=True)
+            sig_lo = s_lo / (s_lo + tot_hi - s_hi)
+            sig_hi = s_hi / (s_hi + tot_lo - s_lo)
+            smax_lb = np.maximum(np.nan_to_num(sig_lo, nan=0.0).max(axis=-1), 1.0 / 3.0)
+            tau = np.ones(lo.shape[:-1])
+            if lam_lo is not None:
+                tau = np.maximum(np.maximum(tau, lam_lo.sum(axis=-1)),
+                                 np.nan_to_num(lam_lo / sig_hi, nan=0.0).max(axis=-1))
+            lb = tau if objective == "total" else smax_lb * tau
+            if lam_lo is not None and objective == "max":
+                lb = np.maximum(lb, lam_lo.max(axis=-1))
+            best = np.minimum(best, np.where(ok, lb, np.inf))
+    return best
+
+
+def lam_lower(P: np.ndarray) -> np.ndarray:
+    """Lower bounds of ``|lam_i|`` (G at the origin) over cells given by the corners ``P`` of shape
+    (..., corners, 3, 2): every ``N_i = cross(P_j, P_k)`` and ``D = sum N`` is affine in each edge
+    fraction, so over a box of fractions its extremes are at the corners.  Where ``N_i`` or ``D``
+    changes sign the bound is 0."""
+    def cr(u, v):
+        return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+    N = np.stack([cr(P[..., (i + 1) % 3, :], P[..., (i + 2) % 3, :]) for i in range(3)], axis=-1)
+    D = N.sum(axis=-1)                                   # (..., corners)
+    d_ok = (D > 0).all(axis=-1) | (D < 0).all(axis=-1)
+    n_ok = (N > 0).all(axis=-2) | (N < 0).all(axis=-2)   # (..., 3)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = np.abs(N).min(axis=-2) / np.abs(D).max(axis=-1)[..., None]
+    return np.where(d_ok[..., None] & n_ok, np.nan_to_num(out, nan=0.0, posinf=0.0), 0.0)
+
+
+def fixed_lam(points: np.ndarray) -> np.ndarray:
+    """Barycentric coordinates of the origin in the triangles ``points`` (M, 3, 2); inf if degenerate."""
+    p, q, r = points[:, 0], points[:, 1], points[:, 2]
+
+    def cr(u, v):
+        return u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+
+    A = cr(q - p, r - p)
+    lam = np.stack([cr(q, r), cr(r, p), cr(p, q)], axis=1)
+    scale = np.maximum(np.abs(points).reshape(len(points), -1).max(axis=1), 1.0) ** 2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where((np.abs(A) > 1e-12 * scale)[:, None], lam / A[:, None], np.inf)
+
+
+def _grid(nv: int, cells: int, tcells: int) -> np.ndarray:
+    """Cell indices: direction cells for the ``nv`` vertex columns, fraction cells for the edge columns."""
+    axes = [range(cells)] * nv + [range(tcells)] * (3 - nv)
+    return np.array(list(product(*axes)), dtype=float)
+
+
+def arc_lower_bounds(features, idx: np.ndarray, objective: str, cells: int = 2, tcells: int | None = None
+                     ) -> np.ndarray:
+    """Certified lower bound (units ``W/mu``) of each triple ``features[idx[m]]`` (module docstring).
+
+    Vertex arcs are cut into ``cells`` cells, edges' admissible fractions into ``tcells``; a cell is a
+    product of one cell per feature (a superset of the grips it holds: H ties the fractions and the
+    vertex directions together, the bound forgets that).  Triples with two edges also get
+    ``max >= c / (1 + c)``, ``c = cos(gamma / 2)``, ``gamma`` the angle between the two normals
+    (:func:`bounds.two_normal_share_bound`, true for any third direction).
+    """
+    tcells = cells if tcells is None else tcells
+    idx = np.asarray(idx, dtype=int).reshape(-1, 3)
+    out = np.full(len(idx), np.inf)
+    th_f, w_f = feature_arcs(features)
+    isv_f = np.array([f.kind == "V" for f in features], dtype=bool)
+    pos_f = np.array([f.a for f in features], dtype=float).reshape(-1, 2)
+    e_f = np.array([f.e if f.kind == "E" else (0.0, 0.0) for f in features], dtype=float).reshape(-1, 2)
+    flo = np.array([f.lo if f.kind == "E" else 0.0 for f in features])
+    fhi = np.array([f.hi if f.kind == "E" else 0.0 for f in features])
+    nv_all = isv_f[idx].sum(axis=1)
+    for nv in (1, 2, 3):
+        rows = np.flatnonzero(nv_all == nv)
+        if not len(rows):
+            continue
+        # vertices first (the bound does not depend on the order: both orientations are tried)
+        order = np.argsort(~isv_f[idx[rows]], axis=1, kind="stable")
+        ii = np.take_along_axis(idx[rows], order, axis=1)
+        th, w = th_f[ii], w_f[ii]
+        grid = _grid(nv, cells, tcells)[None]                       # (1, C, 3)
+        vert = np.arange(3) < nv
+        step = np.where(vert, w / cells, 0.0)[:, None, :]
+        lo = th[:, None, :] + np.where(vert, grid, 0.0) * step
+        # fractions of the edge columns on their cells, and the contacts at the cells' corners
+        tstep = ((fhi - flo)[ii] / tcells)[:, None, :]
+        t0 = flo[ii][:, None, :] + np.where(vert, 0.0, grid) * tstep
+        corners = np.array(list(product((0.0, 1.0), repeat=3 - nv)), dtype=float).reshape(2 ** (3 - nv), 3 - nv)
+        frac = np.zeros(t0.shape[:2] + (len(corners), 3))
+        frac[..., nv:] = t0[:, :, None, nv:] + corners[None, None] * tstep[:, :, None, nv:]
+        P = pos_f[ii][:, None, None] + frac[..., None] * e_f[ii][:, None, None]   # (m, C, corners, 3, 2)
+        lb = cell_bounds(lo, lo + step, lam_lower(P), objective).min(axis=1)
+        if nv == 1 and objective == "max":
+            gamma = np.abs(np.angle(np.exp(1j * (th[:, 1] - th[:, 2]))))
+            c = np.cos(gamma / 2)
+            lb = np.maximum(lb, np.where(np.isfinite(lb), c / (1 + c), np.inf))
+        out[rows] = lb * (1 - 1e-9)
+    return out

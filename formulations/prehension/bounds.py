@@ -74,6 +74,7 @@ class EdgeTriples:
     fractions: np.ndarray  # (M, 3) edge fractions of H*'s projections
     lands: np.ndarray      # H* projects onto all three edges: the optimum, total = W/mu exactly
     excess: np.ndarray | None = None  # (M,) certified lower bound of total / (W/mu) - 1 (off_strip_excess)
+    empty: np.ndarray | None = None   # (M,) the three strips have no common point: no grip (empty_strips)
 
     def lower_bound(self, objective: str) -> np.ndarray:
         """Certified lower bound on the force (units ``W/mu``); exact where ``lands``; inf: no grip.
@@ -82,6 +83,8 @@ class EdgeTriples:
         """
         tau = 1.0 + (np.zeros(len(self.idx)) if self.excess is None else np.nan_to_num(self.excess))
         lb = tau if objective == "total" else self.sigma.max(axis=1) * tau
+        if self.empty is not None:
+            lb = np.where(self.empty, np.inf, lb)
         return np.where(self.spans, lb, np.inf)
 
 
@@ -129,7 +132,36 @@ def edge_triples(E: EdgeArrays, idx: np.ndarray) -> EdgeTriples:
         so = sel[off]
         excess[so] = off_strip_excess(E, idx[so], sg[off], (m00[off], m01[off], m11[off]), f[off],
                                       pair_diameters(E))
-    return EdgeTriples(idx, spans, sigma, H, fr, lands, excess)
+    empty = np.zeros(M, dtype=bool)
+    if off.any():
+        empty[so] = empty_strips(E, idx[so])
+    return EdgeTriples(idx, spans, sigma, H, fr, lands, excess, empty)
+
+
+def empty_strips(E: EdgeArrays, idx: np.ndarray, first: int = 0) -> np.ndarray:
+    """True where no H projects onto all three edges (admissible parts): a proof of no grip.
+
+    The strips of two non-parallel edges (``first`` and the next, cyclically) meet in a parallelogram
+    whose corners solve ``e_p . (H - a_p) = f_p |e_p|^2`` for ``f_p`` in ``{lo_p, hi_p}``; the third
+    edge's fraction is affine in H, so its range over the parallelogram is the range at the corners,
+    and the strips meet iff that range meets ``[lo, hi]`` (relative tolerance ``FRACTION_TOL``).
+    Edges whose normals span the plane are pairwise non-parallel.
+    """
+    p, q, r = idx[:, first % 3], idx[:, (first + 1) % 3], idx[:, (first + 2) % 3]
+    ep, eq, er = E.e[p], E.e[q], E.e[r]
+    det = ep[:, 0] * eq[:, 1] - ep[:, 1] * eq[:, 0]
+    bp0 = (ep * E.a[p]).sum(axis=1)
+    bq0 = (eq * E.a[q]).sum(axis=1)
+    ee_p, ee_q, ee_r = (ep * ep).sum(axis=1), (eq * eq).sum(axis=1), (er * er).sum(axis=1)
+    fmin, fmax = np.full(len(idx), np.inf), np.full(len(idx), -np.inf)
+    for fp in (E.lo[p], E.hi[p]):
+        for fq in (E.lo[q], E.hi[q]):
+            bp, bq = bp0 + fp * ee_p, bq0 + fq * ee_q        # ep . H = bp, eq . H = bq
+            hx, hy = (bp * eq[:, 1] - bq * ep[:, 1]) / det, (ep[:, 0] * bq - eq[:, 0] * bp) / det
+            f = ((hx - E.a[r, 0]) * er[:, 0] + (hy - E.a[r, 1]) * er[:, 1]) / ee_r
+            fmin, fmax = np.minimum(fmin, f), np.maximum(fmax, f)
+    with np.errstate(invalid="ignore"):
+        return (fmax < E.lo[r] - FRACTION_TOL) | (fmin > E.hi[r] + FRACTION_TOL)
 
 
 def pair_diameters(E: EdgeArrays) -> np.ndarray:

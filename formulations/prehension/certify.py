@@ -147,6 +147,9 @@ def verify(edges, vertices, outcome, objective: str, best: float, unit: float, s
         need = spans & (lb < target)
         sub = np.flatnonzero(need)
         need[sub] = lb[sub] * (1.0 + _off_strip_excess(edges, idx[sub], sig[sub])) < target
+        sub = np.flatnonzero(need & ~outcome.edge_solved)
+        # the search's empty-strip proofs, re-derived from another pair of strips
+        need[sub] &= ~bounds.empty_strips(bounds.EdgeArrays.of(edges), idx[sub], first=1)
         missing = need & ~outcome.edge_solved
         bad += [" + ".join(f"edge {edges[i].index}" for i in row) for row in idx[missing][:10]]
         edge_needed = int(need.sum())

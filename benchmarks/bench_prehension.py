@@ -227,25 +227,45 @@ def _exhaustive_child(vertices, objective, timeout=60.0):
 EXHAUSTIVE_UP_TO = 48
 
 
-def growth_rows(sizes=(8, 12, 16, 24, 32, 48, 64, 100, 200), objectives=("total", "max")) -> list[dict]:
-    """Search growth: pruned (this code) against --exhaustive, side by side in one run (CPU seconds)."""
-    rng = np.random.default_rng(7)
+GROWTH_SIZES = (8, 12, 16, 24, 32, 48, 64, 96, 100, 200)
+
+
+def growth_polygons(sizes=GROWTH_SIZES) -> list[tuple[str, int, np.ndarray]]:
+    """The growth table's polygons; each drawn from its own seed, so a row does not depend on the sizes
+    asked for: regular, random and elongated 3:1 n-gons, two 40-vertex concave outlines (8 pulled-in
+    vertices; a noisy one with 16 reflex vertices, like a scanned contour)."""
     polys = []
     for n in sizes:
         polys += [("regular", n, np.c_[np.cos(0.1 + 2 * np.pi * np.arange(n) / n),
                                         np.sin(0.1 + 2 * np.pi * np.arange(n) / n)]),
-                  ("random", n, _random_convex(rng, n)),
-                  ("elongated 3:1", n, _random_convex(rng, n) * [3.0 / 1.2, 1.0 / 0.8])]
-    polys += [("concave 40", 40, _concave(rng, 40, 8)), ("concave 40", 40, _concave(rng, 40, 3)),
-              ("noisy concave 40", 40, _concave(rng, 40, 3, jitter=0.05))]
+                  ("random", n, _random_convex(np.random.default_rng([7, n]), n)),
+                  ("elongated 3:1", n, _random_convex(np.random.default_rng([8, n]), n) * [3.0 / 1.2, 1.0 / 0.8])]
+    polys += [("concave 40", 40, _concave(np.random.default_rng(40), 40, 8)),
+              ("noisy concave 40", 40, _concave(np.random.default_rng(NOISY_SEED), 40, 3, jitter=0.05))]
+    return polys
+
+
+#: Seed of the noisy concave 40-gon (16 reflex vertices).
+NOISY_SEED = 44
+
+
+def growth_rows(sizes=GROWTH_SIZES, objectives=("total", "max")) -> list[dict]:
+    """Search growth: pruned (this code) against --exhaustive, side by side in one run (CPU seconds).
+
+    The exhaustive search runs in a child capped at 60 s, only up to ``EXHAUSTIVE_UP_TO`` vertices
+    (beyond, it is predicted to take longer: it grows as n^3 enumerations)."""
     out = []
-    for kind, n, V in polys:
+    for kind, n, V in growth_polygons(sizes):
         for objective in objectives:
             t, res = _one_search(V, objective, False)
-            ex = _exhaustive_child(V, objective) if n <= EXHAUSTIVE_UP_TO else None
+            d = res.extra["search_details"]
+            # predicted exhaustive CPU: ~1 ms per edge-triple enumeration, ~20 ms per vertex-triple NLP
+            predicted = 1e-3 * d["edge_triples"] + 2e-2 * d["vertex_triples"]
+            ex = _exhaustive_child(V, objective) if n <= EXHAUSTIVE_UP_TO and predicted <= 60 else None
             out.append({"polygon": kind, "n": n, "reflex": len(_reflex(V)), "objective": objective,
                         "candidates": res.search.candidates,
-                        "solved": res.search.solved, "pruned": res.search.pruned_by_bound,
+                        "solved": res.search.solved, "nlps": d.get("vertex_solved", 0),
+                        "enumerated": d.get("enumerated", 0), "pruned": res.search.pruned_by_bound,
                         "failed": res.search.failed, "seconds": t, "value": res.objective.value,
                         "agrees": res.check.agrees,
                         "exhaustive_seconds": None if ex is None else ex[0],
@@ -263,11 +283,12 @@ def print_growth() -> int:
     from rich.table import Table
 
     table = Table(title="prehension search growth (CPU s; exhaustive in a child, 60 s cap)", title_justify="left")
-    cols = ("polygon", "n", "reflex", "objective", "candidates", "solved", "pruned", "failed", "seconds",
+    cols = ("polygon", "n", "reflex", "objective", "candidates", "solved", "nlps", "enumerated", "pruned",
+            "failed", "seconds",
             "exhaustive_seconds", "exhaustive_solved", "same_optimum", "agrees")
     for col in cols:
         table.add_column(col)
-    rows_ = growth_rows(_arg("--sizes", (8, 12, 16, 24, 32, 48, 64, 100, 200)),
+    rows_ = growth_rows(_arg("--sizes", GROWTH_SIZES),
                         tuple(sys.argv[sys.argv.index("--objectives") + 1].split(","))
                         if "--objectives" in sys.argv else ("total", "max"))
     for r in rows_:

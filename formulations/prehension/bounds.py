@@ -97,9 +97,8 @@ def edge_triples(E: EdgeArrays, idx: np.ndarray) -> EdgeTriples:
     M = len(idx)
     n = E.n
     i, j, k = idx[:, 0], idx[:, 1], idx[:, 2]
-    c1 = n[j, 0] * n[k, 1] - n[j, 1] * n[k, 0]
-    c2 = n[k, 0] * n[i, 1] - n[k, 1] * n[i, 0]
-    c3 = n[i, 0] * n[j, 1] - n[i, 1] * n[j, 0]
+    C = np.outer(n[:, 0], n[:, 1]) - np.outer(n[:, 1], n[:, 0])   # C[p, q] = cross(n_p, n_q)
+    c1, c2, c3 = C[j, k], C[k, i], C[i, j]
     spans = ((c1 > SPAN_TOL) & (c2 > SPAN_TOL) & (c3 > SPAN_TOL)) | (
         (c1 < -SPAN_TOL) & (c2 < -SPAN_TOL) & (c3 < -SPAN_TOL))
     sigma = np.full((M, 3), np.nan)

@@ -75,10 +75,9 @@ def _arc_bound(feats, idx: np.ndarray, objective: str, cells: int) -> np.ndarray
         rhs[:, 2] = 1.0
         lam[good] = np.linalg.solve(Mx[good], rhs)[..., 0]
         N = lam * det[..., None]
-        d_ok = (det > 0).all(axis=-1) | (det < 0).all(axis=-1)
         n_ok = (N > 0).all(axis=-2) | (N < 0).all(axis=-2)
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            al = np.where(d_ok[..., None] & n_ok, np.abs(N).min(axis=-2) / np.abs(det).max(axis=-1)[..., None], 0.0)
+            al = np.where(n_ok, np.abs(N).min(axis=-2) / np.abs(det).max(axis=-1)[..., None], 0.0)
             al = np.nan_to_num(al, nan=0.0, posinf=0.0)
             sb = [_sin_bounds(cc[..., (i + 2) % 3] - cc[..., (i + 1) % 3], hh[..., (i + 2) % 3] + hh[..., (i + 1) % 3])
                   for i in range(3)]

@@ -9,6 +9,7 @@ half-plane, an empty strip region).  ``exhaustive`` solves every candidate.
 """
 from __future__ import annotations
 
+import bisect
 import heapq
 import time
 from collections.abc import Mapping
@@ -290,6 +291,7 @@ def search(edges, vertices, anti_parallel, ctx: Ctx, top: int, exhaustive: bool 
     lb_v = arc_bounds.arc_lower_bounds(feats, vidx, ctx.objective, cells=REFINE[0])
     heap = [(float(lb_v[r]), int(r), 1) for r in range(len(vidx))]
     heapq.heapify(heap)
+    values = sorted(ctx.value(g) for g in known)   # kept sorted: the top-th best is values[top - 1]
     total_open, done, pe = len(e_rest) + len(heap), 0, 0
     pruned, stop_bound = 0, None
     while pe < len(e_rest) or heap:
@@ -297,7 +299,7 @@ def search(edges, vertices, anti_parallel, ctx: Ctx, top: int, exhaustive: bool 
         lb = float(lb_e[e_rest[pe]]) if take_edge else heap[0][0]
         if callable(progress) and total_open >= MIN_TOTAL:
             progress(done, total_open, "prehension search")
-        kth = _kth([ctx.value(g) for g in known], top) / unit
+        kth = (values[top - 1] if len(values) >= top else np.inf) / unit
         if not exhaustive and lb >= kth * (1 - TIE_TOL):
             pruned, stop_bound = len(e_rest) - pe + len(heap), lb
             break
@@ -335,6 +337,7 @@ def search(edges, vertices, anti_parallel, ctx: Ctx, top: int, exhaustive: bool 
                 solved_v[id(g)] = sols
         if g is not None:
             known.append(g)
+            bisect.insort(values, ctx.value(g))
     known.sort(key=rank_key(ctx))
     ranking = []
     for g in known[:top]:

@@ -13,6 +13,7 @@ answer was solved (or reported as failed)*.  The other routes:
 """
 from __future__ import annotations
 
+import math
 from itertools import product
 
 import numpy as np
@@ -101,9 +102,9 @@ def _arc_bound(feats, idx: np.ndarray, objective: str, cells: int) -> np.ndarray
 
 
 def _off_strip_excess(edges, idx: np.ndarray, sig: np.ndarray) -> np.ndarray:
-    """:func:`bounds.off_strip_excess` by another route: ``H*`` from ``numpy.linalg.solve`` of
-    ``sum sigma_i P_i(H) = G``, the strip distances ``g / |M^-1 w|`` by solves, and the contacts'
-    diameter from the twelve end-point distances of the triple's three edge pieces."""
+    """:func:`bounds.off_strip_excess` by another route: ``H*`` from ``numpy.linalg.inv`` applied to
+    ``sum sigma_i P_i(H) = G``, the strip distances ``g / |M^-1 w|`` with the same inverse, and the
+    contacts' diameter from a table of end-point distances filled pair by pair."""
     if not len(idx):
         return np.zeros(0)
     A = np.array([f.a for f in edges])[idx]                     # (m, 3, 2)
@@ -114,14 +115,20 @@ def _off_strip_excess(edges, idx: np.ndarray, sig: np.ndarray) -> np.ndarray:
     M = (sig[..., None, None] * uu).sum(axis=1)
     # sum sigma_i (a_i + uu_i (H - a_i)) = 0  <=>  M H = sum sigma_i (uu_i a_i - a_i)
     rhs = (sig[..., None] * (np.einsum("mkab,mkb->mka", uu, A) - A)).sum(axis=1)
-    Hs = np.linalg.solve(M, rhs[..., None])[..., 0]
+    Minv = np.linalg.inv(M)
+    Hs = np.einsum("mab,mb->ma", Minv, rhs)
     fr = np.einsum("mka,mka->mk", Hs[:, None, :] - A, e) / ee
     miss = np.maximum(np.maximum(lo - fr, fr - hi), 0.0) * ee                 # |e . (H - H*)| >= miss
-    Minv_e = np.linalg.solve(M[:, None].repeat(3, axis=1), e[..., None])[..., 0]
-    rho = (miss / np.linalg.norm(Minv_e, axis=2)).max(axis=1)
-    ends = np.stack([A + lo[..., None] * e, A + hi[..., None] * e], axis=2)    # (m, 3, 2 ends, 2)
-    pts = ends.reshape(len(idx), 6, 2)
-    D = np.linalg.norm(pts[:, :, None] - pts[:, None, :], axis=-1).max(axis=(1, 2))
+    Minv_e = np.einsum("mab,mkb->mka", Minv, e)
+    rho = (miss / np.hypot(Minv_e[..., 0], Minv_e[..., 1])).max(axis=1)
+    # largest end-point distance of every pair of edge pieces, pair by pair (n^2 small loops)
+    ends = [(f.a + f.lo * f.e, f.a + f.hi * f.e) for f in edges]
+    table = np.zeros((len(edges), len(edges)))
+    for p in range(len(edges)):
+        for q in range(p + 1, len(edges)):
+            table[p, q] = table[q, p] = max(math.dist(x, y) for x in ends[p] for y in ends[q])
+    i, j, k = idx[:, 0], idx[:, 1], idx[:, 2]
+    D = np.maximum(np.maximum(table[i, j], table[j, k]), table[i, k])
     with np.errstate(divide="ignore", invalid="ignore"):
         r = rho / ((1.0 - sig.min(axis=1)) * D)
     return np.where(np.isfinite(r), r * (1 - 1e-9), 0.0)

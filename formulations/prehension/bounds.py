@@ -13,6 +13,9 @@ Bounds used (all theorems, hence certificates):
   ``max >= max |lambda_i|`` — exact numbers when the contacts are fixed (three vertices);
 * ``max >= 1/3`` (the largest of three shares summing to one), and for two fixed edge normals
   ``max >= c / (1 + c)``, ``c = cos(gamma / 2)`` (:func:`two_normal_share_bound`).
+* an edge triple whose ``H*`` misses its edges: ``total >= (1 + r) W/mu`` with ``r`` from the distance
+  of ``H*`` to the strips (:func:`off_strip_excess`, proof there); strips with no common point are a
+  proof of no grip (:func:`empty_strips`).  Triples with reflex vertices: :mod:`arc_bounds`.
 
 A candidate has no grip when its directions lie in one closed half-plane (:func:`halfplane_proof`):
 then no choice of them can positively span the plane.

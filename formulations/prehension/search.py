@@ -1,11 +1,14 @@
 """Solving a candidate (multi-start NLP + independent check) and the whole-polygon search with
 pruning and ranking (SPEC §2).
 
-The search (:func:`search`) is best-first over certified lower bounds (:mod:`bounds`): exact values
-first (edge triples whose closed-form ``H*`` lands on its edges, anti-parallel pairs), then the other
-candidates in order of their bound, stopping when the next bound cannot beat the ``top``-th best value
-found.  Candidates with no grip are ruled out by proofs (normals or direction arcs in one closed
-half-plane, an empty strip region).  ``exhaustive`` solves every candidate.
+The search (:func:`search`) is best-first over certified lower bounds: exact values first (edge
+triples whose closed-form ``H*`` lands on its edges, anti-parallel pairs), then the other candidates in
+order of their bound, stopping when the next bound cannot beat the ``top``-th best value found.  Edge
+triples whose ``H*`` misses its edges are bounded by their distance from the strips
+(:func:`bounds.off_strip_excess`) or proved empty (:func:`bounds.empty_strips`); triples with a reflex
+vertex by cells of direction arcs and edge fractions (:mod:`arc_bounds`), refined (``REFINE``) when
+they reach the top of the queue.  Candidates with no grip are ruled out by proofs (normals or direction
+arcs in one closed half-plane, an empty region).  ``exhaustive`` solves every candidate.
 """
 from __future__ import annotations
 

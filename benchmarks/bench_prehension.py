@@ -294,7 +294,7 @@ def print_growth() -> int:
     for r in rows_:
         table.add_row(*[("-" if r[c] is None else f"{r[c]:.3g}" if isinstance(r[c], float) else str(r[c]))
                         for c in cols])
-    Console().print(table)
+    Console(width=240).print(table)
     return 0 if all(r["agrees"] and r["same_optimum"] is not False for r in rows_) else 1
 
 

@@ -164,7 +164,8 @@ def verify(edges, vertices, outcome, objective: str, best: float, unit: float, s
     feats = list(edges) + list(vertices)
     vidx = bounds.index_triples(len(feats))
     vidx = vidx[vidx[:, 2] >= len(edges)] if len(vidx) else vidx
-    rb = _arc_bound(feats, vidx, objective, 1)
+    floor = 1.0 if objective == "total" else 1.0 / 3.0
+    rb = np.full(len(vidx), floor) if floor >= target else _arc_bound(feats, vidx, objective, 1)
     for cells in (3, 6):
         low = np.flatnonzero(rb < target)
         rb[low] = np.maximum(rb[low], _arc_bound(feats, vidx[low], objective, cells))

@@ -291,7 +291,12 @@ def search(edges, vertices, anti_parallel, ctx: Ctx, top: int, exhaustive: bool 
     vidx = bounds.index_triples(len(feats))
     vidx = vidx[vidx[:, 2] >= ne] if len(vidx) else vidx
     counts["vertex_triples"] = len(vidx)
-    lb_v = arc_bounds.arc_lower_bounds(feats, vidx, ctx.objective, cells=REFINE[0])
+    floor = 1.0 if ctx.objective == "total" else 1.0 / 3.0     # Q <= 1; the largest of three shares
+    start_kth = _kth([ctx.value(g) for g in known], top) / unit
+    if not exhaustive and floor >= start_kth * (1 - TIE_TOL):
+        lb_v = np.full(len(vidx), floor)   # the theorem alone prunes them all: no cells needed
+    else:
+        lb_v = np.maximum(floor, arc_bounds.arc_lower_bounds(feats, vidx, ctx.objective, cells=REFINE[0]))
     heap = [(float(lb_v[r]), int(r), 1) for r in range(len(vidx))]
     heapq.heapify(heap)
     values = sorted(ctx.value(g) for g in known)   # kept sorted: the top-th best is values[top - 1]

@@ -129,14 +129,13 @@ def edge_triples(E: EdgeArrays, idx: np.ndarray) -> EdgeTriples:
     lands[sel] = np.isfinite(f).all(axis=1) & (f >= E.lo[ii] - FRACTION_TOL).all(axis=1) & (
         f <= E.hi[ii] + FRACTION_TOL).all(axis=1)
     excess = np.zeros(M)
-    off = ~lands[sel]
-    if off.any():
-        so = sel[off]
-        excess[so] = off_strip_excess(E, idx[so], sg[off], (m00[off], m01[off], m11[off]), f[off],
-                                      pair_diameters(E))
     empty = np.zeros(M, dtype=bool)
-    if off.any():
-        empty[so] = empty_strips(E, idx[so])
+    off = np.flatnonzero(~lands[sel])
+    empty[sel[off]] = empty_strips(E, idx[sel[off]])
+    off = off[~empty[sel[off]]]          # the bound of the others (empty ones have none: no grip)
+    if len(off):
+        excess[sel[off]] = off_strip_excess(E, idx[sel[off]], sg[off], (m00[off], m01[off], m11[off]), f[off],
+                                            pair_diameters(E))
     return EdgeTriples(idx, spans, sigma, H, fr, lands, excess, empty)
 
 
@@ -240,9 +239,8 @@ def shares_by_solve(normals: np.ndarray) -> np.ndarray:
     A = np.stack([normals[:, 0], normals[:, 1]], axis=2)          # columns n1, n2
     det = A[:, 0, 0] * A[:, 1, 1] - A[:, 0, 1] * A[:, 1, 0]
     ok = np.abs(det) > 1e-12
-    x = np.full((len(normals), 2), np.nan)
-    if ok.any():
-        x[ok] = np.linalg.solve(A[ok], -normals[ok, 2][..., None])[..., 0]
+    A = np.where(ok[:, None, None], A, np.eye(2))                 # singular rows: solved, then dropped
+    x = np.where(ok[:, None], np.linalg.solve(A, -normals[:, 2][..., None])[..., 0], np.nan)
     v = np.c_[x, np.ones(len(normals))]
     good = ok & (x > SPAN_TOL).all(axis=1)
     with np.errstate(divide="ignore", invalid="ignore"):

@@ -151,11 +151,11 @@ def verify(edges, vertices, outcome, objective: str, best: float, unit: float, s
         lb = np.ones(len(idx)) if objective == "total" else np.where(spans, np.nanmax(np.where(
             spans[:, None], sig, 0.0), axis=1), np.inf)
         need = spans & (lb < target)
+        # the search's empty-strip proofs, re-derived from another pair of strips, then the off-strip bound
+        sub = np.flatnonzero(need & ~outcome.edge_solved)
+        need[sub] &= ~bounds.empty_strips(bounds.EdgeArrays.of(edges), idx[sub], first=1)
         sub = np.flatnonzero(need)
         need[sub] = lb[sub] * (1.0 + _off_strip_excess(edges, idx[sub], sig[sub])) < target
-        sub = np.flatnonzero(need & ~outcome.edge_solved)
-        # the search's empty-strip proofs, re-derived from another pair of strips
-        need[sub] &= ~bounds.empty_strips(bounds.EdgeArrays.of(edges), idx[sub], first=1)
         missing = need & ~outcome.edge_solved
         bad += [" + ".join(f"edge {edges[i].index}" for i in row) for row in idx[missing][:10]]
         edge_needed = int(need.sum())

@@ -142,3 +142,34 @@ def test_pruned_equals_exhaustive_on_a_noisy_concave_outline(objective):
 def test_pruned_equals_exhaustive_on_noisy_and_elongated_outlines(n, objective):
     for V in (noisy_concave(n, n), elongated(n, 100 + n)):
         _assert_same(*_both(V, objective))
+
+
+def test_off_strip_theorem_pointwise_on_random_lines():
+    """``tau(H) >= 1 + |M (H - H*)| / ((1 - sigma_min) D(H))`` at every H (D: the contacts' diameter),
+    with tau from the sampled evaluator and H*, M solved here from ``sum sigma_i P_i(H) = G``."""
+    rng = np.random.default_rng(11)
+    checked = 0
+    for _ in range(40):
+        ang = np.sort(rng.uniform(0, 2 * np.pi, 3))
+        n = np.c_[np.cos(ang), np.sin(ang)]
+        c = np.array([n[(i + 1) % 3, 0] * n[(i + 2) % 3, 1] - n[(i + 1) % 3, 1] * n[(i + 2) % 3, 0]
+                      for i in range(3)])
+        if not ((c > 1e-3).all() or (c < -1e-3).all()):
+            continue
+        sig = np.abs(c) / np.abs(c).sum()
+        a = -n * rng.uniform(0.2, 1.0, (3, 1)) + rng.normal(0, 0.2, (3, 2))   # a point of each line
+        u = np.c_[-n[:, 1], n[:, 0]]
+        feats = [("E", a[i] - 50 * u[i], 100 * u[i], n[i]) for i in range(3)]  # long edges: no strip limit
+        M = sum(sig[i] * np.outer(u[i], u[i]) for i in range(3))
+        rhs = -sum(sig[i] * (a[i] - np.outer(u[i], u[i]) @ a[i]) for i in range(3))
+        Hs = np.linalg.solve(M, rhs)
+        H = Hs + rng.normal(0, 0.5, (400, 2))
+        q, _ = _sampled(feats, H)
+        P = np.stack([a[i] + ((H - a[i]) @ u[i])[:, None] * u[i] for i in range(3)], 1)
+        D = np.max([np.linalg.norm(P[:, i] - P[:, j], axis=1) for i in range(3) for j in range(3)], axis=0)
+        good = q > 0
+        tau = 1 / q[good]
+        bound = 1 + np.linalg.norm((H[good] - Hs) @ M, axis=1) / ((1 - sig.min()) * D[good])
+        assert np.all(tau >= bound * (1 - 1e-9)), (tau / bound).min()
+        checked += good.sum()
+    assert checked > 1000

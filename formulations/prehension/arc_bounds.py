@@ -256,7 +256,11 @@ def arc_lower_bounds(features, idx: np.ndarray, objective: str, cells: int = 2, 
     ``max >= c / (1 + c)``, ``c = cos(gamma / 2)``, ``gamma`` the angle between the two normals
     (:func:`bounds.two_normal_share_bound`, true for any third direction).
     """
-    tcells = cells if tcells is None else tcells
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # degenerate cells: inf/nan, masked
+        return _arc_lower_bounds(features, idx, objective, cells, cells if tcells is None else tcells)
+
+
+def _arc_lower_bounds(features, idx, objective: str, cells: int, tcells: int) -> np.ndarray:
     idx = np.asarray(idx, dtype=int).reshape(-1, 3)
     out = np.full(len(idx), np.inf)
     th_f, w_f = feature_arcs(features)

@@ -165,10 +165,11 @@ def verify(edges, vertices, outcome, objective: str, best: float, unit: float, s
     vidx = bounds.index_triples(len(feats))
     vidx = vidx[vidx[:, 2] >= len(edges)] if len(vidx) else vidx
     floor = 1.0 if objective == "total" else 1.0 / 3.0
-    rb = np.full(len(vidx), floor) if floor >= target else _arc_bound(feats, vidx, objective, 1)
-    for cells in (3, 6):
-        low = np.flatnonzero(rb < target)
-        rb[low] = np.maximum(rb[low], _arc_bound(feats, vidx[low], objective, cells))
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):   # degenerate cells are masked
+        rb = np.full(len(vidx), floor) if floor >= target else _arc_bound(feats, vidx, objective, 1)
+        for cells in (3, 6):
+            low = np.flatnonzero(rb < target)
+            rb[low] = np.maximum(rb[low], _arc_bound(feats, vidx[low], objective, cells))
     vertex_needed, sampled, bound_sampled = int((rb < target).sum()), 0, 0
     proved = getattr(outcome, "vertex_proved", frozenset())
     for row in vidx[rb < target]:

@@ -22,7 +22,7 @@ then no choice of them can positively span the plane.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -91,11 +91,13 @@ class EdgeTriples:
         return np.where(self.spans, lb, np.inf)
 
 
-def edge_triples(E: EdgeArrays, idx: np.ndarray) -> EdgeTriples:
+def edge_triples(E: EdgeArrays, idx: np.ndarray, sharpen: bool = True) -> EdgeTriples:
     """The closed form ``H* = M^-1 (G - sum sigma_i n_i n_i^T a_i)`` (SPEC §2) over all triples.
 
     Only the triples whose normals span are carried through the closed form (plain array arithmetic,
-    no einsum: this runs over ~1.3 million triples of a 200-gon).
+    no einsum: this runs over ~1.3 million triples of a 200-gon).  With ``sharpen`` the triples whose
+    ``H*`` does not land also get :func:`empty_strips` and :func:`off_strip_excess` (without, their
+    bound is the theorem ``Q <= 1`` alone, enough when some triple lands and the objective is total).
     """
     M = len(idx)
     n = E.n
@@ -128,15 +130,24 @@ def edge_triples(E: EdgeArrays, idx: np.ndarray) -> EdgeTriples:
     lands = np.zeros(M, dtype=bool)
     lands[sel] = np.isfinite(f).all(axis=1) & (f >= E.lo[ii] - FRACTION_TOL).all(axis=1) & (
         f <= E.hi[ii] + FRACTION_TOL).all(axis=1)
-    excess = np.zeros(M)
-    empty = np.zeros(M, dtype=bool)
-    off = np.flatnonzero(~lands[sel])
-    empty[sel[off]] = empty_strips(E, idx[sel[off]])
-    off = off[~empty[sel[off]]]          # the bound of the others (empty ones have none: no grip)
+    base = EdgeTriples(idx, spans, sigma, H, fr, lands, np.zeros(M), np.zeros(M, dtype=bool))
+    return sharpened(E, base) if sharpen else base
+
+
+def sharpened(E: EdgeArrays, et: EdgeTriples) -> EdgeTriples:
+    """``et`` with :func:`empty_strips` and :func:`off_strip_excess` for the triples that span and whose
+    ``H*`` does not land."""
+    off = np.flatnonzero(et.spans & ~et.lands)
+    empty = np.zeros(len(et.idx), dtype=bool)
+    excess = np.zeros(len(et.idx))
+    empty[off] = empty_strips(E, et.idx[off])
+    off = off[~empty[off]]          # the bound of the others (empty ones have none: no grip)
     if len(off):
-        excess[sel[off]] = off_strip_excess(E, idx[sel[off]], sg[off], (m00[off], m01[off], m11[off]), f[off],
-                                            pair_diameters(E))
-    return EdgeTriples(idx, spans, sigma, H, fr, lands, excess, empty)
+        sg = et.sigma[off]
+        nx, ny = E.n[et.idx[off], 0], E.n[et.idx[off], 1]
+        M = ((sg * ny * ny).sum(axis=1), (-sg * ny * nx).sum(axis=1), (sg * nx * nx).sum(axis=1))
+        excess[off] = off_strip_excess(E, et.idx[off], sg, M, et.fractions[off], pair_diameters(E))
+    return replace(et, excess=excess, empty=empty)
 
 
 def empty_strips(E: EdgeArrays, idx: np.ndarray, first: int = 0) -> np.ndarray:

@@ -257,7 +257,9 @@ def search(edges, vertices, anti_parallel, ctx: Ctx, top: int, exhaustive: bool 
     failed: list[tuple[str, float]] = []
     # edge triples, all at once
     E = bounds.EdgeArrays.of(edges)
-    et = bounds.edge_triples(E, bounds.index_triples(len(edges)))
+    et = bounds.edge_triples(E, bounds.index_triples(len(edges)), sharpen=False)
+    if ctx.objective != "total" or not et.lands.any() or exhaustive:
+        et = bounds.sharpened(E, et)   # W/mu is not reached by a closed form: sharper bounds
     counts["edge_triples"] = len(et.idx)
     counts["no_grip_proof"] += int((~et.spans).sum())
     lb_e = et.lower_bound(ctx.objective)

@@ -251,8 +251,10 @@ def arc_lower_bounds(features, idx: np.ndarray, objective: str, cells: int = 2, 
     """Certified lower bound (units ``W/mu``) of each triple ``features[idx[m]]`` (module docstring).
 
     Vertex arcs are cut into ``cells`` cells, edges' admissible fractions into ``tcells``; a cell is a
-    product of one cell per feature (a superset of the grips it holds: H ties the fractions and the
-    vertex directions together, the bound forgets that).  Triples with two edges also get
+    product of one cell per feature, a superset of the grips it holds.  H ties the fractions and the
+    vertex directions together: with one vertex the two edge fractions fix H (:func:`_couple_vertex`),
+    with two the other vertex's wedge and the edge's strip hold H (:func:`_couple_two_vertices`); the
+    direction cells are cut down accordingly, and cells left empty hold no grip.  Triples with two edges also get
     ``max >= c / (1 + c)``, ``c = cos(gamma / 2)``, ``gamma`` the angle between the two normals
     (:func:`bounds.two_normal_share_bound`, true for any third direction).
     """

@@ -13,13 +13,16 @@ Bounds used (all theorems, hence certificates):
   ``max >= max |lambda_i|`` — exact numbers when the contacts are fixed (three vertices);
 * ``max >= 1/3`` (the largest of three shares summing to one), and for two fixed edge normals
   ``max >= c / (1 + c)``, ``c = cos(gamma / 2)`` (:func:`two_normal_share_bound`).
+* an edge triple whose ``H*`` misses its edges: ``total >= (1 + r) W/mu`` with ``r`` from the distance
+  of ``H*`` to the strips (:func:`off_strip_excess`, proof there); strips with no common point are a
+  proof of no grip (:func:`empty_strips`).  Triples with reflex vertices: :mod:`arc_bounds`.
 
 A candidate has no grip when its directions lie in one closed half-plane (:func:`halfplane_proof`):
 then no choice of them can positively span the plane.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -73,25 +76,34 @@ class EdgeTriples:
     H: np.ndarray          # (M, 2) closed-form H* (meaningful where spans)
     fractions: np.ndarray  # (M, 3) edge fractions of H*'s projections
     lands: np.ndarray      # H* projects onto all three edges: the optimum, total = W/mu exactly
+    excess: np.ndarray | None = None  # (M,) certified lower bound of total / (W/mu) - 1 (off_strip_excess)
+    empty: np.ndarray | None = None   # (M,) the three strips have no common point: no grip (empty_strips)
 
     def lower_bound(self, objective: str) -> np.ndarray:
-        """Certified lower bound on the force (units ``W/mu``); exact where ``lands``; inf: no grip."""
-        lb = np.ones(len(self.idx)) if objective == "total" else self.sigma.max(axis=1)
+        """Certified lower bound on the force (units ``W/mu``); exact where ``lands``; inf: no grip.
+
+        ``total >= (1 + excess) W/mu`` and ``max = max(sigma) total`` (:func:`off_strip_excess`).
+        """
+        tau = 1.0 + (np.zeros(len(self.idx)) if self.excess is None else np.nan_to_num(self.excess))
+        lb = tau if objective == "total" else self.sigma.max(axis=1) * tau
+        if self.empty is not None:
+            lb = np.where(self.empty, np.inf, lb)
         return np.where(self.spans, lb, np.inf)
 
 
-def edge_triples(E: EdgeArrays, idx: np.ndarray) -> EdgeTriples:
+def edge_triples(E: EdgeArrays, idx: np.ndarray, sharpen: bool = True) -> EdgeTriples:
     """The closed form ``H* = M^-1 (G - sum sigma_i n_i n_i^T a_i)`` (SPEC §2) over all triples.
 
     Only the triples whose normals span are carried through the closed form (plain array arithmetic,
-    no einsum: this runs over ~1.3 million triples of a 200-gon).
+    no einsum: this runs over ~1.3 million triples of a 200-gon).  With ``sharpen`` the triples whose
+    ``H*`` does not land also get :func:`empty_strips` and :func:`off_strip_excess` (without, their
+    bound is the theorem ``Q <= 1`` alone, enough when some triple lands and the objective is total).
     """
     M = len(idx)
     n = E.n
     i, j, k = idx[:, 0], idx[:, 1], idx[:, 2]
-    c1 = n[j, 0] * n[k, 1] - n[j, 1] * n[k, 0]
-    c2 = n[k, 0] * n[i, 1] - n[k, 1] * n[i, 0]
-    c3 = n[i, 0] * n[j, 1] - n[i, 1] * n[j, 0]
+    C = np.outer(n[:, 0], n[:, 1]) - np.outer(n[:, 1], n[:, 0])   # C[p, q] = cross(n_p, n_q)
+    c1, c2, c3 = C[j, k], C[k, i], C[i, j]
     spans = ((c1 > SPAN_TOL) & (c2 > SPAN_TOL) & (c3 > SPAN_TOL)) | (
         (c1 < -SPAN_TOL) & (c2 < -SPAN_TOL) & (c3 < -SPAN_TOL))
     sigma = np.full((M, 3), np.nan)
@@ -118,7 +130,102 @@ def edge_triples(E: EdgeArrays, idx: np.ndarray) -> EdgeTriples:
     lands = np.zeros(M, dtype=bool)
     lands[sel] = np.isfinite(f).all(axis=1) & (f >= E.lo[ii] - FRACTION_TOL).all(axis=1) & (
         f <= E.hi[ii] + FRACTION_TOL).all(axis=1)
-    return EdgeTriples(idx, spans, sigma, H, fr, lands)
+    base = EdgeTriples(idx, spans, sigma, H, fr, lands, np.zeros(M), np.zeros(M, dtype=bool))
+    return sharpened(E, base) if sharpen else base
+
+
+def sharpened(E: EdgeArrays, et: EdgeTriples) -> EdgeTriples:
+    """``et`` with :func:`empty_strips` and :func:`off_strip_excess` for the triples that span and whose
+    ``H*`` does not land."""
+    off = np.flatnonzero(et.spans & ~et.lands)
+    empty = np.zeros(len(et.idx), dtype=bool)
+    excess = np.zeros(len(et.idx))
+    empty[off] = empty_strips(E, et.idx[off])
+    off = off[~empty[off]]          # the bound of the others (empty ones have none: no grip)
+    if len(off):
+        sg = et.sigma[off]
+        nx, ny = E.n[et.idx[off], 0], E.n[et.idx[off], 1]
+        M = ((sg * ny * ny).sum(axis=1), (-sg * ny * nx).sum(axis=1), (sg * nx * nx).sum(axis=1))
+        excess[off] = off_strip_excess(E, et.idx[off], sg, M, et.fractions[off], pair_diameters(E))
+    return replace(et, excess=excess, empty=empty)
+
+
+def empty_strips(E: EdgeArrays, idx: np.ndarray, first: int = 0) -> np.ndarray:
+    """True where no H projects onto all three edges (admissible parts): a proof of no grip.
+
+    The strips of two non-parallel edges (``first`` and the next, cyclically) meet in a parallelogram
+    whose corners solve ``e_p . (H - a_p) = f_p |e_p|^2`` for ``f_p`` in ``{lo_p, hi_p}``; the third
+    edge's fraction is affine in H, so its range over the parallelogram is the range at the corners,
+    and the strips meet iff that range meets ``[lo, hi]`` (relative tolerance ``FRACTION_TOL``).
+    Edges whose normals span the plane are pairwise non-parallel.
+    """
+    p, q, r = idx[:, first % 3], idx[:, (first + 1) % 3], idx[:, (first + 2) % 3]
+    ep, eq, er = E.e[p], E.e[q], E.e[r]
+    det = ep[:, 0] * eq[:, 1] - ep[:, 1] * eq[:, 0]
+    bp0 = (ep * E.a[p]).sum(axis=1)
+    bq0 = (eq * E.a[q]).sum(axis=1)
+    ee_p, ee_q, ee_r = (ep * ep).sum(axis=1), (eq * eq).sum(axis=1), (er * er).sum(axis=1)
+    fmin, fmax = np.full(len(idx), np.inf), np.full(len(idx), -np.inf)
+    for fp in (E.lo[p], E.hi[p]):
+        for fq in (E.lo[q], E.hi[q]):
+            bp, bq = bp0 + fp * ee_p, bq0 + fq * ee_q        # ep . H = bp, eq . H = bq
+            hx, hy = (bp * eq[:, 1] - bq * ep[:, 1]) / det, (ep[:, 0] * bq - eq[:, 0] * bp) / det
+            f = ((hx - E.a[r, 0]) * er[:, 0] + (hy - E.a[r, 1]) * er[:, 1]) / ee_r
+            fmin, fmax = np.minimum(fmin, f), np.maximum(fmax, f)
+    with np.errstate(invalid="ignore"):
+        return (fmax < E.lo[r] - FRACTION_TOL) | (fmin > E.hi[r] + FRACTION_TOL)
+
+
+def pair_diameters(E: EdgeArrays) -> np.ndarray:
+    """``(n, n)`` largest distance between a point of the admissible part of edge p and one of edge q
+    (the largest distance between two segments is between two of their end points)."""
+    ends = np.stack([E.a + E.lo[:, None] * E.e, E.a + E.hi[:, None] * E.e], axis=1)   # (n, 2, 2)
+    d = np.linalg.norm(ends[:, None, :, None, :] - ends[None, :, None, :, :], axis=-1)  # (n, n, 2, 2)
+    return d.max(axis=(2, 3))
+
+
+def off_strip_excess(E: EdgeArrays, idx: np.ndarray, sigma: np.ndarray, M, fractions: np.ndarray,
+                     pair_diam: np.ndarray) -> np.ndarray:
+    """Certified lower bound ``r`` of ``total / (W/mu) - 1`` for edge triples whose ``H*`` does not land.
+
+    **Theorem.** Let ``tau(H) = 1/Q(H)`` (total force in units ``W/mu``) at an admissible ``H``, ``sigma``
+    the shares, ``P_i(H) = a_i + u_i u_i^T (H - a_i)`` the contacts, ``M = sum sigma_i u_i u_i^T`` and
+    ``D`` the largest distance between contacts (at most the largest distance between the admissible
+    parts of two of the edges, :func:`pair_diameters`).  Then, with ``sigma_min`` the smallest share,
+
+        ``tau(H) >= 1 + |M (H - H*)| / ((1 - sigma_min) D)``.
+
+    *Proof.* ``|lam_i| <= tau sigma_i`` by definition of ``Q``; with ``sum lam = sum sigma = 1`` the
+    differences ``c = lam - sigma`` satisfy ``c_i <= (tau - 1) sigma_i`` and
+    ``c_i = 1 - sum_{j != i} lam_j - sigma_i >= -(tau - 1)(1 - sigma_i)``, and ``sum c = 0``.  Let
+    ``s = sum_{c_i > 0} c_i = sum_{c_i < 0} |c_i|``; at most two ``c_i`` are positive (else ``s = 0``), so
+    ``s <= (tau - 1)(1 - sigma_min)``.  G (the origin) ``= sum lam_i P_i``, hence
+    ``sum sigma_i P_i(H) = -sum c_i P_i = -s (Pbar+ - Pbar-)`` with ``Pbar+-`` convex combinations of
+    contacts, of norm at most ``s D``.  The left side is affine in H with derivative ``M`` and vanishes at
+    ``H*`` (that is the closed form), so ``|M (H - H*)| <= s D`` and the claim follows.
+
+    Over the admissible set S (three strips), ``min_S |M (H - H*)| >= max_i rho_i`` with ``rho_i`` the
+    minimum over strip i alone: if ``H*``'s fraction on edge i misses ``[lo_i, hi_i]`` by ``g_i`` (in
+    fractions), every ``v = H - H*`` of the strip has ``|e_i . v| >= g_i |e_i|^2``, and the least
+    ``|M v|`` under ``|w . v| >= g`` is ``g / |M^-1 w|`` (put ``y = M v``: ``|w . M^-1 y| <= |M^-1 w| |y|``).
+    So ``r = max_i rho_i / ((1 - sigma_min) D)`` bounds ``tau - 1`` from below on all of S; for the
+    objective ``max = max(sigma) tau``.  The result is shrunk by a relative 1e-9 against rounding.
+    """
+    m00, m01, m11 = M
+    det = m00 * m11 - m01 * m01
+    i, j, k = idx[:, 0], idx[:, 1], idx[:, 2]
+    rho = np.zeros(len(idx))
+    for col in range(3):
+        p = idx[:, col]
+        ex, ey = E.e[p, 0], E.e[p, 1]
+        ee = ex * ex + ey * ey
+        miss = np.maximum(np.maximum(E.lo[p] - fractions[:, col], fractions[:, col] - E.hi[p]), 0.0)
+        wx, wy = (m11 * ex - m01 * ey) / det, (m00 * ey - m01 * ex) / det      # M^-1 e
+        rho = np.maximum(rho, miss * ee / np.hypot(wx, wy))
+    D = np.maximum(np.maximum(pair_diam[i, j], pair_diam[j, k]), pair_diam[i, k])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = rho / ((1.0 - sigma.min(axis=1)) * D)
+    return np.where(np.isfinite(r), r * (1 - 1e-9), 0.0)
 
 
 def anti_parallel(edges, tol: float = 1e-9) -> list[tuple[int, int]]:
@@ -145,9 +252,8 @@ def shares_by_solve(normals: np.ndarray) -> np.ndarray:
     A = np.stack([normals[:, 0], normals[:, 1]], axis=2)          # columns n1, n2
     det = A[:, 0, 0] * A[:, 1, 1] - A[:, 0, 1] * A[:, 1, 0]
     ok = np.abs(det) > 1e-12
-    x = np.full((len(normals), 2), np.nan)
-    if ok.any():
-        x[ok] = np.linalg.solve(A[ok], -normals[ok, 2][..., None])[..., 0]
+    A = np.where(ok[:, None, None], A, np.eye(2))                 # singular rows: solved, then dropped
+    x = np.where(ok[:, None], np.linalg.solve(A, -normals[:, 2][..., None])[..., 0], np.nan)
     v = np.c_[x, np.ones(len(normals))]
     good = ok & (x > SPAN_TOL).all(axis=1)
     with np.errstate(divide="ignore", invalid="ignore"):

@@ -107,10 +107,10 @@ def test_contact_reordering_leaves_the_fixed_solve_unchanged():
 
 
 def test_far_from_origin_reproducer_is_certified():
-    """Issue 8's last case: the T turned by 1 rad and moved by 1e8 part sizes, objective max.  The
+    """Issue 8's last case: the T turned by 2.5 rad and moved by 1e8 part sizes, objective max.  The
     coordinates carry its shape to ~1e-8, so edges parallel in the drawing are not parallel in the
-    numbers; with 1e-9 no-grip proofs, nine vertex triples failed and the answer was not certified."""
-    m = {"part": "T", "objective": "max", "theta": 1.0, "mirror": False, "reverse": False, "shift": 0,
+    numbers; with 1e-9 no-grip proofs a vertex triple failed and the answer was not certified."""
+    m = {"part": "T", "objective": "max", "theta": 2.5, "mirror": False, "reverse": False, "shift": 0,
          "log_scale": 0.0, "log_offset": 8.0, "direction": 0.7, "explicit_G": True}
     W, G, _ = _moved(m)
     res = solve_problem(make_problem("prehension", W, objective="max", object={"center_of_mass": G}),

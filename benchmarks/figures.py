@@ -43,31 +43,10 @@ def random_convex(n: int, seed: int = 0) -> np.ndarray:
             return np.c_[np.cos(a), np.sin(a)] * rng.uniform(0.9, 1.1, (n, 1))
 
 
-def elongated(n: int) -> np.ndarray:
-    v = random_convex(n)
-    return v * [3.0 / np.ptp(v[:, 0]), 1.0 / np.ptp(v[:, 1])]
-
-
-def ellipse_random(n: int, seed: int = 0) -> np.ndarray:
-    """Random angles on a 1.2 × 0.8 ellipse (the prehension benchmark's convex outlines)."""
-    rng = np.random.default_rng(2024 + n + seed)
-    while True:
-        a = np.sort(rng.uniform(0, 2 * np.pi, n))
-        if np.diff(np.r_[a, a[0] + 2 * np.pi]).max() < 0.9 * np.pi and np.diff(a).min() > min(0.05, 0.3 / n):
-            return np.c_[1.2 * np.cos(a), 0.8 * np.sin(a)]
-
-
 def ellipse_regular(n: int) -> np.ndarray:
     """Equal angles on a 1.3 × 1 ellipse (the friction benchmark's outlines)."""
     a = np.linspace(0, 2 * np.pi, n, endpoint=False)
     return np.c_[1.3 * np.cos(a), np.sin(a)]
-
-
-def concave(n: int) -> np.ndarray:
-    """A star-like outline: radii alternating 1 and 0.8 (n/2 reflex vertices)."""
-    a = 2 * np.pi * np.arange(n) / n
-    r = np.where(np.arange(n) % 2 == 0, 1.0, 0.8)
-    return np.c_[r * np.cos(a), r * np.sin(a)]
 
 
 def _median_solve(problem, repeat: int) -> tuple[float, object]:
@@ -105,11 +84,13 @@ def search_cases() -> list[tuple[str, str, np.ndarray, dict, float]]:
         for shape in ("regular", "random"):
             out.append(("9", f"semiclosure 48-gon round ({shape}) {objective}", shapes[shape](48), keys, 2.0))
         out.append(("9", f"semiclosure 48-gon elongated 3:1 {objective}", shapes["elongated-3:1"](48), keys, 5.0))
-    out.append(("9", "prehension 100-gon (random, 1.2:0.8 ellipse)", ellipse_random(100),
-                {"problem": pre, "friction": 0.5}, 1.0))
-    out.append(("9", "prehension 200-gon (random, 1.2:0.8 ellipse)", ellipse_random(200),
-                {"problem": pre, "friction": 0.5}, 3.0))
-    out.append(("9", "prehension concave 40-gon", concave(40), {"problem": pre, "friction": 0.5}, 3.0))
+    import bench_prehension  # the growth table's outlines (random: sorted random angles on a 1.2:0.8 ellipse)
+
+    targets = {100: 1.0, 200: 3.0, 40: 3.0}
+    for shape, n, v in bench_prehension.growth_polygons((100, 200)):
+        for objective in ("total", "max"):
+            out.append(("9", f"prehension {n}-gon {shape} {objective}", v, {"problem": pre, "objective": objective},
+                        targets[n]))
     jaw, three = {"problem": "friction-grasp", "contacts": 2, "friction": 0.5}, {"problem": "friction-grasp",
                                                                                  "contacts": 3, "friction": 0.5}
     for shape, make in (("1.3:1 ellipse", ellipse_regular), ("regular", regular)):

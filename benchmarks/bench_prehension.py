@@ -18,46 +18,42 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 import optigrip  # noqa: E402
-from optigrip.backends import compile as compile_nlp  # noqa: E402
-from optigrip.formulations.prehension import analytic, sampling  # noqa: E402
-from optigrip.formulations.prehension.geometry import all_features, frame_for  # noqa: E402
-from optigrip.formulations.prehension.grips import Candidate, grip_at, solve_nlp, structure, triple_instance  # noqa: E402
-from optigrip.formulations.prehension.search import nlp_options  # noqa: E402
-from optigrip.models.polygon import Polygon  # noqa: E402
+from optigrip import backends  # noqa: E402
+from optigrip.references import closed_forms, edge_triple_optimum  # noqa: E402
 
 N_TRIANGLES = 200
 
 
 def _triangles(rng, count):
+    """Random triangles with G inside, each a prehension problem with one finger per edge, and the
+    analytic optimum ``Q`` of each (the reference every NLP row is scored against)."""
     out = []
     while len(out) < count:
         V = rng.uniform(-1, 1, (3, 2))
         if abs(float(np.linalg.det(np.c_[V[1] - V[0], V[2] - V[0]]))) < 0.2:
             continue
         w = rng.dirichlet([2, 2, 2]) * 0.8 + 0.2 / 3
-        poly = Polygon.from_vertices(V)
-        edges, _ = all_features(poly, frame_for(poly, w @ V))
-        out.append(Candidate("triple", tuple(edges)))
+        pb = optigrip.from_polygon(V, "prehension", center_of_mass=w @ V,
+                                   contacts=[{"edge": 0}, {"edge": 1}, {"edge": 2}])
+        out.append((pb, edge_triple_optimum(pb).Q))
     return out
 
 
-def _nlp_runs(cands, solver, options):
-    """One solve per triangle from its best lattice sample, through the package's own solve path
-    (for sqpmethod: Ipopt re-solves when SQP stalls).  Returns (median ms, success rate); success means
-    the solver reported success and the grip, re-evaluated, reaches the enumeration's optimum."""
-    nlp = structure(cands[0], "total")
-    compile_nlp(nlp, solver, options)   # compile outside the timing
-    if solver == "sqpmethod":
-        compile_nlp(nlp, "ipopt", nlp_options("ipopt", {}))
+def _nlp_runs(cases, solver):
+    """One solve per triangle from the family's own start (``backends.nlps``), through the family's own
+    attempts (its tuned options; for sqpmethod, Ipopt re-solves when SQP stalls).  Returns (median ms,
+    success rate); success means the solver reported success and its t (= Q for this structure) reaches
+    the analytic optimum."""
+    pairs = [backends.nlps(pb)[0] for pb, _ in cases]
+    attempts = backends.family_attempts(cases[0][0], solver)
+    for a in attempts:  # compile outside the timing
+        backends.solve(pairs[0][0], pairs[0][1], a.solver, a.options)
     times, ok = [], 0
-    for cand in cands:
-        H0 = sampling.seeds(cand.features, "total", m=8)[0][1]
-        g = solve_nlp(cand, "total", triple_instance(cand, H0), solver, options)
-        sol = g.solution if g is not None else None
-        times.append(sol.seconds * 1e3 if sol is not None else np.nan)
-        ref = analytic.edge_triple(cand.features).Q
-        ok += bool(sol is not None and sol.ok and abs(g.Q - ref) <= 1e-5 * ref)
-    return float(np.nanmedian(times)), ok / len(cands)
+    for (nlp, inst), (_, Q) in zip(pairs, cases):
+        sol = backends.solve_attempts(nlp, inst, attempts)
+        times.append(1e3 * sol.seconds)
+        ok += bool(sol.ok and abs(sol.x[-1] - Q) <= 1e-5 * Q)
+    return float(np.median(times)), ok / len(cases)
 
 
 def _user_slsqp(p, x0, lbx, ubx):
@@ -89,27 +85,24 @@ def _user_slsqp(p, x0, lbx, ubx):
                     constraints=[{"type": "ineq", "fun": cons}], options={"maxiter": 200, "ftol": 1e-10})
 
 
-def _user_slsqp_runs(cands):
+def _user_slsqp_runs(cases):
     """Median ms and success of :func:`_user_slsqp` from the same starts as :func:`_nlp_runs`."""
     times, ok = [], 0
-    for cand in cands:
-        H0 = sampling.seeds(cand.features, "total", m=8)[0][1]
-        inst = triple_instance(cand, H0)
+    for pb, Q in cases:
+        _, inst = backends.nlps(pb)[0]
         t0 = time.perf_counter()
         res = _user_slsqp(inst.p, inst.x0, inst.lbx, inst.ubx)
         times.append(1e3 * (time.perf_counter() - t0))
-        g = grip_at(cand, H=res.x[:2], tol=1e-9)
-        ref = analytic.edge_triple(cand.features).Q
-        ok += bool(res.success and g is not None and abs(g.Q - ref) <= 1e-5 * ref)
-    return float(np.median(times)), ok / len(cands)
+        ok += bool(res.success and abs(res.x[2] - Q) <= 1e-5 * Q)
+    return float(np.median(times)), ok / len(cases)
 
 
-def _closed_form_us(cands, repeat=20):
+def _closed_form_us(cases, repeat=20):
+    run = closed_forms([pb for pb, _ in cases])
     t0 = time.perf_counter()
     for _ in range(repeat):
-        for cand in cands:
-            analytic.edge_closed_form(cand.features)
-    return (time.perf_counter() - t0) / (repeat * len(cands)) * 1e6
+        run()
+    return (time.perf_counter() - t0) / (repeat * len(cases)) * 1e6
 
 
 def _random_convex(rng, n):
@@ -143,14 +136,14 @@ def _search_seconds(vertices, repeat=3):
 def rows() -> list[dict]:
     rng = np.random.default_rng(2024)
     cands = _triangles(rng, N_TRIANGLES)
-    ipopt_ms, ipopt_ok = _nlp_runs(cands, "ipopt", nlp_options("ipopt", {}))
-    sqp_ms, sqp_ok = _nlp_runs(cands, "sqpmethod", nlp_options("sqpmethod", {}))
-    slsqp_ms, slsqp_ok = _nlp_runs(cands, "slsqp", {})
+    ipopt_ms, ipopt_ok = _nlp_runs(cands, "ipopt")
+    sqp_ms, sqp_ok = _nlp_runs(cands, "sqpmethod")
+    slsqp_ms, slsqp_ok = _nlp_runs(cands, "slsqp")
     user_ms, user_ok = _user_slsqp_runs(cands)
     cf_us = _closed_form_us(cands)
     s20, _ = _search_seconds(_random_convex(rng, 20))
     s12, pb12 = _search_seconds(_concave12(rng))
-    n = f"of {N_TRIANGLES} triangles, one start each"
+    n = f"of {N_TRIANGLES} triangles, one start each (the family's own)"
     return [
         {"benchmark": "edge-triple NLP, ipopt: median per instance", "value": ipopt_ms, "unit": "ms",
          "target": "<= 2", "ok": ipopt_ms <= 2.0, "note": f"success {ipopt_ok:.1%} {n}"},

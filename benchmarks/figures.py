@@ -49,11 +49,11 @@ def ellipse_regular(n: int) -> np.ndarray:
     return np.c_[1.3 * np.cos(a), np.sin(a)]
 
 
-def _median_solve(problem, repeat: int) -> tuple[float, object]:
+def _median_solve(problem, repeat: int, top: int = 1) -> tuple[float, object]:
     times, res = [], None
     for _ in range(repeat):
         t0 = time.perf_counter()
-        res = optigrip.solve(problem)
+        res = optigrip.solve(problem, top=top)
         times.append(time.perf_counter() - t0)
     return statistics.median(times), res
 
@@ -106,24 +106,36 @@ def _gap(res) -> float | None:
     return None if bracket is None else float(bracket.gap)
 
 
-def search_rows(repeat: int) -> list[dict]:
+def search_rows(repeat: int, cases=None, top: int = 1) -> list[dict]:
+    """The search figures: the certified optimum (``top = 1``, as the growth tables measure it)."""
     rows, warmed = [], set()
-    for issue, name, v, keys, target in search_cases():
+    for issue, name, v, keys, target in (search_cases() if cases is None else cases):
         keys = dict(keys)
         problem = optigrip.from_polygon(v, keys.pop("problem"), name=name.replace(" ", "-"), **keys)
         if problem.kind not in warmed:  # compile this family's NLPs before timing it
             optigrip.solve(optigrip.from_polygon(regular(8), problem.kind, **keys))
             warmed.add(problem.kind)
-        sec, res = _median_solve(problem, repeat)
+        sec, res = _median_solve(problem, repeat, top)
         gap = _gap(res)
         ok = res.check.agrees and res.status == "optimal" and (gap is None or gap <= 1e-6)
         st = res.search
         note = f"{st.candidates} candidates, {st.solved} solved" if st is not None else ""
         note += f", gap {gap:.1e}" if gap is not None else ""
         rows.append({"issue": issue, "figure": name, "measured": f"{sec:.3g} s ({note}; check "
-                     f"{'agrees' if res.check.agrees else 'DISAGREES'})", "target": f"≤ {target:g} s",
-                     "met": ok and sec <= target})
+                     f"{'agrees' if res.check.agrees else 'DISAGREES'})",
+                     "target": f"≤ {target:g} s" if target else "— (information)",
+                     "met": (ok and sec <= target) if target else None})
     return rows
+
+
+def top5_rows(repeat: int) -> list[dict]:
+    """The CLI's default ``top = 5`` on the prehension outlines where it costs most: many triples tie near
+    W/μ under ``total``, and the 5th best must be proved among them (information, no target)."""
+    import bench_prehension
+
+    cases = [("9", f"prehension {n}-gon {shape} total, top 5", v, {"problem": "prehension"}, None)
+             for shape, n, v in bench_prehension.growth_polygons((100, 200)) if shape.startswith("elongated")]
+    return search_rows(repeat, cases, top=5)
 
 
 STACK_KS = (25, 50, 100)
@@ -186,7 +198,7 @@ def startup_rows(repeat: int) -> list[dict]:
 def table(rows: list[dict]) -> str:
     lines = ["| issue | figure | measured | target | met |", "|---|---|---|---|---|"]
     lines += [f"| {r['issue']} | {r['figure']} | {r['measured']} | {r['target']} | "
-              f"{'yes' if r['met'] else 'NO'} |" for r in rows]
+              f"{'—' if r['met'] is None else 'yes' if r['met'] else 'NO'} |" for r in rows]
     return "\n".join(lines)
 
 
@@ -196,9 +208,10 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="one run per figure")
     args = ap.parse_args(argv)
     repeat = 1 if args.quick else max(1, args.repeat)
-    rows = startup_rows(repeat) + stacked_rows(repeat) + search_rows(repeat)
+    rows = startup_rows(repeat) + stacked_rows(repeat) + search_rows(repeat) + top5_rows(repeat)
     print(table(rows))
-    print(f"\n{sum(bool(r['met']) for r in rows)}/{len(rows)} met (median of {repeat}; noisy shared machine)")
+    scored = [r for r in rows if r["met"] is not None]
+    print(f"\n{sum(bool(r['met']) for r in scored)}/{len(scored)} met (median of {repeat}; noisy shared machine)")
     return 0
 
 

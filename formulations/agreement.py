@@ -19,6 +19,9 @@ RTOL = 1e-5
 #: Friction grasps (issue 12): the certified bracket must close to this relative gap, and the NLP's
 #: value must match qhull's ε at the NLP's own grip to it.
 BRACKET_RTOL = 1e-6
+#: ``optigrip compare``: another solver's answer against the certified answer of the same problem (the
+#: plugins stop at their own tolerances, looser than the certificates').
+COMPARE_RTOL = 1e-4
 #: ε's own scale for friction grasps: the primitive wrenches' force parts are unit vectors.
 EPSILON_UNIT = 1.0
 #: The two-contact bisection certificate's bracket is closed to ``BRACKET_RTOL · BISECTION_SCALE`` =

@@ -9,19 +9,25 @@ from dataclasses import dataclass
 
 import numpy as np
 
-try:
-    import highspy
-except ImportError:  # the scipy route below still works, with its per-call overhead
-    highspy = None
-
 _HIGHS = None
 
 
-def _highs():
+def highs_module():
+    """``highspy``, imported on first use (its import alone takes ~0.2 s, which a solve that needs no LP
+    should not pay), or None when it is not installed (then scipy's ``linprog`` is the route)."""
+    try:
+        import highspy
+    except ImportError:
+        return None
+    return highspy
+
+
+def quiet_highs():
     """One quiet HiGHS instance per process (its banner goes to the C-level stdout: silenced once here so
-    that ``--json`` output stays clean), reused for every sign test."""
+    that ``--json`` output stays clean), reused for every LP; needs :func:`highs_module`."""
     global _HIGHS
     if _HIGHS is None:
+        highspy = highs_module()
         sys.stdout.flush()
         saved = os.dup(1)
         try:
@@ -40,13 +46,14 @@ def _margin_lp(A: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.ndarray, s: 
     """``max δ`` s.t. ``s (A at + b) ≥ δ``, ``δ ≤ 1``, ``lo ≤ at ≤ hi``: ``(ok, at, δ)``, HiGHS called
     directly (a sixth of ``scipy.optimize.linprog``'s per-call time on this 5-variable LP)."""
     A_ub = np.hstack([-s * A, np.ones((4, 1))])
+    highspy = highs_module()
     if highspy is None:
         from scipy.optimize import linprog  # only without highspy: scipy.optimize is slow to import
 
         res = linprog(np.r_[np.zeros(4), -1.0], A_ub=A_ub, b_ub=s * b,
                       bounds=list(zip(lo, hi)) + [(None, 1.0)], method="highs")
         return res.status == 0, (res.x[:4] if res.status == 0 else None), (-res.fun if res.status == 0 else None)
-    h = _highs()
+    h = quiet_highs()
     lp = highspy.HighsLp()
     lp.num_col_, lp.num_row_ = 5, 4
     lp.col_cost_ = np.r_[np.zeros(4), -1.0]
@@ -64,6 +71,32 @@ def _margin_lp(A: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.ndarray, s: 
         return False, None, None
     x = np.asarray(h.getSolution().col_value)
     return True, x[:4], float(x[4])
+
+
+def _margin_1d(A: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.ndarray, s: int):
+    """:func:`_margin_lp` in closed form when at most one fraction is free (``lo == hi`` elsewhere): the
+    maximum over an interval of the minimum of affine functions is attained at an end or where two of
+    them cross, so evaluating those points is exact (no LP, no solver import)."""
+    free = np.flatnonzero(hi > lo)
+    at = lo.astype(float).copy()
+    rows_a = s * A[:, free[0]] if len(free) else np.zeros(len(b))
+    rows_b = s * (A @ at - (A[:, free[0]] * at[free[0]] if len(free) else 0.0) + b)
+    if not len(free):
+        return True, at, float(min(rows_b.min(), 1.0))
+    k = free[0]
+    xs = [lo[k], hi[k]]
+    for i in range(len(b)):
+        for j in range(i + 1, len(b)):
+            da = rows_a[i] - rows_a[j]
+            if da != 0:
+                x = (rows_b[j] - rows_b[i]) / da
+                if lo[k] < x < hi[k]:
+                    xs.append(x)
+    xs = np.array(xs)
+    vals = np.minimum((rows_a[None, :] * xs[:, None] + rows_b[None, :]).min(axis=1), 1.0)
+    m = int(np.argmax(vals))
+    at[k] = xs[m]
+    return True, at, float(vals[m])
 
 
 @dataclass(frozen=True)
@@ -121,8 +154,9 @@ def closure_lp(lines, torque_weight: float = 1.0, tol: float = 1e-9, orientation
     lo = np.array([ln.lo for ln in lines])
     hi = np.array([ln.hi for ln in lines])
     best = ClosureTest(False, orientations[0], None, -np.inf)
+    margin = _margin_1d if int(np.sum(hi > lo)) <= 1 else _margin_lp
     for s in orientations:
-        ok, at, delta = _margin_lp(A, b, lo, hi, s)
+        ok, at, delta = margin(A, b, lo, hi, s)
         if ok and delta > best.margin:
             best = ClosureTest(bool(delta > tol), s, at, delta)
     return best

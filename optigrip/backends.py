@@ -10,6 +10,7 @@ For benchmarks and for users who time or drive the NLPs themselves::
     solution = backends.run(solver, nlp, instance, "ipopt")
     many = backends.solve_stacked(nlp, [instance] * 30)   # K same-structure instances in one Ipopt solve
     nlp, batch, edges = backends.instances(optigrip.from_dict(...), 600)  # a force-closure search's own NLPs
+    sol = backends.solve_attempts(nlp, instance, backends.family_attempts(problem, "sqpmethod"))  # as the family does
     with backends.solver_output():                  # silence the solvers' own printing (C-level stdout)
         backends.solve(nlp, instance, "slsqp")
 
@@ -25,6 +26,7 @@ from optigrip.formulations.backend import (
     build_solver,
     run,
     solve,
+    solve_attempts,
     solve_stacked,
 )
 from optigrip.formulations.backend import compiled as compile  # noqa: A001 - the CasADi verb
@@ -33,7 +35,8 @@ from optigrip.models import registry
 from optigrip.reporting.quiet import solver_output
 
 __all__ = ["STACK_K", "Instance", "Solution", "SymbolicNLP", "available_solvers", "build_solver", "compile",
-           "instances", "nlps", "run", "solve", "solve_stacked", "solver_output"]
+           "family_attempts", "instances", "nlps", "run", "solve", "solve_attempts",
+           "solve_stacked", "solver_output"]
 
 
 def nlps(problem) -> list[tuple[SymbolicNLP, Instance]]:
@@ -50,3 +53,15 @@ def instances(problem, limit: int = 600):
     if not hasattr(module, "instances"):
         raise NotImplementedError(f"the {problem.kind} family does not list its search's instances")
     return module.instances(problem, limit)
+
+
+def family_attempts(problem, solver: str = "ipopt", options=None) -> tuple:
+    """The ordered attempts (plugin, the family's tuned options under ``options``, its fallbacks) that
+    ``problem``'s family runs for one NLP with ``solver``; a family that tunes nothing gets one plain
+    attempt.  Run them with :func:`solve_attempts`."""
+    from optigrip.formulations.plugins import Attempt
+
+    module = registry.family_for(problem.kind).solver_module()
+    if hasattr(module, "attempts"):
+        return tuple(module.attempts(solver, options))
+    return (Attempt(solver, dict(options or {})),)

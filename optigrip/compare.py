@@ -16,11 +16,9 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
+from optigrip.formulations.agreement import COMPARE_RTOL, agree
 from optigrip.models.errors import InputError
 from optigrip.models.result import RawExtras, Result
-
-#: success needs |objective − reference| <= GAP_TOL · max(1, |reference|) on top of the family's own check
-GAP_TOL = 1e-4
 
 
 @dataclass(frozen=True)
@@ -180,7 +178,7 @@ def _row(name: str, kind: str, solver: str, cell: dict, reference: float | None)
     r: Result = runs[0][0]
     obj = r.objective.value if r.status == "optimal" else None
     gap = None if obj is None or reference is None else obj - reference
-    close = gap is None or abs(gap) <= GAP_TOL * max(1.0, abs(reference))
+    close = gap is None or agree(obj, reference, COMPARE_RTOL)  # relative to the reference, no absolute floor
     status_ok = r.status in ("optimal", "infeasible")
     success = bool(r.ok and status_ok and close)
     note = why(r, gap, reference, close)

@@ -4,6 +4,9 @@
 * :func:`contact_sampler`: the exact ε of many contact placements at once, vectorised with numpy, for a
   force-closure or friction-grasp problem, with each edge's admissible fraction range: what a
   practitioner's random-sampling baseline scores its samples with;
+* :func:`edge_triple_optimum`: SPEC §2's closed form (else its boundary enumeration) for three fingers
+  on three given edges of a prehension problem — the quality ``Q`` (total force ``W/(μQ)``) and ``H*``;
+  :func:`closed_forms` times the closed form alone over many problems;
 * :func:`friction_bound`: which bound the friction-grasp branch and bound proves its answers with (the
   second-order bound, or the first-order one it replaced — for side-by-side comparisons).
 
@@ -17,7 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ContactSampler", "contact_sampler", "friction_bound", "proposition3"]
+__all__ = ["ContactSampler", "EdgeTripleOptimum", "closed_forms", "contact_sampler", "edge_triple_optimum",
+           "friction_bound", "proposition3"]
 
 
 def proposition3(angles: Sequence[float], torques: Sequence[float], free_angle: float,
@@ -28,6 +32,46 @@ def proposition3(angles: Sequence[float], torques: Sequence[float], free_angle: 
     from optigrip.formulations.force_closure.proposition3 import enumerate_case
 
     return enumerate_case(list(angles), list(torques), float(free_angle), tuple(torque_range), float(torque_weight))
+
+
+@dataclass(frozen=True)
+class EdgeTripleOptimum:
+    """The optimum of three prehension fingers on given edges: ``Q`` (the total force is ``W/(μQ)``; 0: no
+    grip), the common point ``H`` of the lines of action (the part's frame; None without a grip), and the
+    route (``closed-form``, ``enumeration``, ``direction-test``, ``empty-region``)."""
+
+    Q: float
+    H: tuple[float, float] | None
+    method: str
+
+
+def _edge_features(problem, edges):
+    from optigrip.formulations.prehension.geometry import edge_feature, frame_for
+
+    edges = [c.edge for c in problem.spec.contacts] if edges is None else list(edges)
+    frame = frame_for(problem.polygon, problem.center)
+    return frame, tuple(edge_feature(problem.polygon, int(e), frame, problem.spec.margin) for e in edges)
+
+
+def edge_triple_optimum(problem, edges: Sequence[int] | None = None) -> EdgeTripleOptimum:
+    """SPEC §2 for three fingers on ``edges`` (default: the problem's ``contacts``) of a prehension problem,
+    by the analytic route alone (no NLP): the closed form ``H*`` where it lands, else the enumeration."""
+    from optigrip.formulations.prehension import analytic
+
+    frame, feats = _edge_features(problem, edges)
+    a = analytic.edge_triple(feats)
+    H = None if a.H is None else tuple(float(x) for x in frame.to_world(a.H))
+    return EdgeTripleOptimum(float(a.Q), H, a.method)
+
+
+def closed_forms(problems) -> Callable[[], list]:
+    """A function evaluating SPEC §2's closed form ``H*`` (no admissibility test, no enumeration) of every
+    one of ``problems``' three edge contacts, their features prepared once: what a timing of the closed
+    form alone measures."""
+    from optigrip.formulations.prehension import analytic
+
+    prepared = [_edge_features(p, None)[1] for p in problems]
+    return lambda: [analytic.edge_closed_form(f) for f in prepared]
 
 
 @dataclass(frozen=True)

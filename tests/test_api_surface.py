@@ -13,10 +13,8 @@ import optigrip
 from tests.conftest import ROOT
 
 PUBLIC = {"optigrip", "optigrip.backends", "optigrip.references"}
-#: Converted fully to the public API (bench_prehension and bench_scale's stacked table still use the
-#: families' internals while their owners rework them).
-BENCHES = ("figures.py", "run.py", "bench_startup.py", "bench_batch.py", "bench_force_closure.py",
-           "bench_friction.py", "bench_semiclosure.py")
+#: Every benchmark script (issue 10: benchmarks use only the public API).
+BENCHES = tuple(sorted(p.name for p in (ROOT / "benchmarks").glob("*.py")))
 
 
 def test_all_lists_the_surface_and_import_stays_lean():

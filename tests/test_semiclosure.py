@@ -5,8 +5,9 @@ import numpy as np
 import pytest
 
 from optigrip.formulations import Settings, backend, solve_problem
-from optigrip.formulations.semiclosure import _flat_values, certificate, primal
+from optigrip.formulations.semiclosure import certificate, primal
 from optigrip.formulations.semiclosure.search import quadruple, solve_quadruple
+from optigrip.formulations.semiclosure.solver import _flat_values
 from optigrip.models.closure import directions_can_close
 from optigrip.models.polygon import Polygon
 from tests.conftest import make_problem, random_convex_polygon, regular_polygon

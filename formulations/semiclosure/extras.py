@@ -1,7 +1,7 @@
 """Semiclosure's typed extras: the chosen quadruple, the worst disturbing push, the ranking and the
 candidate counts of the search.
 
-Declared in the family's registry entry (:mod:`.family`); built by :mod:`optigrip.formulations.semiclosure`.
+Declared in the family's registry entry (:mod:`.family`); built by :mod:`optigrip.formulations.semiclosure.solver`.
 """
 from __future__ import annotations
 

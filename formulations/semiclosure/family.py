@@ -57,7 +57,7 @@ FAMILY = register(Family(
     kinds={"semiclosure": SemiclosureSpec},
     objectives={("semiclosure", "total"): ("worst_case_total_force", "min"),
                 ("semiclosure", "max"): ("worst_case_max_force", "min")},
-    module="optigrip.formulations.semiclosure",
+    module="optigrip.formulations.semiclosure.solver",
     extras=extras.TYPES,
     plot="optigrip.formulations.semiclosure.plot",
     validate=validate,

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from optigrip.models.closure import _highs, highspy  # one quiet HiGHS instance per process, shared
+from optigrip.models.closure import highs_module, quiet_highs  # one quiet HiGHS instance per process, shared
 
 
 @dataclass(frozen=True)
@@ -62,6 +62,7 @@ def _inner_highs(W: np.ndarray, b: np.ndarray, objective: str):
     """The same LP passed to HiGHS directly (scipy's per-call layer costs several times HiGHS's solve):
     rows ``W x = b`` first (their duals are the answer's), then for the largest force ``x_i - z <= 0``."""
     k = W.shape[1]
+    highspy = highs_module()
     inf = highspy.kHighsInf
     if objective == "total":
         A, cost, row_lo, row_hi = W, np.ones(k), b, b
@@ -77,7 +78,7 @@ def _inner_highs(W: np.ndarray, b: np.ndarray, objective: str):
     lp.a_matrix_.start_ = np.arange(0, A.size + 1, A.shape[1])
     lp.a_matrix_.index_ = np.tile(np.arange(A.shape[1]), A.shape[0])
     lp.a_matrix_.value_ = A.ravel()
-    h = _highs()
+    h = quiet_highs()
     h.passModel(lp)
     h.run()
     if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
@@ -90,7 +91,7 @@ def _inner_highs(W: np.ndarray, b: np.ndarray, objective: str):
 def inner_lp(W: np.ndarray, force, objective: str = "total") -> InnerLP:
     """``min sum x`` (or ``min max x``) with ``W x = (-force, 0)``, ``x >= 0``; ``inf`` if none."""
     b = np.r_[-np.asarray(force, dtype=float), 0.0]
-    out = (_inner_highs if highspy is not None else _inner_scipy)(W, b, objective)
+    out = (_inner_highs if highs_module() is not None else _inner_scipy)(W, b, objective)
     if out is None:
         return InnerLP(np.inf, None, None)
     return InnerLP(*out)

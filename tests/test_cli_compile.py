@@ -14,7 +14,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from optigrip.formulations.force_closure import nlps
+from optigrip.formulations.force_closure.solver import nlps
 from optigrip.models.spec import load_problem
 from tests.conftest import PROBLEMS_DIR, ROOT
 

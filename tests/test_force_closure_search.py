@@ -10,8 +10,9 @@ import pytest
 
 from optigrip.formulations import Settings, solve_problem
 from optigrip.formulations.backend import CACHE
-from optigrip.formulations.force_closure import cross_check, grip, nlps, search
+from optigrip.formulations.force_closure import grip, search
 from optigrip.formulations.force_closure.certificate import certify
+from optigrip.formulations.force_closure.solver import cross_check, nlps
 from optigrip.models.closure import multisets
 from optigrip.models.polygon import Polygon
 from tests.conftest import (

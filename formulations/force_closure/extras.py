@@ -1,7 +1,7 @@
 """Force closure's typed extras (``force-closure`` and ``fourth-finger`` results): the free finger's
 Proposition 3 ranges, a search's ranking, the λ used, the grip's unit wrenches.
 
-Declared in the family's registry entry (:mod:`.family`); built by :mod:`optigrip.formulations.force_closure`.
+Declared in the family's registry entry (:mod:`.family`); built by :mod:`optigrip.formulations.force_closure.solver`.
 The JSON keys are those of SPEC §4 (``free_finger``, ``torque_range``, ``R_fc``, ``tau_opt``, ...).
 """
 from __future__ import annotations

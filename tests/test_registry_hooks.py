@@ -39,6 +39,27 @@ def test_no_formulations_module_imports_reporting():
     assert not offenders, offenders
 
 
+def test_no_private_name_is_imported_across_modules():
+    """Issue 10.5: a module uses another's public names only (an underscore name is its own business)."""
+    offenders = []
+    for folder in ("formulations", "models", "reporting", "optigrip"):
+        for path in (ROOT / folder).rglob("*.py"):
+            for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+                if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("optigrip"):
+                    offenders += [f"{path.relative_to(ROOT)}: {node.module}.{a.name}" for a in node.names
+                                  if a.name.startswith("_") and not a.name.startswith("__")]
+    assert not offenders, offenders
+
+
+def test_light_family_packages_leave_the_solvers_unloaded():
+    """Listing the families imports each family's package and declarations, never its solver."""
+    code = ("import sys, optigrip\noptigrip.families()\n"
+            "print(sorted(m for m in sys.modules if m.endswith('.solver') or m in ('casadi', 'scipy.spatial', "
+            "'highspy')))\n")
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]", out.stdout
+
+
 def test_reporting_names_no_kind():
     """The grip panel is drawn without knowing kinds: no problem kind appears in reporting's plot code."""
     text = "\n".join(p.read_text(encoding="utf-8") for p in (ROOT / "reporting" / "plots").glob("*.py"))

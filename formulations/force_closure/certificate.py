@@ -37,7 +37,7 @@ def _wrenches(dirs, tau0, tau1, lam, at) -> np.ndarray:
     return np.column_stack([dirs, lam * (tau0 + at * tau1)])
 
 
-def _faces(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def tetra_faces(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Face normals (4x3) and ``(−1)^m det(others)`` (4,) of four wrenches (rows of ``w``)."""
     normals, dets = np.empty((4, 3)), np.empty(4)
     for m in range(4):
@@ -50,11 +50,11 @@ def _faces(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def affine_faces(dirs, tau0, tau1, lam):
     """``(N0, N1, D0, D1)`` with ``n_m(at) = N0[m] + N1[m] @ at`` and ``D_m(at) = D0[m] + D1[m] @ at``."""
     zero = np.zeros(4)
-    N0, D0 = _faces(_wrenches(dirs, tau0, tau1, lam, zero))
+    N0, D0 = tetra_faces(_wrenches(dirs, tau0, tau1, lam, zero))
     N1, D1 = np.empty((4, 3, 4)), np.empty((4, 4))
     for q in range(4):
         e = np.eye(4)[q]
-        Nq, Dq = _faces(_wrenches(dirs, tau0, tau1, lam, e))
+        Nq, Dq = tetra_faces(_wrenches(dirs, tau0, tau1, lam, e))
         N1[:, :, q], D1[:, q] = Nq - N0, Dq - D0
     return N0, N1, D0, D1
 

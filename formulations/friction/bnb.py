@@ -22,13 +22,13 @@ import numpy as np
 
 from optigrip.formulations.friction.geometry import (
     Grip,
-    _cross2,
-    _ratio,
     box_support,
+    cross2,
     epsilon_batch,
     normals,
     segment_distance_min,
     support,
+    support_ratio,
 )
 from optigrip.formulations.friction.second_order import AffineRows, affine_rows, box_bound
 from optigrip.models.polygon import Polygon
@@ -65,8 +65,8 @@ def make_batch(poly: Polygon, center, edges, lo, hi, mu: float, torque_weight: f
     signs = (1.0, -1.0) if mu > 0 else (0.0,)
     D = np.stack([nrm + s * mu * tan for s in signs], axis=2)  # C×k×per×2
     rel = (S - np.asarray(center, dtype=float))[:, :, None, :]
-    Z0 = torque_weight * _cross2(rel, D)
-    Z1 = torque_weight * _cross2(V[:, :, None, :], D)
+    Z0 = torque_weight * cross2(rel, D)
+    Z1 = torque_weight * cross2(V[:, :, None, :], D)
     C, k, per = D.shape[:3]
     D, Z0, Z1 = D.reshape(C, k * per, 2), Z0.reshape(C, k * per), Z1.reshape(C, k * per)
     owner = np.repeat(np.arange(k), per)
@@ -84,8 +84,8 @@ def evaluate(b: Batch, cid: np.ndarray, lo: np.ndarray, hi: np.ndarray,
     D, Z0, Z1 = b.D[cid], b.Z0[cid], b.Z1[cid]
     W = np.concatenate([D, (Z0 + Z1 * c[:, b.owner])[..., None]], axis=-1)
     U = normals(W, b.quality, b.per)
-    lb = _ratio(support(W, U, b.quality, b.per), U).min(-1)
-    ub = _ratio(box_support(D, Z0, Z1, b.owner, lo, hi, U, b.quality, b.per), U).min(-1)
+    lb = support_ratio(support(W, U, b.quality, b.per), U).min(-1)
+    ub = support_ratio(box_support(D, Z0, Z1, b.owner, lo, hi, U, b.quality, b.per), U).min(-1)
     if b.max_width is not None:
         S, V = b.S[cid], b.V[cid]
         p = S + c[..., None] * V

@@ -27,7 +27,8 @@ from scipy.spatial import ConvexHull, QhullError
 from optigrip.models.polygon import Polygon
 
 
-def _cross2(a, b):
+def cross2(a, b):
+    """The 2-D cross product over the last axis (broadcast)."""
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
@@ -115,8 +116,8 @@ def make_grip(contacts, mu: float, torque_weight: float, center) -> Grip:
         for s in signs:
             d = c.normal + s * mu * c.tangent
             D.append(d)
-            Z0.append(torque_weight * _cross2(c.start - g, d))
-            Z1.append(torque_weight * _cross2(c.vector, d))
+            Z0.append(torque_weight * cross2(c.start - g, d))
+            Z1.append(torque_weight * cross2(c.vector, d))
     return Grip(tuple(contacts), float(mu), float(torque_weight), np.array(D), np.array(Z0), np.array(Z1),
                 len(signs))
 
@@ -147,7 +148,7 @@ def normals(W: np.ndarray, quality: str, per: int) -> np.ndarray:
     return np.concatenate([n, -n], axis=-2)
 
 
-def _dot3(U: np.ndarray, W: np.ndarray) -> np.ndarray:
+def dot3(U: np.ndarray, W: np.ndarray) -> np.ndarray:
     """``U @ Wᵀ`` over the last two axes (…, R, 3) × (…, m, 3) → (…, R, m), without einsum's overhead."""
     Wt = W[..., None, :, :]
     return U[..., 0:1] * Wt[..., 0] + U[..., 1:2] * Wt[..., 1] + U[..., 2:3] * Wt[..., 2]
@@ -155,14 +156,15 @@ def _dot3(U: np.ndarray, W: np.ndarray) -> np.ndarray:
 
 def support(W: np.ndarray, U: np.ndarray, quality: str, per: int) -> np.ndarray:
     """``h(u)`` for every row of ``U`` (…, R, 3) over the wrench sets ``W`` (…, m, 3)."""
-    dots = _dot3(U, W)
+    dots = dot3(U, W)
     if quality == "l1":
         return dots.max(-1)
     k = W.shape[-2] // per
     return np.maximum(dots.reshape(dots.shape[:-1] + (k, per)).max(-1), 0.0).sum(-1)
 
 
-def _ratio(h: np.ndarray, U: np.ndarray, scale: float = 1.0) -> np.ndarray:
+def support_ratio(h: np.ndarray, U: np.ndarray, scale: float = 1.0) -> np.ndarray:
+    """``h / ‖U‖`` (a support value over its direction's length: a bound on ε), +inf for a null direction."""
     norm = np.linalg.norm(U, axis=-1)
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where(norm > 1e-12 * scale, h / norm, np.inf)
@@ -172,7 +174,7 @@ def epsilon_batch(W: np.ndarray, quality: str, per: int) -> np.ndarray:
     """Exact ε of many wrench sets (…, m, 3) at once.  When the origin is not inside (no closure) the value
     is ≤ 0 — for L1 then ``min_u h(u)``, which is not qhull's signed facet distance; only its sign counts."""
     U = normals(W, quality, per)
-    return _ratio(support(W, U, quality, per), U).min(-1)
+    return support_ratio(support(W, U, quality, per), U).min(-1)
 
 
 def box_support(D, Z0, Z1, owner, lo, hi, U, quality: str, per: int) -> np.ndarray:

@@ -48,7 +48,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.optimize import linprog
 
-from optigrip.formulations.friction.geometry import _dot3, normals
+from optigrip.formulations.friction.geometry import dot3, normals
 
 #: Rows kept per box for the LP (smallest single-row ratio at the centre first).
 LP_ROWS = 10
@@ -82,7 +82,7 @@ def affine_rows(D: np.ndarray, Z0: np.ndarray, Z1: np.ndarray, owner: np.ndarray
         W = np.concatenate([D, tz[..., None]], axis=-1)
         U = normals(W, quality, per)
         vals_c.append(U)
-        vals_p.append(_dot3(U, W))
+        vals_p.append(dot3(U, W))
         vals_w.append(W)
     c = np.stack([vals_c[0]] + [v - vals_c[0] for v in vals_c[1:]], axis=-1)
     p = np.stack([vals_p[0]] + [v - vals_p[0] for v in vals_p[1:]], axis=-1)
@@ -124,7 +124,7 @@ def rows_on_box(ar: AffineRows, cid: np.ndarray, lo: np.ndarray, hi: np.ndarray,
     norm = np.linalg.norm(c0, axis=-1)
     ok = norm > 1e-14 * max(1.0, float(norm.max(initial=0.0)))
     if top is not None and top < c0.shape[1]:
-        p0 = _dot3(c0, _at(ar.w[cid], s1))
+        p0 = dot3(c0, _at(ar.w[cid], s1))
         with np.errstate(divide="ignore", invalid="ignore"):
             ratio = np.where(ok, _support_from_pieces(p0, ar.quality, ar.per) / norm, np.inf)
         pick = np.argpartition(ratio, top - 1, axis=1)[:, :top]

@@ -20,7 +20,7 @@ from optigrip.formulations.agreement import BISECTION_SCALE, BRACKET_RTOL, EPSIL
 from optigrip.formulations.backend import Instance, Solution
 from optigrip.formulations.backend import solve as nlp_solve
 from optigrip.formulations.epigraph import SymbolicNLP
-from optigrip.formulations.force_closure.certificate import _faces
+from optigrip.formulations.force_closure.certificate import tetra_faces
 from optigrip.formulations.friction import bnb
 from optigrip.formulations.friction.extras import Bracket, ContactCone, FrictionExtras, RankedTuple
 from optigrip.formulations.friction.geometry import Grip, contact, epsilon_qhull, make_grip, nguyen_closure
@@ -102,7 +102,7 @@ def instance(grip: Grip, quality: str, max_width: float | None, at0) -> Instance
     W = grip.wrenches(at0)
     base = np.r_[grip.D.ravel(), grip.Z0, grip.Z1]
     if structure(grip, quality) is tetra_nlp():
-        nrm, det = _faces(W)
+        nrm, det = tetra_faces(W)
         s = 1.0 if det.sum() >= 0 else -1.0
         p = np.r_[base, _width_params(grip, max_width), s]
         t0 = float(np.min(s * det / np.linalg.norm(nrm, axis=1)))

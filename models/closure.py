@@ -79,11 +79,11 @@ def _margin_1d(A: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.ndarray, s: 
     them cross, so evaluating those points is exact (no LP, no solver import)."""
     free = np.flatnonzero(hi > lo)
     at = lo.astype(float).copy()
-    rows_a = s * A[:, free[0]] if len(free) else np.zeros(len(b))
-    rows_b = s * (A @ at - (A[:, free[0]] * at[free[0]] if len(free) else 0.0) + b)
     if not len(free):
-        return True, at, float(min(rows_b.min(), 1.0))
+        return True, at, float(min((s * (A @ at + b)).min(), 1.0))
     k = free[0]
+    at[k] = 0.0
+    rows_a, rows_b = s * A[:, k], s * (A @ at + b)  # each row: rows_a * at[k] + rows_b
     xs = [lo[k], hi[k]]
     for i in range(len(b)):
         for j in range(i + 1, len(b)):

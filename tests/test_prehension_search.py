@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import optigrip.formulations.prehension as prehension
+import optigrip.formulations.prehension.solver as prehension
 from optigrip.formulations import Settings, backend, solve_problem
 from optigrip.formulations.prehension.geometry import all_features, frame_for
 from tests.conftest import TRIANGLE, make_problem

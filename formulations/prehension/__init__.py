@@ -4,12 +4,3 @@ The package is light on purpose: the registry imports :mod:`.family` (the declar
 lists the families, which imports this package; the solver (:mod:`.solver`) is imported only when a
 problem of this family is solved or compiled.
 """
-from __future__ import annotations
-
-
-def __getattr__(name: str):
-    if name in ("solve", "nlps"):
-        from optigrip.formulations.prehension import solver
-
-        return getattr(solver, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -1,6 +1,6 @@
 """Prehension's typed extras: what a prehension result adds to the common :class:`~optigrip.models.result.Result`.
 
-Declared in the family's registry entry (:mod:`.family`); built by :func:`optigrip.formulations.prehension.solve`.
+Declared in the family's registry entry (:mod:`.family`); built by :mod:`.solver`.
 The JSON keys are the field names (``H``, ``grip``, ``bound_W_over_mu``, ...), written at the result's top level.
 """
 from __future__ import annotations

@@ -42,20 +42,7 @@ def draw_hull(ax, problem: Problem, result: Result) -> list[str]:
     ax.scatter(w[:, 0], w[:, 1], w[:, 2], color="#c0392b", s=18, depthshade=False)
     for k, p in enumerate(w):
         ax.text(*(1.12 * p), f"ω{k + 1}", fontsize=8, color="#c0392b")
-    if eps > 0:
-        uu, vv = np.mgrid[0:2 * np.pi:24j, 0:np.pi:13j]
-        ax.plot_surface(eps * np.cos(uu) * np.sin(vv), eps * np.sin(uu) * np.sin(vv), eps * np.cos(vv),
-                        color="#f5b041", alpha=0.55, linewidth=0)
-    ax.scatter([0], [0], [0], color="black", s=10)
-    r = float(np.abs(w).max()) * 1.15
-    for set_lim in (ax.set_xlim, ax.set_ylim, ax.set_zlim):
-        set_lim(-r, r)
-    ax.set_box_aspect((1, 1, 1))
-    ax.set_xlabel("force x", fontsize=8)
-    ax.set_ylabel("force y", fontsize=8)
-    ax.set_zlabel("λ·torque", fontsize=8)
-    ax.tick_params(labelsize=6)
-    ax.view_init(elev=22, azim=-58)
+    _ball_and_axes(ax, w, eps)
     ax.set_title(f"wrench hull conv{{ω}} and the inscribed ball ε = {eps:.4g}", fontsize=9)
     lam = float(result.extras.torque_weight.value)
     return [f"Right: the hull of the unit wrenches ω = (n_x, n_y, λτ), λ = {lam:.4g}; the "
@@ -63,10 +50,8 @@ def draw_hull(ax, problem: Problem, result: Result) -> list[str]:
             "inside it."]
 
 
-def _draw_points(ax, points: np.ndarray, caption: str, lam: float, Poly3DCollection) -> list[str]:
-    faces, eps = _hull_of(points)
-    ax.add_collection3d(Poly3DCollection(faces, facecolor="#5dade2", edgecolor="#1b4f72", alpha=0.14, lw=0.5))
-    ax.scatter(points[:, 0], points[:, 1], points[:, 2], color="#c0392b", s=10, depthshade=False)
+def _ball_and_axes(ax, points: np.ndarray, eps: float) -> None:
+    """The ball of radius ε about the origin, and the cube of axes that holds ``points``."""
     if eps > 0:
         uu, vv = np.mgrid[0:2 * np.pi:24j, 0:np.pi:13j]
         ax.plot_surface(eps * np.cos(uu) * np.sin(vv), eps * np.sin(uu) * np.sin(vv), eps * np.cos(vv),
@@ -81,6 +66,13 @@ def _draw_points(ax, points: np.ndarray, caption: str, lam: float, Poly3DCollect
     ax.set_zlabel("λ·torque", fontsize=8)
     ax.tick_params(labelsize=6)
     ax.view_init(elev=22, azim=-58)
+
+
+def _draw_points(ax, points: np.ndarray, caption: str, lam: float, Poly3DCollection) -> list[str]:
+    faces, eps = _hull_of(points)
+    ax.add_collection3d(Poly3DCollection(faces, facecolor="#5dade2", edgecolor="#1b4f72", alpha=0.14, lw=0.5))
+    ax.scatter(points[:, 0], points[:, 1], points[:, 2], color="#c0392b", s=10, depthshade=False)
+    _ball_and_axes(ax, points, eps)
     ax.set_title(f"wrench space and the inscribed ball ε = {eps:.4g}", fontsize=9)
     return [f"Right: {caption}, torques weighted by λ = {lam:.4g}; the orange ball of radius ε = {eps:.4g} "
             "(recomputed by qhull) is the largest about the origin inside it."]

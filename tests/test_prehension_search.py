@@ -14,7 +14,8 @@ import optigrip.formulations.prehension.solver as prehension
 from optigrip.formulations import Settings, backend, solve_problem
 from optigrip.formulations.prehension.geometry import all_features, frame_for
 from tests.conftest import TRIANGLE, make_problem
-from tests.test_prehension import NOTCH, _brute_pair, _cross2
+from tests.test_prehension import NOTCH, _brute_pair
+from tests.test_prehension_certified import _sampled
 
 pytestmark = pytest.mark.filterwarnings("ignore::RuntimeWarning")
 
@@ -30,34 +31,9 @@ def _features(poly):
 
 
 def _quality_grid(feats, H, G):
-    """Q on points H: contacts, directions (vertex: either sign of H - V inside the cone), Lami, barycentric."""
-    P, D, ok = [], [], np.ones(len(H), bool)
-    for kind, _, a, u, v in feats:
-        if kind == "E":
-            t = (H - a) @ u / (u @ u)
-            ok &= (t >= 0) & (t <= 1)
-            P.append(a + t[:, None] * u)
-            D.append(np.broadcast_to(v, H.shape))
-        else:
-            r = H - a
-            # r = x na + y nb; in the cone (or its mirror) when x, y share a sign
-            det = u[0] * v[1] - u[1] * v[0]
-            x = (r[:, 0] * v[1] - r[:, 1] * v[0]) / det
-            y = (u[0] * r[:, 1] - u[1] * r[:, 0]) / det
-            ok &= x * y >= 0
-            d = r * np.sign(x + y)[:, None]
-            D.append(d / np.linalg.norm(d, axis=1, keepdims=True))
-            P.append(np.broadcast_to(a, H.shape))
-    P, D = np.stack(P, 1), np.stack(D, 1)
-    c = np.stack([_cross2(D[:, (i + 1) % 3], D[:, (i + 2) % 3]) for i in range(3)], 1)
-    ok &= (c > 1e-12).all(1) | (c < -1e-12).all(1)
-    sig = np.abs(c) / np.abs(c).sum(1, keepdims=True)
-    Q = P - np.asarray(G)                         # barycentric coordinates of G from sub-triangle areas
-    sub = np.stack([_cross2(Q[:, (i + 1) % 3], Q[:, (i + 2) % 3]) for i in range(3)], 1)
-    with np.errstate(all="ignore"):
-        lam = sub / sub.sum(1, keepdims=True)
-        q = np.where(ok, np.min(sig / np.abs(lam), axis=1), 0.0)
-    return np.nan_to_num(q, posinf=0.0)
+    """Q on points H (the independent numpy evaluator of the certified tests, moved so that G is the origin)."""
+    G = np.asarray(G, dtype=float)
+    return _sampled([(kind, a - G, u, v) for kind, _, a, u, v in feats], H - G)[0]
 
 
 def brute_force(problem, n=181, zoom=6):

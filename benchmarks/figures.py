@@ -49,7 +49,7 @@ def ellipse_regular(n: int) -> np.ndarray:
     return np.c_[1.3 * np.cos(a), np.sin(a)]
 
 
-def _median_solve(problem, repeat: int, top: int = 1) -> tuple[float, object]:
+def _median_solve(problem, repeat: int, top: int = 5) -> tuple[float, object]:
     times, res = [], None
     for _ in range(repeat):
         t0 = time.perf_counter()
@@ -106,8 +106,9 @@ def _gap(res) -> float | None:
     return None if bracket is None else float(bracket.gap)
 
 
-def search_rows(repeat: int, cases=None, top: int = 1) -> list[dict]:
-    """The search figures: the certified optimum (``top = 1``, as the growth tables measure it)."""
+def search_rows(repeat: int, cases=None, top: int = 5) -> list[dict]:
+    """The search figures at ``optigrip.solve``'s (and the CLI's) default ``top = 5``: the certified optimum
+    and four runners-up, the 5th best being the incumbent the stop rule must beat."""
     rows, warmed = [], set()
     for issue, name, v, keys, target in (search_cases() if cases is None else cases):
         keys = dict(keys)
@@ -126,16 +127,6 @@ def search_rows(repeat: int, cases=None, top: int = 1) -> list[dict]:
                      "target": f"≤ {target:g} s" if target else "— (information)",
                      "met": (ok and sec <= target) if target else None})
     return rows
-
-
-def top5_rows(repeat: int) -> list[dict]:
-    """The CLI's default ``top = 5`` on the prehension outlines where it costs most: many triples tie near
-    W/μ under ``total``, and the 5th best must be proved among them (information, no target)."""
-    import bench_prehension
-
-    cases = [("9", f"prehension {n}-gon {shape} total, top 5", v, {"problem": "prehension"}, None)
-             for shape, n, v in bench_prehension.growth_polygons((100, 200)) if shape.startswith("elongated")]
-    return search_rows(repeat, cases, top=5)
 
 
 STACK_KS = (25, 50, 100)
@@ -208,7 +199,7 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="one run per figure")
     args = ap.parse_args(argv)
     repeat = 1 if args.quick else max(1, args.repeat)
-    rows = startup_rows(repeat) + stacked_rows(repeat) + search_rows(repeat) + top5_rows(repeat)
+    rows = startup_rows(repeat) + stacked_rows(repeat) + search_rows(repeat)
     print(table(rows))
     scored = [r for r in rows if r["met"] is not None]
     print(f"\n{sum(bool(r['met']) for r in scored)}/{len(scored)} met (median of {repeat}; noisy shared machine)")

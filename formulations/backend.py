@@ -198,8 +198,14 @@ STACK_MAX_ITER = 50
 #: Ipopt options of the stacked solve (measured on force-closure candidates, K = 10...100, same optima to
 #: 1e-7): no mandatory iterative-refinement step (Ipopt still refines when the residual ratio asks for it:
 #: the same iterates, one backsolve fewer per step), and the constraint multipliers started at 0 rather
-#: than at a least-squares estimate (one factorisation fewer per batch, 1-7 % fewer iterations in total).
-STACK_IPOPT = {"min_refinement_steps": 0, "constr_mult_init_max": 0.0}
+#: than at a least-squares estimate (one factorisation fewer per batch, 1-7 % fewer iterations in total),
+#: and the batch stopped at Ipopt's ``tol`` 5e-8 rather than 1e-8.  A batch's error is the worst of its
+#: blocks', and the slowest blocks are degenerate ones (a single active face leaves the fourth finger's
+#: fraction free, so the optimum is a segment) whose last digits Ipopt polishes along that segment for
+#: many iterations while ε moves by < 1e-7; stopping there cuts 7-11 % of the iterations (force-closure
+#: candidates, K = 25 and 50, same optima as single solves to 1.8e-8).  Every block is still checked on
+#: its own against ``BLOCK_TOL`` and the search scores the exact ε at the returned fractions.
+STACK_IPOPT = {"min_refinement_steps": 0, "constr_mult_init_max": 0.0, "tol": 5e-8}
 #: A batch with fewer real instances than this is solved one by one (padding would cost more).
 STACK_MIN = 8
 #: A block passes its own check when its scaled KKT residuals are below this (Ipopt's tol is 1e-8).

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from optigrip.formulations import Settings, solve_problem
 from optigrip.formulations.prehension import arc_bounds, bounds
 from optigrip.formulations.prehension.geometry import all_features, frame_for
 from optigrip.formulations.prehension.search import REFINE
@@ -173,3 +174,18 @@ def test_off_strip_theorem_pointwise_on_random_lines():
         assert np.all(tau >= bound * (1 - 1e-9)), (tau / bound).min()
         checked += good.sum()
     assert checked > 1000
+
+
+@pytest.mark.parametrize("n,seed", [(12, 5), (16, 7)])
+def test_top_five_equals_exhaustive_and_stays_pruned(n, seed):
+    """``top = 5`` (the CLI's default) under ``total`` on elongated outlines where fewer than five grips
+    reach W/μ: the five ranked forces equal the exhaustive search's, and the 5th best is proved by the
+    sharper edge-triple bounds rather than by enumerating every triple whose bound is the theorem's 1."""
+    pb = make_problem("prehension", elongated(n, seed))
+    pruned = solve_problem(pb, Settings(top=5, progress=False))
+    full = solve_problem(pb, Settings(top=5, progress=False, exhaustive=True))
+    assert pruned.check.agrees and full.check.agrees
+    ours, theirs = ([r.total_force for r in res.extras.ranking] for res in (pruned, full))
+    assert len(ours) == 5 and sum(abs(f - 1.0) <= 1e-9 for f in theirs) < 5
+    assert ours == pytest.approx(theirs, rel=1e-7)
+    assert pruned.search.solved <= 0.1 * pruned.search.candidates < full.search.solved

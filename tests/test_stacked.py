@@ -91,11 +91,11 @@ def test_stacked_any_k(k):
 
 def test_stacked_ipopt_options_keep_the_optima():
     """The stacked route's own Ipopt options (no mandatory refinement step, zero initial constraint
-    multipliers) against Ipopt's defaults restored through ``options`` and against single solves: the same
-    ε to 1e-7 on every block."""
+    multipliers, the batch stopped at tol 5e-8) against Ipopt's defaults restored through ``options`` and
+    against single solves: the same ε to 1e-7 on every block."""
     nlp = epsilon_nlp()
     insts = _instances(24, seed=11)
-    restored = {"ipopt": {"min_refinement_steps": 1, "constr_mult_init_max": 1000.0}}
+    restored = {"ipopt": {"min_refinement_steps": 1, "constr_mult_init_max": 1000.0, "tol": 1e-8}}
     assert set(restored["ipopt"]) == set(backend.STACK_IPOPT)
     ours = solve_stacked(nlp, insts, k=12)
     ipopt_defaults = solve_stacked(nlp, insts, k=12, options=restored)

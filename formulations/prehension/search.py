@@ -258,10 +258,10 @@ def search(edges, vertices, anti_parallel, ctx: Ctx, top: int, exhaustive: bool 
     # edge triples, all at once
     E = bounds.EdgeArrays.of(edges)
     et = bounds.edge_triples(E, bounds.index_triples(len(edges)), sharpen=False)
-    if ctx.objective != "total" or not et.lands.any() or exhaustive:
+    sharp = ctx.objective != "total" or not et.lands.any() or exhaustive
+    if sharp:
         et = bounds.sharpened(E, et)   # W/mu is not reached by a closed form: sharper bounds
     counts["edge_triples"] = len(et.idx)
-    counts["no_grip_proof"] += int((~et.spans).sum())
     lb_e = et.lower_bound(ctx.objective)
     edge_solved = et.lands.copy()
     vertex_done: set = set()
@@ -285,6 +285,14 @@ def search(edges, vertices, anti_parallel, ctx: Ctx, top: int, exhaustive: bool 
             counts["solved_no_grip"] += 1  # the pair's closed form is exact: solved, with no grip
         else:
             known.append(g)
+    floor = 1.0 if ctx.objective == "total" else 1.0 / 3.0     # Q <= 1; the largest of three shares
+    start_kth = _kth([ctx.value(g) for g in known], top) / unit
+    if not sharp and start_kth > floor * (1 + TIE_TOL):
+        # fewer than ``top`` known grips reach W/mu: the theorem alone cannot stop the search, so the
+        # edge triples get their sharper bounds after all (the closed forms and lands do not change)
+        et = bounds.sharpened(E, et)
+        lb_e = et.lower_bound(ctx.objective)
+    counts["no_grip_proof"] += int((~et.spans).sum())
     # the rest, best first on their lower bounds: edge triples from a sorted array, triples with a
     # vertex from a heap whose bounds are refined (finer cells, arc_bounds) when they reach its top
     e_rest = np.flatnonzero(et.spans & ~et.lands)
@@ -293,8 +301,6 @@ def search(edges, vertices, anti_parallel, ctx: Ctx, top: int, exhaustive: bool 
     vidx = bounds.index_triples(len(feats))
     vidx = vidx[vidx[:, 2] >= ne] if len(vidx) else vidx
     counts["vertex_triples"] = len(vidx)
-    floor = 1.0 if ctx.objective == "total" else 1.0 / 3.0     # Q <= 1; the largest of three shares
-    start_kth = _kth([ctx.value(g) for g in known], top) / unit
     if not exhaustive and floor >= start_kth * (1 - TIE_TOL):
         lb_v = np.full(len(vidx), floor)   # the theorem alone prunes them all: no cells needed
     else:

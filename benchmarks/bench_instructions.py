@@ -1,5 +1,6 @@
 """Machine instructions inside Ipopt per force-closure instance (valgrind callgrind): one Ipopt call each
-against stacked batches of K blocks, at the stacked route's ``tol`` of the last stop (1e-8) and of now.
+against stacked batches of K blocks: as the last stop ran them (``tol`` 1e-8, derivatives on CasADi's
+virtual machine), with this stop's ``tol`` 5e-8, and with the compiled block derivatives as well (now).
 
 Wall and CPU times on this shared machine move by ±20 % from one minute to the next; an instruction count
 does not, so this table is the noise-free side of the stacked-vs-single comparison in ``figures.py``
@@ -27,13 +28,14 @@ for _path in (ROOT, HERE):
     if str(_path) not in sys.path:
         sys.path.insert(0, str(_path))
 
-#: (label, K or 0 for one call each, Ipopt tol of the stacked batch)
-ROWS = [("one Ipopt call each", 0, None)] + [
-    (f"stacked K = {k}, tol {tol:g}{' (last stop)' if tol == 1e-8 else ''}", k, tol)
-    for k in (25, 50, 100) for tol in (1e-8, 5e-8)]
+#: (label, K or 0 for one call each, Ipopt tol of the stacked batch, compiled derivatives)
+ROWS = [("one Ipopt call each", 0, None, False)] + [
+    (f"stacked K = {k}, {label}", k, tol, nat) for k in (25, 50, 100) for label, tol, nat in (
+        ("tol 1e-8, virtual machine (last stop)", 1e-8, False), ("tol 5e-8, virtual machine", 5e-8, False),
+        ("tol 5e-8, compiled derivatives (now)", 5e-8, True))]
 
 
-def _child(n: int, k: int, tol: float | None) -> None:
+def _child(n: int, k: int, tol: float | None, nat: bool) -> None:
     """Solve the instances the way the row says and print the iteration count (run under callgrind)."""
     import bench_semiclosure
 
@@ -46,7 +48,9 @@ def _child(n: int, k: int, tol: float | None) -> None:
         fn = be.compile(nlp, "ipopt")
         iters = sum(be.run(fn, nlp, i, "ipopt").iterations for i in insts)
     else:
-        sols = be.solve_stacked(nlp, insts, k, {"ipopt": {"tol": tol}})
+        if nat and not be.native_derivatives(nlp):
+            raise SystemExit("no C compiler: the compiled rows cannot run")
+        sols = be.solve_stacked(nlp, insts, k, {"ipopt": {"tol": tol}}, native=nat)
         iters = sum(s.iterations for s in sols[::k])  # one batch count per batch
         bad = sum(s.extra["route"] != "stacked" for s in sols)
         if bad:
@@ -54,11 +58,11 @@ def _child(n: int, k: int, tol: float | None) -> None:
     print(json.dumps({"iterations": int(iters), "instances": len(insts)}))
 
 
-def _measure(label: str, k: int, tol: float | None, n: int, tmp: Path) -> dict:
-    out = tmp / f"cg-{k}-{tol}.out"
+def _measure(label: str, k: int, tol: float | None, nat: bool, n: int, tmp: Path) -> dict:
+    out = tmp / f"cg-{k}-{tol}-{nat}.out"
     cmd = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", "--collect-atstart=no",
            "--toggle-collect=*IpoptInterface::solve*", sys.executable, str(Path(__file__).resolve()),
-           "--child", str(n), str(k), str(tol)]
+           "--child", str(n), str(k), str(tol), str(int(nat))]
     run = subprocess.run(cmd, capture_output=True, text=True, check=False)
     counted = re.search(r"^(?:summary|totals):\s*(\d+)", out.read_text(), re.M) if out.exists() else None
     info = json.loads(run.stdout.strip().splitlines()[-1]) if run.returncode == 0 and run.stdout.strip() else {}
@@ -83,8 +87,8 @@ def rows(n: int = 600, jobs: int = 2) -> list[dict]:
 
 def main() -> None:
     if len(sys.argv) > 1 and sys.argv[1] == "--child":
-        n, k, tol = int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
-        _child(n, k, None if tol == "None" else float(tol))
+        n, k, tol, nat = int(sys.argv[2]), int(sys.argv[3]), sys.argv[4], sys.argv[5] == "1"
+        _child(n, k, None if tol == "None" else float(tol), nat)
         return
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--instances", type=int, default=600)

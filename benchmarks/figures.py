@@ -165,7 +165,8 @@ def stacked_rows(repeat: int) -> list[dict]:
     same = len(both) >= 0.9 * len(insts) and diff <= 1e-7
     return [
         {"issue": "9", "figure": f"stacked Ipopt per instance ({len(insts)} force-closure candidates, best K = "
-                                 f"{best_k} of {', '.join(map(str, STACK_KS))})",
+                                 f"{best_k} of {', '.join(map(str, STACK_KS))}; derivatives "
+                                 f"{'compiled' if be.native_derivatives(nlp) else 'on the virtual machine'})",
          "measured": f"{stacked_ms:.3g} ms (single {single_ms:.3g} ms, SLSQP {slsqp_ms:.3g} ms)",
          "target": "≤ 0.2 ms", "met": stacked_ms <= 0.2},
         {"issue": "9", "figure": "stacked vs one Ipopt call per instance", "measured": f"{single_ms / stacked_ms:.2f}×",

@@ -13,6 +13,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from optigrip.formulations import native as native_code
 from optigrip.formulations import plugins
 from optigrip.formulations.epigraph import SymbolicNLP
 from optigrip.formulations.plugins import merge_options
@@ -215,15 +216,19 @@ _S_MAX = 100.0  # Ipopt's s_max in its scaled dual and complementarity errors
 
 @dataclass(frozen=True)
 class _Stacked:
-    """One compiled block-diagonal solver for K instances of a structure, and its per-block KKT map."""
+    """One compiled block-diagonal solver for K instances of a structure, and its per-block KKT map;
+    ``native``: its derivatives run as compiled code (:mod:`.native`), not on CasADi's virtual machine."""
 
     solver: ca.Function
     kkt: ca.Function
     k: int
+    native: bool = False
 
 
-def _build_stacked(nlp: SymbolicNLP, k: int, options: Mapping[str, Any]) -> _Stacked:
-    """K copies of ``nlp`` side by side (``Function.map``), objective the sum of the blocks."""
+def build_stacked(nlp: SymbolicNLP, k: int, options: Mapping[str, Any], native: bool = True) -> _Stacked:
+    """K copies of ``nlp`` side by side (``Function.map``), objective the sum of the blocks (no caching:
+    :func:`compiled_stack` caches).  With ``native`` (and a C compiler) the derivatives Ipopt calls
+    every iteration are the compiled block's (:mod:`.native`)."""
     # common subexpressions merged once per block: the derivatives Ipopt calls every iteration evaluate
     # fewer operations (the same ones, so the same numbers)
     one = ca.Function("block", [nlp.x, nlp.p], [ca.cse(nlp.f), ca.cse(nlp.g)])
@@ -233,21 +238,25 @@ def _build_stacked(nlp: SymbolicNLP, k: int, options: Mapping[str, Any]) -> _Sta
     opts = merge_options(capped, options)
     opts.setdefault("expand", True)
     opts.setdefault("calc_lam_p", False)  # the multipliers of the parameters are never read: skip them
+    derivatives = native_code.stacked_options(nlp, k) if native else {}
+    for name, fn in derivatives.items():
+        opts.setdefault(name, fn)
     solver = ca.nlpsol(plugins.function_name(f"{nlp.key}_stack{k}", "ipopt"), "ipopt",
                        {"x": ca.vec(X), "p": ca.vec(P), "f": ca.sum2(f), "g": ca.vec(g)}, opts)
     lam_g, lam_x = ca.SX.sym("lam_g", nlp.ng), ca.SX.sym("lam_x", nlp.nx)
     lag = nlp.f + ca.dot(lam_g, nlp.g) + ca.dot(lam_x, nlp.x)
     kkt = ca.Function("kkt", [nlp.x, nlp.p, lam_g, lam_x], [ca.gradient(lag, nlp.x), nlp.f]).map(k)
-    return _Stacked(solver, kkt, k)
+    return _Stacked(solver, kkt, k, bool(derivatives))
 
 
-def compiled_stack(nlp: SymbolicNLP, k: int = STACK_K, options: Mapping[str, Any] | None = None) -> _Stacked:
+def compiled_stack(nlp: SymbolicNLP, k: int = STACK_K, options: Mapping[str, Any] | None = None,
+                   native: bool = True) -> _Stacked:
     """The cached stacked solver for ``(structure, K)``; counts as one build in ``CACHE.builds``."""
     options = dict(options or {})
-    key = (nlp.key, f"ipopt-stack{k}", json.dumps(options, sort_keys=True, default=str))
+    key = (nlp.key, f"ipopt-stack{k}{'' if native else '-vm'}", json.dumps(options, sort_keys=True, default=str))
     fn = CACHE._solvers.get(key)
     if fn is None:
-        fn = _build_stacked(nlp, k, options)
+        fn = build_stacked(nlp, k, options, native)
         CACHE._solvers[key] = fn
         CACHE.builds += 1
     return fn
@@ -289,7 +298,7 @@ def _resolve_alone(nlp: SymbolicNLP, inst: Instance, x_batch: np.ndarray, fallba
 
 
 def solve_stacked(nlp: SymbolicNLP, instances, k: int = STACK_K, options: Mapping[str, Any] | None = None,
-                  tol: float = BLOCK_TOL, fallback: str = DEFAULT_SOLVER) -> list[Solution]:
+                  tol: float = BLOCK_TOL, fallback: str = DEFAULT_SOLVER, native: bool = True) -> list[Solution]:
     """Solve many instances of one structure through stacked Ipopt batches of ``k`` blocks.
 
     Every block is checked on its own afterwards (finite x and the residuals of
@@ -298,13 +307,14 @@ def solve_stacked(nlp: SymbolicNLP, instances, k: int = STACK_K, options: Mappin
     batch's joint convergence.  A short last batch is padded with copies of its last instance; one
     shorter than ``STACK_MIN`` is solved one by one.
     Each returned :class:`Solution` says in ``extra["route"]`` whether it is ``stacked``, ``single-warm``
-    (re-solved alone from the batch's point) or ``single``.
+    (re-solved alone from the batch's point) or ``single``.  ``native=False`` keeps the derivatives on
+    CasADi's virtual machine even where a compiled block is available (:mod:`.native`).
     """
     instances = list(instances)
     out: list[Solution] = []
     if not instances:
         return out
-    st = compiled_stack(nlp, k, options)
+    st = compiled_stack(nlp, k, options, native)
     lbg, ubg = np.tile(nlp.lbg, k), np.tile(nlp.ubg, k)  # the same for every batch
 
     def alone(chunk):

@@ -9,6 +9,7 @@ For benchmarks and for users who time or drive the NLPs themselves::
     solver = backends.compile(nlp, "ipopt")         # one nlpsol per structure and options (cached)
     solution = backends.run(solver, nlp, instance, "ipopt")
     many = backends.solve_stacked(nlp, [instance] * 30)   # K same-structure instances in one Ipopt solve
+    backends.native_derivatives(nlp)                # do stacked batches run on compiled derivatives here?
     nlp, batch, edges = backends.instances(optigrip.from_dict(...), 600)  # a force-closure search's own NLPs
     sol = backends.solve_attempts(nlp, instance, backends.family_attempts(problem, "sqpmethod"))  # as the family does
     with backends.solver_output():                  # silence the solvers' own printing (C-level stdout)
@@ -31,11 +32,12 @@ from optigrip.formulations.backend import (
 )
 from optigrip.formulations.backend import compiled as compile  # noqa: A001 - the CasADi verb
 from optigrip.formulations.epigraph import SymbolicNLP
+from optigrip.formulations.native import available as native_derivatives
 from optigrip.models import registry
 from optigrip.reporting.quiet import solver_output
 
 __all__ = ["STACK_K", "Instance", "Solution", "SymbolicNLP", "available_solvers", "build_solver", "compile",
-           "family_attempts", "instances", "nlps", "run", "solve", "solve_attempts",
+           "family_attempts", "instances", "native_derivatives", "nlps", "run", "solve", "solve_attempts",
            "solve_stacked", "solver_output"]
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from optigrip.formulations import backend
+from optigrip.formulations import backend, native
 from optigrip.formulations.backend import CACHE, solve, solve_stacked
 from optigrip.formulations.force_closure import grip, search
 from optigrip.formulations.force_closure.nlp import epsilon_nlp
@@ -105,3 +105,83 @@ def test_stacked_ipopt_options_keep_the_optima():
         for sol in (a, b):
             assert abs(sol.x[-1] - ref.x[-1]) <= 1e-7 * max(1.0, abs(ref.x[-1]))
     assert sum(s.extra["route"] == "stacked" for s in ours) == len(insts)
+
+
+# --- compiled derivatives (formulations.native) ---------------------------------------------------------
+def _stacked_sx(nlp, k):
+    """The stacked NLP's derivatives by CasADi's own AD of the K-block SX expressions (the reference)."""
+    ca = backend.ca
+    X, P = ca.SX.sym("X", nlp.nx, k), ca.SX.sym("P", nlp.np, k)
+    f, g = ca.Function("b", [nlp.x, nlp.p], [nlp.f, nlp.g]).map(k)(X, P)
+    x, p, g = ca.vec(X), ca.vec(P), ca.vec(g)
+    lam_f, lam_g = ca.SX.sym("lf"), ca.SX.sym("lg", nlp.ng * k)
+    H = ca.triu(ca.hessian(lam_f * ca.sum2(f) + ca.dot(lam_g, g), x)[0])
+    return ca.Function("ref", [x, p, lam_f, lam_g], [ca.gradient(ca.sum2(f), x), ca.jacobian(g, x), H])
+
+
+def test_native_derivatives_equal_casadi_ad_of_the_stacked_nlp():
+    """The compiled block, mapped and laid out block-diagonally, against CasADi's AD of the whole stacked
+    expression at real instances with random multipliers: same sparsity, same numbers to 1e-12."""
+    nlp, k = epsilon_nlp(), 5
+    opts = native.stacked_options(nlp, k)
+    if not native.available(nlp):
+        assert opts == {} and native.compiler() is None or native.block(nlp) is None
+        return
+    insts = _instances(k, seed=5)
+    rng = np.random.default_rng(2)
+    x = np.concatenate([np.r_[rng.uniform(0, 1, nlp.nx - 1), rng.uniform(0, 0.5)] for _ in insts])
+    p = np.concatenate([i.p for i in insts])
+    lam_f, lam_g = 0.7, rng.normal(size=nlp.ng * k)
+    grad, jac, hess = (backend.ca.DM(v) for v in _stacked_sx(nlp, k)(x, p, lam_f, lam_g))
+    _, grad_n = opts["grad_f"](x, p)
+    _, jac_n = opts["jac_g"](x, p)
+    hess_n = opts["hess_lag"](x, p, lam_f, lam_g)
+    for ref, got in ((grad, grad_n), (jac, jac_n), (hess, hess_n)):
+        assert got.shape == ref.shape
+        a, b = np.asarray(backend.ca.densify(ref)), np.asarray(backend.ca.densify(got))
+        assert np.allclose(a, b, rtol=1e-12, atol=1e-12 * max(1.0, np.abs(a).max()))
+    assert set(hess_n.sparsity().get_triplet()[0]) and all(r <= c for r, c in zip(*hess_n.sparsity().get_triplet()))
+
+
+def test_native_stacked_solves_equal_the_virtual_machines():
+    nlp, insts = epsilon_nlp(), _instances(24, seed=7)
+    ours = solve_stacked(nlp, insts, k=12)
+    vm = solve_stacked(nlp, insts, k=12, native=False)
+    assert backend.compiled_stack(nlp, 12).native == native.available(nlp)
+    assert not backend.compiled_stack(nlp, 12, native=False).native
+    for a, b in zip(ours, vm):
+        assert a.ok and b.ok and a.iterations == b.iterations
+        assert np.allclose(a.x, b.x, rtol=1e-12, atol=1e-12)
+
+
+def test_native_falls_back_and_reuses_its_disk_cache(monkeypatch, tmp_path):
+    nlp, insts = epsilon_nlp(), _instances(9, seed=9)
+    ref = [s.x[-1] for s in solve_stacked(nlp, insts, k=9, native=False)]
+    monkeypatch.setenv("OPTIGRIP_CACHE", str(tmp_path))
+    try:
+        monkeypatch.setenv("OPTIGRIP_NATIVE", "0")
+        native.reset()
+        assert native.compiler() is None and not native.available(nlp) and native.stacked_options(nlp, 3) == {}
+        monkeypatch.delenv("OPTIGRIP_NATIVE")
+        native.reset()
+        if native.compiler() is None:  # no C compiler on this machine: the virtual machine serves
+            assert not native.available(nlp)
+            return
+        first = native.block(nlp)
+        assert first is not None and first.library.parent == tmp_path and first.library.exists()
+        native.reset()
+        monkeypatch.setattr(native, "compile_library", lambda *a: (_ for _ in ()).throw(OSError("no")))
+        again = native.block(nlp)            # loaded from the disk cache: nothing compiled
+        assert again is not None and again.library == first.library
+        native.reset()
+        monkeypatch.setenv("OPTIGRIP_CACHE", str(tmp_path / "other"))
+        assert native.block(nlp) is None      # the compiler fails and nothing is cached: fall back
+        st = backend.build_stacked(nlp, 9, {}, native=True)
+        assert not st.native
+        got = st.solver(x0=np.concatenate([i.x0 for i in insts]), p=np.concatenate([i.p for i in insts]),
+                        lbx=np.concatenate([i.lbx for i in insts]), ubx=np.concatenate([i.ubx for i in insts]),
+                        lbg=np.tile(nlp.lbg, 9), ubg=np.tile(nlp.ubg, 9))
+        t = np.asarray(got["x"]).reshape(9, nlp.nx)[:, -1]
+        assert np.allclose(t, ref, rtol=1e-7)
+    finally:
+        native.reset()

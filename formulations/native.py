@@ -88,11 +88,11 @@ def compile_library(source: str, target: Path, cc: str) -> None:
 
 
 @cache
-def _load(key: str, nlp: SymbolicNLP) -> Block | None:
+def _load(nlp: SymbolicNLP) -> Block | None:
     cc = compiler()
     if cc is None:
         return None
-    tag = "og_" + hashlib.sha1(key.encode()).hexdigest()[:10]
+    tag = "og_" + hashlib.sha1(nlp.key.encode()).hexdigest()[:10]
     fns = block_functions(nlp, tag)
     gen = ca.CodeGenerator(f"{tag}.c")
     for fn in fns:
@@ -121,7 +121,7 @@ def reset() -> None:
 
 def block(nlp: SymbolicNLP) -> Block | None:
     """The compiled block of ``nlp``'s structure (compiled on first use per machine), or None."""
-    return _load(nlp.key, nlp)
+    return _load(nlp)
 
 
 def available(nlp: SymbolicNLP) -> bool:

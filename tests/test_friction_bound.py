@@ -18,7 +18,7 @@ from scipy.spatial import ConvexHull, QhullError
 
 from optigrip.formulations.friction import bnb, second_order
 from optigrip.models.polygon import Polygon
-from tests.test_friction_random import grip_wrenches, random_convex_polygon
+from tests.test_friction_random import grip_wrenches, random_convex_polygon, sampled_best
 
 
 def eps_independent(W: np.ndarray, quality: str) -> float:
@@ -172,11 +172,5 @@ def test_three_contact_search_closes_its_bracket(quality):
     at = np.array([f.at for f in r.fingers])
     mine = eps_independent(grip_wrenches(PENTAGON, edges, at, mu, lam, g)[0], quality)
     assert mine == pytest.approx(d["lower"], rel=1e-9)
-    rng = np.random.default_rng(5)
-    best = -np.inf
-    for _ in range(1500):
-        e = rng.integers(0, 5, 3)
-        if len(set(e.tolist())) < 2:
-            continue
-        best = max(best, eps_independent(grip_wrenches(PENTAGON, e, rng.random(3), mu, lam, g)[0], quality))
+    best = sampled_best(PENTAGON, mu, lam, g, lambda W: eps_independent(W, quality), np.random.default_rng(5))
     assert 0.5 * d["upper"] < best <= d["upper"] * (1 + 1e-12)

@@ -211,17 +211,22 @@ def test_invariance_three_contacts(name):
     assert base.check.details["upper"] >= moved.objective.value * (1 - 1e-9)
 
 
+def sampled_best(v, mu, lam, g, score, rng, draws: int = 1500) -> float:
+    """The best ``score(W)`` over ``draws`` random three-contact grips (edges drawn with replacement, two
+    distinct at least; fractions uniform)."""
+    best = -np.inf
+    for _ in range(draws):
+        edges = rng.integers(0, len(v), 3)
+        if len(set(edges.tolist())) < 2:
+            continue
+        best = max(best, score(grip_wrenches(v, edges, rng.random(3), mu, lam, g)[0]))
+    return best
+
+
 def test_hexagon_demo_not_beaten_by_sampling():
     """Dense random sampling of every edge triple (qhull) stays below the demo's expected value."""
     R = 50.0
     v = np.array([[R * np.cos(a), R * np.sin(a)] for a in np.arange(6) * np.pi / 3])
     g = np.zeros(2)
-    rng = np.random.default_rng(4)
-    best = -np.inf
-    for _ in range(1500):
-        edges = rng.integers(0, 6, 3)
-        if len(set(edges.tolist())) < 2:
-            continue
-        W, _, _ = grip_wrenches(v, edges, rng.random(3), 0.5, 1 / R, g)
-        best = max(best, qhull_eps(W))
+    best = sampled_best(v, 0.5, 1 / R, g, qhull_eps, np.random.default_rng(4))
     assert 0.4 < best <= 0.458769239 * (1 + 1e-9)

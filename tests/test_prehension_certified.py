@@ -104,21 +104,26 @@ def _sampled(feats, H):
     return np.nan_to_num(q, posinf=0.0), sig.max(1)
 
 
-@pytest.mark.parametrize("V,objective", [
-    (concave(8, 2), "total"), pytest.param(concave(8, 2), "max", marks=pytest.mark.slow),
-    (concave(7, 3, 2), "max"), (elongated(7), "max"), pytest.param(L_PLATE, "total", marks=pytest.mark.slow)])
-def test_bounds_never_above_sampled_forces(V, objective):
+def sampling_setup(V, grid: int):
+    """The search's features of ``V`` and, beside them, the same features in world coordinates for
+    :func:`_sampled` (G at the origin), with a ``grid`` × ``grid`` lattice of H over twice the diameter."""
     pb = make_problem("prehension", V)
     poly, G = pb.polygon, np.asarray(pb.center)
-    frame = frame_for(poly, G)
-    edges, verts = all_features(poly, frame)
+    edges, verts = all_features(poly, frame_for(poly, G))
     world = {("E", i): ("E", poly.edge_start(i) - G, poly.edge_vector(i), np.asarray(poly.inward_normal(i)))
              for i in range(poly.n)}
     world.update({("V", j): ("V", poly.vertex(j) - G, *map(np.asarray, poly.vertex_normal_cone(j)))
                   for j in poly.reflex_vertices})
     R = 2.0 * poly.diameter
-    xs = np.linspace(-R, R, 121)
-    H = np.c_[np.repeat(xs, len(xs)), np.tile(xs, len(xs))]
+    xs = np.linspace(-R, R, grid)
+    return edges, verts, world, np.c_[np.repeat(xs, len(xs)), np.tile(xs, len(xs))]
+
+
+@pytest.mark.parametrize("V,objective", [
+    (concave(8, 2), "total"), pytest.param(concave(8, 2), "max", marks=pytest.mark.slow),
+    (concave(7, 3, 2), "max"), (elongated(7), "max"), pytest.param(L_PLATE, "total", marks=pytest.mark.slow)])
+def test_bounds_never_above_sampled_forces(V, objective):
+    edges, verts, world, H = sampling_setup(V, 121)
     et = bounds.edge_triples(bounds.EdgeArrays.of(edges), bounds.index_triples(len(edges)))
     lb_e = et.lower_bound(objective)
     checked = 0

@@ -15,10 +15,9 @@ import pytest
 
 from optigrip.formulations import Settings, solve_problem
 from optigrip.formulations.prehension import arc_bounds, bounds
-from optigrip.formulations.prehension.geometry import all_features, frame_for
 from optigrip.formulations.prehension.search import REFINE
 from tests.conftest import make_problem, random_convex_polygon
-from tests.test_prehension_certified import _assert_same, _both, _sampled, elongated
+from tests.test_prehension_certified import _assert_same, _both, _sampled, elongated, sampling_setup
 
 pytestmark = pytest.mark.filterwarnings("ignore::RuntimeWarning")
 
@@ -32,27 +31,13 @@ def noisy_concave(n: int, seed: int, jitter: float = 0.08):
     return np.c_[r * np.cos(a), r * np.sin(a)]
 
 
-def _setup(V):
-    pb = make_problem("prehension", V)
-    poly, G = pb.polygon, np.asarray(pb.center)
-    edges, verts = all_features(poly, frame_for(poly, G))
-    world = {("E", i): ("E", poly.edge_start(i) - G, poly.edge_vector(i), np.asarray(poly.inward_normal(i)))
-             for i in range(poly.n)}
-    world.update({("V", j): ("V", poly.vertex(j) - G, *map(np.asarray, poly.vertex_normal_cone(j)))
-                  for j in poly.reflex_vertices})
-    R = 2.0 * poly.diameter
-    xs = np.linspace(-R, R, 161)
-    H = np.c_[np.repeat(xs, len(xs)), np.tile(xs, len(xs))]
-    return edges, verts, world, H
-
-
 def _values(q, smax, objective):
     good = q > 0
     return (1 / q[good]) if objective == "total" else smax[good] / q[good]
 
 
 def _check_edges(V, objective, limit=None):
-    edges, _, world, H = _setup(V)
+    edges, _, world, H = sampling_setup(V, 161)
     et = bounds.edge_triples(bounds.EdgeArrays.of(edges), bounds.index_triples(len(edges)))
     lb = et.lower_bound(objective)
     rows = np.flatnonzero(et.spans & ~et.lands)
@@ -87,7 +72,7 @@ def test_off_strip_bound_never_contradicts_sampling_many(seed, objective):
 
 
 def _check_vertices(V, objective, limit):
-    edges, verts, world, H = _setup(V)
+    edges, verts, world, H = sampling_setup(V, 161)
     feats = list(edges) + list(verts)
     idx = bounds.index_triples(len(feats))
     idx = idx[idx[:, 2] >= len(edges)]

@@ -22,7 +22,7 @@ SOLVERS = "ipopt,sqpmethod,sleqp,alpaqa,scpgen,slsqp"
 
 
 def figures() -> None:
-    from optigrip.formulations import Settings, solve_problem
+    from optigrip.pipeline import Settings, solve_problem
     from optigrip.models.spec import load_problem
     from optigrip.reporting import plot
 

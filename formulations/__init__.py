@@ -1,84 +1,8 @@
 """Formulations: one package per problem family, each building symbolic CasADi NLPs and solving them
 through :mod:`optigrip.formulations.backend`, with its independent cross-checks beside it.
 
-:func:`solve_problem` is the single entry point: validated :class:`~optigrip.models.spec.Problem` in,
-:class:`~optigrip.models.result.Result` out. Which family solves a problem is the registry's answer
-(:mod:`optigrip.models.registry`); nothing here knows a kind by name. This module imports no solver code,
-so loading and validating problems stays cheap.
+The package itself is empty on purpose: the families are found by the registry
+(:mod:`optigrip.models.registry`, which reads their ``family.py`` declarations), the solve pipeline that
+calls them is :mod:`optigrip.pipeline`, and what a family is handed is
+:class:`optigrip.formulations.settings.Settings`.
 """
-from __future__ import annotations
-
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field, replace
-from typing import Any
-
-from optigrip.formulations.flags import flag_near_vertices, refuse_absurd
-from optigrip.models import registry
-from optigrip.models.result import Check, Objective, Result, SolverInfo
-from optigrip.models.spec import Problem
-
-DEFAULT_SOLVER = "ipopt"
-
-#: ``progress(done, total, label)``: called by long searches as they advance.
-ProgressCallback = Callable[[int, int, str], None]
-
-
-@dataclass(frozen=True)
-class Settings:
-    """How to solve: the NLP plugin and its options, how many runners-up to rank, progress reporting.
-
-    ``progress`` is ``None`` (no reports) or a :data:`ProgressCallback` that long searches call as they
-    advance (the CLI passes one drawing a rich bar on a terminal; a library user passes their own).
-    """
-
-    solver: str = DEFAULT_SOLVER
-    options: Mapping[str, Any] = field(default_factory=dict)
-    top: int = 5
-    progress: ProgressCallback | None = None
-    exhaustive: bool = False  # searches: solve every candidate instead of pruning by bounds
-
-    @classmethod
-    def for_problem(cls, problem: Problem, solver: str | None = None, **kw) -> Settings:
-        """Settings from the problem's ``solver`` block, a CLI ``--solver`` overriding its name."""
-        name = solver or problem.spec.solver.name
-        options = problem.spec.solver.options if solver in (None, problem.spec.solver.name) else {}
-        return cls(solver=name, options=dict(options), **kw)
-
-
-def family_module(kind: str):
-    """The module that solves ``kind`` (``solve(problem, settings)``, ``nlps(problem)``)."""
-    return registry.family_for(kind).solver_module()
-
-
-def solve_problem(problem: Problem, settings: Settings | None = None) -> Result:
-    """Solve a validated problem, cross-check it and evaluate its ``expect`` block."""
-    from optigrip.formulations.backend import check_solver
-
-    settings = settings or Settings.for_problem(problem)
-    check_solver(settings.solver)
-    result = family_module(problem.kind).solve(problem, settings)
-    result = flag_near_vertices(problem, refuse_absurd(replace(result, source=problem.source)))
-    result = with_bound(result)
-    if problem.outline is not None:  # how the outline was read (vertex counts, units, tolerances)
-        result = replace(result, outline=problem.outline)
-    return result.with_expect(problem.spec.expect)
-
-
-def with_bound(result: Result) -> Result:
-    """Carry the check's certified bracket as the objective's bound (Pyomo's ``objective_bound``): the
-    certificate's upper end for a ``max`` objective, its lower end for a ``min`` one."""
-    obj, details = result.objective, result.check.details or {}
-    if obj.bound is not None or result.status != "optimal":
-        return result
-    side = details.get("upper" if obj.sense == "max" else "lower")
-    if not isinstance(side, (int, float)) or side != side or abs(side) == float("inf"):
-        return result
-    return replace(result, objective=replace(obj, bound=float(side)))
-
-
-def failed_result(problem: Problem, message: str, solver: str = DEFAULT_SOLVER) -> Result:
-    """A ``failed`` result for a problem whose solve raised unexpectedly (reported, never hidden)."""
-    name, sense = registry.objective_for(problem.kind, getattr(problem.spec, "objective", None))
-    return Result(name=problem.name, problem=problem.kind, status="failed", objective=Objective(name, sense, None),
-                  fingers=(), check=Check("none", None, False), solver=SolverInfo(solver, "error", 0, 0.0),
-                  source=problem.source, error=message)

@@ -17,9 +17,8 @@ from optigrip.formulations import native as native_code
 from optigrip.formulations import plugins
 from optigrip.formulations.epigraph import SymbolicNLP
 from optigrip.formulations.plugins import merge_options
+from optigrip.formulations.settings import DEFAULT_SOLVER
 from optigrip.models.errors import InputError
-
-DEFAULT_SOLVER = "ipopt"
 
 
 def available_solvers() -> tuple[str, ...]:

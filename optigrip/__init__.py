@@ -26,7 +26,7 @@ _API = {
     "load": "optigrip.api", "loads": "optigrip.api", "from_dict": "optigrip.api", "from_polygon": "optigrip.api",
     "solve": "optigrip.api", "available_solvers": "optigrip.api", "problem_kinds": "optigrip.api",
     "schema": "optigrip.api", "families": "optigrip.models.registry", "run_batch": "optigrip.executors",
-    "Problem": "optigrip.models.spec", "Result": "optigrip.models.result", "Settings": "optigrip.formulations",
+    "Problem": "optigrip.models.spec", "Result": "optigrip.models.result", "Settings": "optigrip.pipeline",
     "InputError": "optigrip.models.errors",
 }
 #: Sub-modules of the public API, imported on first access (``backends`` loads CasADi; ``references`` the

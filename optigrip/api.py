@@ -67,7 +67,7 @@ def solve(problem: Problem | str | Path, *, solver: str | None = None, options: 
     """
     from dataclasses import replace
 
-    from optigrip.formulations import Settings, solve_problem
+    from optigrip.pipeline import Settings, solve_problem
 
     if not isinstance(problem, Problem):
         problem = load_problem(problem)

@@ -62,7 +62,7 @@ def solve_one(path: str, solver: str | None = None, top: int = 5, progress: bool
 
     ``verbose``: the plugin prints its log, to stderr (stdout stays for results).
     """
-    from optigrip.formulations import Settings, failed_result, solve_problem
+    from optigrip.pipeline import Settings, failed_result, solve_problem
     from optigrip.formulations.backend import check_options, check_solver
     from optigrip.models.spec import load_problem
 
@@ -141,7 +141,7 @@ def _collect(future, path: str, solver: str | None) -> Outcome:
     exc = future.exception()
     if exc is None:
         return future.result()
-    from optigrip.formulations import failed_result
+    from optigrip.pipeline import failed_result
     from optigrip.models.spec import load_problem
 
     problem = load_problem(path)

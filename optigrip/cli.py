@@ -292,7 +292,7 @@ def cmd_compare(args) -> int:
 
 
 def cmd_compile(args) -> int:
-    from optigrip.formulations import family_module
+    from optigrip.pipeline import family_module
     from optigrip.models.spec import load_problem
     from optigrip.reporting.compile_view import emit, print_structure
 

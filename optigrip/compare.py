@@ -2,7 +2,7 @@
 
 Each (problem, solver) cell runs in a forked worker process with a timeout, so a plugin that crashes
 (segfault), raises or hangs becomes a row saying so instead of ending the report.  Inside a cell the
-problem is solved ``repeat`` times through :func:`formulations.solve_problem`; the first solve compiles,
+problem is solved ``repeat`` times through :func:`optigrip.pipeline.solve_problem`; the first solve compiles,
 the later ones reuse the compiled solver, and times are medians over the repeats.
 """
 from __future__ import annotations
@@ -62,7 +62,7 @@ def _median(values: Sequence[float]) -> float | None:
 
 def _cell(path: str, solver: str, repeat: int, quiet_stderr: bool = False) -> dict:
     """Solve one file with one solver ``repeat`` times; plain data back (never raises)."""
-    from optigrip.formulations import Settings, solve_problem
+    from optigrip.pipeline import Settings, solve_problem
     from optigrip.models.spec import load_problem
     from optigrip.reporting.quiet import solver_output
 

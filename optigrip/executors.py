@@ -89,7 +89,7 @@ class _Sink:
 # --- failures of the unit of work ----------------------------------------------------------------
 def failed_outcome(path: str, message: str, solver: str | None) -> Outcome:
     """A ``failed`` row for a problem whose solve timed out or whose worker died."""
-    from optigrip.formulations import failed_result
+    from optigrip.pipeline import failed_result
     from optigrip.models.spec import load_problem
 
     try:
@@ -241,7 +241,7 @@ def solve_text(text: str, solver: str | None = None, top: int = 5, exhaustive: b
     The problem's name defaults to ``stdin``; relative ``object.file`` paths are read from the working
     folder.  Like :func:`solve_one`, it never raises for bad input or a crashing solve.
     """
-    from optigrip.formulations import Settings, failed_result, solve_problem
+    from optigrip.pipeline import Settings, failed_result, solve_problem
     from optigrip.formulations.backend import check_solver
     from optigrip.models.spec import parse_problem
     from optigrip.models.yamlio import load_yaml_text

@@ -83,7 +83,7 @@ def test_emit_needs_out():
 def test_every_kind_shows_its_structures(name, capsys):
 
     from optigrip import cli as solve
-    from optigrip.formulations import family_module
+    from optigrip.pipeline import family_module
 
     problem = load_problem(PROBLEMS_DIR / name)
     structures = family_module(problem.kind).nlps(problem)

@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from optigrip.formulations import Settings, solve_problem
+from optigrip.pipeline import Settings, solve_problem
 from optigrip.formulations.force_closure import grip, search
 from optigrip.models.closure import multisets
 from optigrip.models.polygon import Polygon

@@ -8,7 +8,7 @@ from itertools import product
 import numpy as np
 import pytest
 
-from optigrip.formulations import Settings, solve_problem
+from optigrip.pipeline import Settings, solve_problem
 from optigrip.formulations.backend import CACHE
 from optigrip.formulations.force_closure import grip, search
 from optigrip.formulations.force_closure.certificate import certify

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from optigrip.formulations import Settings, solve_problem
+from optigrip.pipeline import Settings, solve_problem
 from optigrip.formulations.backend import CACHE, compiled
 from optigrip.formulations.force_closure.nlp import epsilon_nlp
 from optigrip.formulations.force_closure.verify import epsilon_qhull

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from scipy.spatial import ConvexHull
 
-from optigrip.formulations import solve_problem
+from optigrip.pipeline import solve_problem
 from optigrip.formulations.backend import CACHE
 from optigrip.models.errors import InputError
 from tests.conftest import HEXAGON, PROBLEMS_DIR, ROOT, make_problem

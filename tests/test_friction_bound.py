@@ -122,7 +122,7 @@ def test_bound_is_second_order_at_a_kink():
     """At the certified optimum of a three-contact grip (several facets active: ε has a kink), boxes of
     width 4e-2 … 2.5e-3 around it: the second-order bound is within 1e-7 of ε there (the gap's target is
     1e-6), the first-order bound and the best single row are far above it."""
-    from optigrip.formulations import solve_problem
+    from optigrip.pipeline import solve_problem
     from tests.conftest import make_problem
     n = 12
     a = np.linspace(0, 2 * np.pi, n, endpoint=False)
@@ -160,7 +160,7 @@ def test_three_contact_search_closes_its_bracket(quality):
     of any edge triple exceeds its upper end."""
     from shapely.geometry import Polygon as ShapelyPolygon
 
-    from optigrip.formulations import solve_problem
+    from optigrip.pipeline import solve_problem
     from tests.conftest import make_problem
     mu = 0.4
     r = solve_problem(make_problem("friction-grasp", PENTAGON, contacts=3, friction=mu, quality=quality))

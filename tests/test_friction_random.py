@@ -17,7 +17,7 @@ import pytest
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull
 
-from optigrip.formulations import solve_problem
+from optigrip.pipeline import solve_problem
 from optigrip.formulations.friction.geometry import epsilon_batch
 from tests.conftest import make_problem
 

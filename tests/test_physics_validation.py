@@ -19,8 +19,8 @@ import yaml
 from rich.console import Console
 from shapely.geometry import Polygon as ShapelyPolygon
 
-from optigrip.formulations import Settings, solve_problem
-from optigrip.formulations.flags import refuse_absurd
+from optigrip.pipeline import Settings, solve_problem
+from optigrip.flags import refuse_absurd
 from optigrip.formulations.force_closure import search
 from optigrip.models.errors import InputError
 from optigrip.models.polygon import Polygon

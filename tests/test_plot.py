@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from scipy.spatial import ConvexHull
 
-from optigrip.formulations import Settings, solve_problem
+from optigrip.pipeline import Settings, solve_problem
 from optigrip.models.spec import load_problem
 from optigrip.reporting import plot
 from tests.conftest import PROBLEMS_DIR, ROOT
@@ -105,7 +105,7 @@ def test_prehension_figure_marks_h_and_scales_arrows(tmp_path):
 def test_importing_and_drawing_leaves_the_backend_alone():
     """A notebook user's backend stays theirs: no matplotlib.use(), no pyplot figure registered."""
     code = ("import matplotlib; from optigrip.reporting import plot; from optigrip.models.spec import load_problem;"
-            "from optigrip.formulations import Settings, solve_problem;"
+            "from optigrip.pipeline import Settings, solve_problem;"
             "p = load_problem('problems/force-closure-l-plate.yaml'); plot.figure_for(p, solve_problem(p, "
             "Settings(progress=False))); import sys; sys.modules.get('matplotlib.pyplot') is None or sys.exit(3);"
             "print(matplotlib.get_backend())")

@@ -8,7 +8,8 @@ import sys
 import numpy as np
 import pytest
 
-from optigrip.formulations import Settings, backend, solve_problem
+from optigrip.formulations import backend
+from optigrip.pipeline import Settings, solve_problem
 from optigrip.formulations.prehension import analytic, sampling
 from optigrip.formulations.prehension.geometry import all_features, frame_for
 from optigrip.formulations.prehension.grips import Candidate

@@ -8,7 +8,7 @@ import pytest
 from hypothesis import Phase, given, settings
 from hypothesis import strategies as st
 
-from optigrip.formulations import Settings, solve_problem
+from optigrip.pipeline import Settings, solve_problem
 from tests.conftest import L_PLATE, make_problem
 from tests.test_prehension_certified import T_SHAPE, concave
 

@@ -11,7 +11,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import optigrip.formulations.prehension.solver as prehension
-from optigrip.formulations import Settings, backend, solve_problem
+from optigrip.formulations import backend
+from optigrip.pipeline import Settings, solve_problem
 from optigrip.formulations.prehension.geometry import all_features, frame_for
 from tests.conftest import TRIANGLE, make_problem
 from tests.test_prehension import NOTCH, _brute_pair

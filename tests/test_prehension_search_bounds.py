@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from optigrip.formulations import Settings, solve_problem
+from optigrip.pipeline import Settings, solve_problem
 from optigrip.formulations.prehension import arc_bounds, bounds
 from optigrip.formulations.prehension.search import REFINE
 from tests.conftest import make_problem, random_convex_polygon

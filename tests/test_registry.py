@@ -5,7 +5,7 @@ from typing import Literal
 
 import pytest
 
-from optigrip.formulations import solve_problem
+from optigrip.pipeline import solve_problem
 from optigrip.models import registry
 from optigrip.models.errors import InputError
 from optigrip.models.result import Check, Objective, Result, SolverInfo

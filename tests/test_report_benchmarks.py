@@ -22,7 +22,7 @@ def test_markdown_table_shape():
 
 def test_kinds_have_the_family_contract():
     for kind in bench.kinds_available():
-        from optigrip.formulations import family_module
+        from optigrip.pipeline import family_module
         mod = family_module(kind)
         assert callable(mod.solve) and callable(mod.nlps)
 

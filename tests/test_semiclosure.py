@@ -4,7 +4,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from optigrip.formulations import Settings, backend, solve_problem
+from optigrip.formulations import backend
+from optigrip.pipeline import Settings, solve_problem
 from optigrip.formulations.semiclosure import certificate, primal
 from optigrip.formulations.semiclosure.search import quadruple, solve_quadruple
 from optigrip.formulations.semiclosure.solver import _flat_values

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from optigrip.formulations import Settings, solve_problem
+from optigrip.pipeline import Settings, solve_problem
 from optigrip.formulations.semiclosure import bounds, pruned, search_check
 from optigrip.formulations.semiclosure.search import quadruple
 from optigrip.models.polygon import Polygon

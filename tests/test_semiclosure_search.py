@@ -8,7 +8,7 @@ import pytest
 from hypothesis import Phase, given, settings
 from hypothesis import strategies as st
 
-from optigrip.formulations import Settings, solve_problem
+from optigrip.pipeline import Settings, solve_problem
 from optigrip.formulations.semiclosure import bounds, closed_form, primal, pruned
 from optigrip.models.closure import multisets
 from optigrip.models.polygon import Polygon

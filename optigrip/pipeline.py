@@ -1,0 +1,59 @@
+"""The solve pipeline: validated :class:`~optigrip.models.spec.Problem` in, cross-checked
+:class:`~optigrip.models.result.Result` out.
+
+:func:`solve_problem` asks the registry (:mod:`optigrip.models.registry`) which family solves the
+problem, runs it, applies the physics flags (:mod:`optigrip.flags`), carries the check's bracket as the
+objective's bound and evaluates the ``expect`` block. Nothing here knows a kind by name. Importing this
+module loads no solver code, so loading and validating problems stays cheap.
+"""
+from __future__ import annotations
+
+from dataclasses import replace
+
+from optigrip.flags import flag_near_vertices, refuse_absurd
+from optigrip.formulations.settings import DEFAULT_SOLVER, ProgressCallback, Settings
+from optigrip.models import registry
+from optigrip.models.result import Check, Objective, Result, SolverInfo
+from optigrip.models.spec import Problem
+
+__all__ = ["DEFAULT_SOLVER", "ProgressCallback", "Settings", "failed_result", "family_module", "solve_problem",
+           "with_bound"]
+
+
+def family_module(kind: str):
+    """The module that solves ``kind`` (``solve(problem, settings)``, ``nlps(problem)``)."""
+    return registry.family_for(kind).solver_module()
+
+
+def solve_problem(problem: Problem, settings: Settings | None = None) -> Result:
+    """Solve a validated problem, cross-check it and evaluate its ``expect`` block."""
+    from optigrip.formulations.backend import check_solver
+
+    settings = settings or Settings.for_problem(problem)
+    check_solver(settings.solver)
+    result = family_module(problem.kind).solve(problem, settings)
+    result = flag_near_vertices(problem, refuse_absurd(replace(result, source=problem.source)))
+    result = with_bound(result)
+    if problem.outline is not None:  # how the outline was read (vertex counts, units, tolerances)
+        result = replace(result, outline=problem.outline)
+    return result.with_expect(problem.spec.expect)
+
+
+def with_bound(result: Result) -> Result:
+    """Carry the check's certified bracket as the objective's bound (Pyomo's ``objective_bound``): the
+    certificate's upper end for a ``max`` objective, its lower end for a ``min`` one."""
+    obj, details = result.objective, result.check.details or {}
+    if obj.bound is not None or result.status != "optimal":
+        return result
+    side = details.get("upper" if obj.sense == "max" else "lower")
+    if not isinstance(side, (int, float)) or side != side or abs(side) == float("inf"):
+        return result
+    return replace(result, objective=replace(obj, bound=float(side)))
+
+
+def failed_result(problem: Problem, message: str, solver: str = DEFAULT_SOLVER) -> Result:
+    """A ``failed`` result for a problem whose solve raised unexpectedly (reported, never hidden)."""
+    name, sense = registry.objective_for(problem.kind, getattr(problem.spec, "objective", None))
+    return Result(name=problem.name, problem=problem.kind, status="failed", objective=Objective(name, sense, None),
+                  fingers=(), check=Check("none", None, False), solver=SolverInfo(solver, "error", 0, 0.0),
+                  source=problem.source, error=message)

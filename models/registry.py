@@ -6,17 +6,21 @@ that solves it (imported only when a problem of that kind is solved), its meanin
 plot and benchmark hooks, and calls :func:`register`. Every lookup by kind goes through here, so adding a
 family is one package plus its registration.
 
-Families are found by :func:`families`: every ``optigrip.formulations.<package>.family`` module, plus
-the modules named by the ``optigrip.families`` entry-point group (families installed by other packages).
+Families are found by :func:`families`, on first use: every ``formulations/<package>/family.py`` file on
+disk (the folder is located with :func:`importlib.util.find_spec`, which runs no package code, and only the
+``family`` modules found are imported), plus the modules named by the ``optigrip.families`` entry-point
+group (families installed by other packages). This module imports nothing of ``optigrip.formulations``, so
+the registry stays on the ground floor: a family points at it, never the other way round.
 """
 from __future__ import annotations
 
 import importlib
 import importlib.util
-import pkgutil
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from importlib.metadata import entry_points
+from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
@@ -98,17 +102,48 @@ def register(family: Family) -> Family:
     return family
 
 
+#: The package whose sub-packages are searched for ``family.py`` declarations.
+FAMILIES_PACKAGE = "optigrip.formulations"
+#: The entry-point group naming the family modules of other distributions.
+ENTRY_POINT_GROUP = "optigrip.families"
+
+
+def family_modules() -> tuple[str, ...]:
+    """Dotted names of the bundled family declarations: ``formulations/<package>/family.py`` files on disk,
+    sorted by package name (found without importing anything)."""
+    spec = importlib.util.find_spec(FAMILIES_PACKAGE)
+    folders = [] if spec is None else list(spec.submodule_search_locations or ())
+    found = {d.name for f in folders for d in Path(f).iterdir()
+             if d.is_dir() and (d / "__init__.py").is_file() and (d / "family.py").is_file()}
+    return tuple(f"{FAMILIES_PACKAGE}.{name}.family" for name in sorted(found))
+
+
 def _discover() -> None:
     global _DISCOVERED
     if _DISCOVERED:
         return
     _DISCOVERED = True
-    formulations = importlib.import_module("optigrip.formulations")
-    for info in sorted(pkgutil.iter_modules(formulations.__path__), key=lambda m: m.name):
-        if info.ispkg and importlib.util.find_spec(f"optigrip.formulations.{info.name}.family") is not None:
-            importlib.import_module(f"optigrip.formulations.{info.name}.family")
-    for ep in entry_points(group="optigrip.families"):
+    for name in family_modules():
+        importlib.import_module(name)
+    for ep in entry_points(group=ENTRY_POINT_GROUP):
         importlib.import_module(ep.value)
+
+
+@contextmanager
+def isolated() -> Iterator[None]:
+    """Within the block, :func:`register` may add or replace families freely; on leaving, the registry is
+    as it was (the bundled families discovered). For tests that register a family of their own."""
+    global _DISCOVERED
+    _discover()
+    saved = dict(_FAMILIES), dict(_KINDS), _DISCOVERED
+    try:
+        yield
+    finally:
+        _FAMILIES.clear()
+        _FAMILIES.update(saved[0])
+        _KINDS.clear()
+        _KINDS.update(saved[1])
+        _DISCOVERED = saved[2]
 
 
 def families() -> Mapping[str, Family]:

@@ -16,11 +16,35 @@ from pathlib import Path
 
 __version__ = "0.2.0"
 
-# In a source checkout the sub-packages live beside this folder (models/, formulations/, reporting/,
-# problems/, as the repository lays them out); an install copies them in here.
+#: The repository's top-level folders that are sub-packages of ``optigrip`` (setup.py's ``MAPPED``).
+MAPPED = ("models", "formulations", "reporting", "problems")
+
+
+class _CheckoutFinder:
+    """In a source checkout the sub-packages live beside this folder (models/, formulations/, reporting/,
+    problems/, as the repository lays them out); an install copies them in here. This finder maps exactly
+    those four names, so ``optigrip.tests`` or ``optigrip.optigrip`` do not import from a checkout."""
+
+    def __init__(self, root: Path):
+        self.root = root
+
+    def find_spec(self, fullname: str, path=None, target=None):
+        parent, _, child = fullname.rpartition(".")
+        if parent != __name__ or child not in MAPPED:
+            return None
+        import importlib.util
+
+        folder = self.root / child
+        return importlib.util.spec_from_file_location(fullname, folder / "__init__.py",
+                                                      submodule_search_locations=[str(folder)])
+
+
 _root = Path(__file__).resolve().parent.parent
 if not (Path(__file__).parent / "models").is_dir() and (_root / "models" / "__init__.py").is_file():
-    __path__.append(str(_root))  # noqa: F821 - the package's own __path__
+    import sys
+
+    sys.meta_path.insert(0, _CheckoutFinder(_root))
+
 
 _API = {
     "load": "optigrip.api", "loads": "optigrip.api", "from_dict": "optigrip.api", "from_polygon": "optigrip.api",

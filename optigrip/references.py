@@ -29,9 +29,9 @@ def proposition3(angles: Sequence[float], torques: Sequence[float], free_angle: 
     """Paper 001's Proposition 3 for three fixed wrenches (``angles`` of their forces in radians, their
     ``torques``) and a free one (its force angle and the range of its torque): the optimum ``Q``,
     ``tau_opt``, ``R_fc`` and every candidate it compared (a record with those attributes)."""
-    from optigrip.formulations.force_closure.proposition3 import enumerate_case
+    from optigrip.formulations import force_closure
 
-    return enumerate_case(list(angles), list(torques), float(free_angle), tuple(torque_range), float(torque_weight))
+    return force_closure.enumerate_case(list(angles), list(torques), float(free_angle), tuple(torque_range), float(torque_weight))
 
 
 @dataclass(frozen=True)
@@ -46,20 +46,20 @@ class EdgeTripleOptimum:
 
 
 def _edge_features(problem, edges):
-    from optigrip.formulations.prehension.geometry import edge_feature, frame_for
+    from optigrip.formulations import prehension
 
     edges = [c.edge for c in problem.spec.contacts] if edges is None else list(edges)
-    frame = frame_for(problem.polygon, problem.center)
-    return frame, tuple(edge_feature(problem.polygon, int(e), frame, problem.spec.margin) for e in edges)
+    frame = prehension.frame_for(problem.polygon, problem.center)
+    return frame, tuple(prehension.edge_feature(problem.polygon, int(e), frame, problem.spec.margin) for e in edges)
 
 
 def edge_triple_optimum(problem, edges: Sequence[int] | None = None) -> EdgeTripleOptimum:
     """SPEC §2 for three fingers on ``edges`` (default: the problem's ``contacts``) of a prehension problem,
     by the analytic route alone (no NLP): the closed form ``H*`` where it lands, else the enumeration."""
-    from optigrip.formulations.prehension import analytic
+    from optigrip.formulations import prehension
 
     frame, feats = _edge_features(problem, edges)
-    a = analytic.edge_triple(feats)
+    a = prehension.edge_triple(feats)
     H = None if a.H is None else tuple(float(x) for x in frame.to_world(a.H))
     return EdgeTripleOptimum(float(a.Q), H, a.method)
 
@@ -68,10 +68,10 @@ def closed_forms(problems) -> Callable[[], list]:
     """A function evaluating SPEC §2's closed form ``H*`` (no admissibility test, no enumeration) of every
     one of ``problems``' three edge contacts, their features prepared once: what a timing of the closed
     form alone measures."""
-    from optigrip.formulations.prehension import analytic
+    from optigrip.formulations import prehension
 
     prepared = [_edge_features(p, None)[1] for p in problems]
-    return lambda: [analytic.edge_closed_form(f) for f in prepared]
+    return lambda: [prehension.edge_closed_form(f) for f in prepared]
 
 
 @dataclass(frozen=True)
@@ -94,25 +94,23 @@ def contact_sampler(problem) -> ContactSampler:
     """A :class:`ContactSampler` for a ``force-closure`` (four frictionless fingers) or ``friction-grasp``
     problem (its contacts, μ and quality), with the problem's λ and margin."""
     if problem.kind == "force-closure":
-        from optigrip.formulations.force_closure import bounds, grip
+        from optigrip.formulations import force_closure as fc
 
-        ed = bounds.EdgeData.from_polygon(problem.polygon, problem.center, problem.spec.margin,
-                                          grip.torque_weight(problem))
-        return ContactSampler(ed.lo, ed.hi, 4, lambda edges, at: bounds.epsilon(ed, np.asarray(edges),
-                                                                                np.asarray(at, float)))
+        ed = fc.EdgeData.from_polygon(problem.polygon, problem.center, problem.spec.margin,
+                                      fc.torque_weight(problem))
+        return ContactSampler(ed.lo, ed.hi, 4, lambda edges, at: fc.epsilon(ed, np.asarray(edges),
+                                                                            np.asarray(at, float)))
     if problem.kind == "friction-grasp":
-        from optigrip.formulations.friction import bnb
-        from optigrip.formulations.friction.geometry import epsilon_batch
-        from optigrip.formulations.friction.spec import torque_weight
+        from optigrip.formulations import friction
 
         spec, poly, g = problem.spec, problem.polygon, problem.center
-        lam, mu, quality = torque_weight(spec, poly, g), float(spec.friction), spec.quality
+        lam, mu, quality = friction.torque_weight(spec, poly, g), float(spec.friction), spec.quality
 
         def epsilon(edges, at):
             a = np.asarray(at, float)
-            b = bnb.make_batch(poly, g, np.asarray(edges), a, a, mu, lam, quality)
+            b = friction.make_batch(poly, g, np.asarray(edges), a, a, mu, lam, quality)
             W = np.concatenate([b.D, (b.Z0 + b.Z1 * a[:, b.owner])[..., None]], axis=-1)
-            return epsilon_batch(W, quality, b.per)
+            return friction.epsilon_batch(W, quality, b.per)
 
         return ContactSampler(np.zeros(poly.n), np.ones(poly.n), spec.n_contacts, epsilon)
     raise ValueError(f"no contact sampler for {problem.kind!r}; it covers force-closure and friction-grasp")
@@ -123,12 +121,7 @@ def friction_bound(order: str) -> Iterator[None]:
     """Within the block, friction-grasp searches prove their answers with the ``"second"``-order bound
     (the default: :mod:`optigrip.formulations.friction.second_order`) or the ``"first"``-order one alone
     (exact support over the box for directions fixed at its centre; gaps close as O(width))."""
-    if order not in ("first", "second"):
-        raise ValueError(f"order must be 'first' or 'second', got {order!r}")
-    import optigrip.formulations.friction.solver as fr
+    from optigrip.formulations import friction
 
-    saved, fr.BOUND = fr.BOUND, order
-    try:
+    with friction.bound_order(order):
         yield
-    finally:
-        fr.BOUND = saved

@@ -20,13 +20,6 @@ from typing import Any
 import numpy as np
 
 
-def objective_for(kind: str, objective: str | None = None) -> tuple[str, str]:
-    """(name, sense) of the objective of a problem kind, as its family declares it."""
-    from optigrip.models.registry import objective_for as lookup
-
-    return lookup(kind, objective)
-
-
 FORMAT_VERSION = "2"
 
 

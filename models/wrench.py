@@ -60,12 +60,6 @@ def edge_contact(poly: Polygon, edge: int, at: float) -> Contact:
     return Contact(point=poly.point(edge, at), direction=poly.inward_normal(edge), edge=edge, at=float(at))
 
 
-def vertex_contact(poly: Polygon, vertex: int, direction) -> Contact:
-    """A contact at a (reflex) vertex pushing along ``direction`` (a unit vector in its normal cone)."""
-    d = np.asarray(direction, dtype=float)
-    return Contact(point=poly.vertex(vertex).copy(), direction=d / np.linalg.norm(d), vertex=vertex)
-
-
 def in_normal_cone(poly: Polygon, vertex: int, direction, tol: float = 1e-9) -> bool:
     """True when ``direction`` lies in the cone spanned by the inward normals at ``vertex``."""
     a, b = poly.vertex_normal_cone(vertex)

@@ -11,13 +11,12 @@ from __future__ import annotations
 from dataclasses import replace
 
 from optigrip.flags import flag_near_vertices, refuse_absurd
-from optigrip.formulations.settings import DEFAULT_SOLVER, ProgressCallback, Settings
+from optigrip.formulations.settings import DEFAULT_SOLVER, Settings
 from optigrip.models import registry
 from optigrip.models.result import Check, Objective, Result, SolverInfo
 from optigrip.models.spec import Problem
 
-__all__ = ["DEFAULT_SOLVER", "ProgressCallback", "Settings", "failed_result", "family_module", "solve_problem",
-           "with_bound"]
+__all__ = ["Settings", "failed_result", "family_module", "solve_problem", "with_bound"]
 
 
 def family_module(kind: str):

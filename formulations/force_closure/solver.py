@@ -30,7 +30,8 @@ from optigrip.formulations.force_closure.nlp import epsilon_nlp
 from optigrip.formulations.force_closure.proposition3 import enumerate_case
 from optigrip.formulations.force_closure.verify import epsilon_qhull
 from optigrip.models.closure import directions_can_close, multisets
-from optigrip.models.result import Check, Finger, Objective, Result, SearchStats, SolverInfo, objective_for
+from optigrip.models.registry import objective_for
+from optigrip.models.result import Check, Finger, Objective, Result, SearchStats, SolverInfo
 from optigrip.models.spec import Problem
 
 

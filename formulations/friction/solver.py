@@ -26,7 +26,8 @@ from optigrip.formulations.friction.extras import Bracket, ContactCone, Friction
 from optigrip.formulations.friction.geometry import Grip, contact, epsilon_qhull, make_grip, nguyen_closure
 from optigrip.formulations.friction.nlp import N_WIDTH, rows_nlp, support_choice, tetra_nlp
 from optigrip.formulations.friction.spec import torque_weight
-from optigrip.models.result import Check, Finger, Objective, Result, SearchStats, SolverInfo, objective_for
+from optigrip.models.registry import objective_for
+from optigrip.models.result import Check, Finger, Objective, Result, SearchStats, SolverInfo
 from optigrip.models.spec import Problem
 
 #: Relative optimality gap the bracket must reach (issue 12; the shared agreement definition's).

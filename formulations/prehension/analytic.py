@@ -251,13 +251,6 @@ def _ratio(num: float, den: float) -> float:
     return np.inf if num > 0 else 0.0
 
 
-def antiparallel_bound(one, two, G=(0.0, 0.0)) -> float:
-    """Largest quality of the pair: ``|a + b| / (2 max(|a|, |b|))`` (total force >= W/mu over it)."""
-    a = float(two.n @ (np.asarray(G) - one.a))
-    b = float(two.n @ (two.a - np.asarray(G)))
-    return abs(a + b) / (2 * max(abs(a), abs(b)))
-
-
 def antiparallel(one, two, G=(0.0, 0.0)) -> Analytic:
     """Finger 1 on edge ``one``, fingers 2 and 3 on edge ``two`` (anti-parallel), exact optimum."""
     G = np.asarray(G, dtype=float)

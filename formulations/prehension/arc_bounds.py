@@ -29,8 +29,6 @@ from itertools import product
 
 import numpy as np
 
-#: Cells per vertex arc.
-CELLS = 8
 TWO_PI = 2 * np.pi
 
 
@@ -103,20 +101,6 @@ def lam_lower(P: np.ndarray) -> np.ndarray:
     with np.errstate(divide="ignore", invalid="ignore"):
         out = np.abs(N).min(axis=-2) / np.abs(D).max(axis=-1)[..., None]
     return np.where(n_ok, np.nan_to_num(out, nan=0.0, posinf=0.0), 0.0)
-
-
-def fixed_lam(points: np.ndarray) -> np.ndarray:
-    """Barycentric coordinates of the origin in the triangles ``points`` (M, 3, 2); inf if degenerate."""
-    p, q, r = points[:, 0], points[:, 1], points[:, 2]
-
-    def cr(u, v):
-        return u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
-
-    A = cr(q - p, r - p)
-    lam = np.stack([cr(q, r), cr(r, p), cr(p, q)], axis=1)
-    scale = np.maximum(np.abs(points).reshape(len(points), -1).max(axis=1), 1.0) ** 2
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where((np.abs(A) > 1e-12 * scale)[:, None], lam / A[:, None], np.inf)
 
 
 def _arc_overlap(x0, Lx, y0, Ly):

@@ -34,7 +34,6 @@ from optigrip.formulations.prehension.grips import (
     solve_nlp,
     triple_instance,
 )
-from optigrip.formulations.prehension.options import IPOPT_DEFAULTS, SQP_DEFAULTS, nlp_options  # noqa: F401
 from optigrip.formulations.progress import MIN_TOTAL
 from optigrip.models.result import Check, SearchStats
 

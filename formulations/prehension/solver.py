@@ -25,10 +25,12 @@ from optigrip.formulations.prehension.bounds import anti_parallel
 from optigrip.formulations.prehension.extras import FingerLoad, GripSummary, PrehensionExtras, RankedGrip
 from optigrip.formulations.prehension.geometry import all_features, canonical, edge_feature, frame_for, vertex_feature
 from optigrip.formulations.prehension.grips import Candidate, pair_instance, pair_start, structure, triple_instance
+from optigrip.formulations.prehension.options import nlp_options
 from optigrip.formulations.prehension.sampling import seeds
-from optigrip.formulations.prehension.search import Ctx, Solved, candidates, nlp_options, search, solve_candidate
+from optigrip.formulations.prehension.search import Ctx, Solved, candidates, search, solve_candidate
 from optigrip.models.errors import InputError
-from optigrip.models.result import Check, Finger, Objective, Result, SolverInfo, objective_for
+from optigrip.models.registry import objective_for
+from optigrip.models.result import Check, Finger, Objective, Result, SolverInfo
 
 __all__ = ["solve", "nlps"]
 

@@ -32,7 +32,8 @@ from optigrip.formulations.semiclosure.extras import (
 )
 from optigrip.formulations.semiclosure.search import Outcome, admissible, edge_sets, prove_infeasible, quadruple, search
 from optigrip.models.closure import closure_lp
-from optigrip.models.result import Check, Finger, Objective, Result, SearchStats, SolverInfo, objective_for
+from optigrip.models.registry import objective_for
+from optigrip.models.result import Check, Finger, Objective, Result, SearchStats, SolverInfo
 
 
 def nlps(problem):

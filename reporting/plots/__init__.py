@@ -18,11 +18,10 @@ from optigrip.models import registry
 from optigrip.models.result import Result
 from optigrip.models.spec import Problem
 from optigrip.reporting.plots import grip, search, wrench
-from optigrip.reporting.plots.geometry import closes, epsilon_curve, face_distances, interval
+from optigrip.reporting.plots.geometry import closes, epsilon_curve, face_distances
 from optigrip.reporting.plots.labels import freeze, place
 
-__all__ = ["closes", "epsilon_curve", "face_distances", "figure_for", "has_curve", "has_hull", "interval",
-           "to_bytes"]
+__all__ = ["closes", "epsilon_curve", "face_distances", "figure_for", "has_curve", "has_hull", "to_bytes"]
 
 NOTE_SIZE = 7.5
 PANEL_W = 6.0

@@ -22,8 +22,8 @@ SOLVERS = "ipopt,sqpmethod,sleqp,alpaqa,scpgen,slsqp"
 
 
 def figures() -> None:
-    from optigrip.pipeline import Settings, solve_problem
     from optigrip.models.spec import load_problem
+    from optigrip.pipeline import Settings, solve_problem
     from optigrip.reporting import plot
 
     for src, name in FIGURES.items():

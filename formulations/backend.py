@@ -16,7 +16,7 @@ import numpy as np
 from optigrip.formulations import native as native_code
 from optigrip.formulations import plugins
 from optigrip.formulations.epigraph import SymbolicNLP
-from optigrip.formulations.plugins import merge_options
+from optigrip.formulations.plugins import Termination, merge_options
 from optigrip.formulations.settings import DEFAULT_SOLVER
 from optigrip.models.errors import InputError
 
@@ -71,9 +71,9 @@ def check_options(solver: str, options: Mapping[str, Any]) -> None:
                      f"(casadi.nlpsol docs, or Ipopt's options reference)", key="solver.options")
 
 
-def map_status(solver: str, stats: Mapping[str, Any]) -> str:
-    """A plugin's raw stats in optigrip's words (:class:`~.plugins.Termination`, as a string)."""
-    return plugins.plugin(solver).termination(stats).value
+def map_status(solver: str, stats: Mapping[str, Any]) -> Termination:
+    """A plugin's raw stats in optigrip's words (:class:`~.plugins.Termination`, a ``StrEnum``)."""
+    return plugins.plugin(solver).termination(stats)
 
 
 @dataclass(frozen=True)
@@ -93,16 +93,20 @@ class Solution:
     x: np.ndarray
     f: float
     g: np.ndarray
-    status: str
+    status: Termination  #: a plain string of one is converted
     raw_status: str
     iterations: int
     seconds: float
     solver: str
     extra: Mapping[str, Any] = field(default_factory=dict)
 
+    def __post_init__(self):
+        if type(self.status) is not Termination:
+            object.__setattr__(self, "status", Termination(self.status))
+
     @property
     def ok(self) -> bool:
-        return self.status == "optimal"
+        return self.status == Termination.OPTIMAL
 
 
 

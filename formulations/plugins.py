@@ -16,10 +16,12 @@ options) and :func:`optigrip.formulations.backend.solve_attempts` runs them unti
 """
 from __future__ import annotations
 
+import importlib
 import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from enum import StrEnum
+from importlib import metadata
 from typing import Any
 
 from optigrip.models.errors import InputError
@@ -54,8 +56,9 @@ class Plugin:
     defaults
         Options merged under the user's (silent output, sensible settings for small dense NLPs).
     status_map
-        Raw return status (lower case) -> :class:`Termination`; a status not listed is ``failed``
-        unless the solver's ``success`` flag is set.
+        Raw return status (lower case) -> :class:`Termination`; a status not listed is ``failed`` (its raw
+        text kept in the solution), unless the solver's own ``success`` flag is set — never a guess from
+        the wording.
     casadi
         True for a CasADi ``nlpsol`` plugin; False for a Python baseline built by ``factory``.
     factory
@@ -71,17 +74,37 @@ class Plugin:
     casadi: bool = True
     factory: Callable[..., Any] | None = None
     stacks: bool = False
+    package: str = "casadi"  #: the distribution that provides the plugin (its version is the plugin's)
 
     def available(self) -> bool:
         """Whether the plugin loads on this machine."""
+        return self.unavailable_reason() is None
+
+    def unavailable_reason(self) -> str | None:
+        """None when the plugin loads on this machine, else why not, in words a user can act on."""
         if not self.casadi:
-            return True
+            try:
+                importlib.import_module(self.package)
+            except ImportError as exc:
+                return f"{self.package} does not import ({exc}); install it to use {self.name}"
+            return None
         import casadi as ca
 
         try:
-            return bool(ca.has_nlpsol(self.name))
-        except Exception:  # a plugin whose shared library is broken raises instead of returning False
-            return False
+            if ca.has_nlpsol(self.name):
+                return None
+            return (f"CasADi {ca.__version__} has no loadable nlpsol plugin {self.name!r} (its plugin library "
+                    f"or the solver it wraps is not installed)")
+        except Exception as exc:  # a plugin whose shared library is broken raises instead of returning False
+            first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+            return f"CasADi's {self.name!r} plugin fails to load: {first[:200]}"
+
+    def version(self) -> str | None:
+        """The installed version of :attr:`package` (CasADi's, for its plugins), None when not installed."""
+        try:
+            return metadata.version(self.package)
+        except metadata.PackageNotFoundError:
+            return None
 
     def build(self, nlp, options: Mapping[str, Any] | None = None):
         """A compiled solver for ``nlp``'s structure (the caller caches it)."""
@@ -98,12 +121,6 @@ class Plugin:
         raw = str(stats.get("return_status", "")).strip().lower()
         if raw in self.status_map:
             return self.status_map[raw]
-        if "infeasib" in raw:
-            return Termination.LOCALLY_INFEASIBLE
-        if "iteration" in raw and ("max" in raw or "limit" in raw or "exceed" in raw):
-            return Termination.ITERATION_LIMIT
-        if "acceptable" in raw:
-            return Termination.ACCEPTABLE
         return Termination.OPTIMAL if stats.get("success", False) else Termination.FAILED
 
 
@@ -174,7 +191,7 @@ for _p in (
     Plugin("scpgen", {"print_time": False, "print_header": False, "qpsol": "qrqp"}),
     Plugin("slsqp", {"maxiter": 200, "ftol": 1e-10},
            {"solve_succeeded": _T.OPTIMAL, "infeasible_problem_detected": _T.LOCALLY_INFEASIBLE},
-           casadi=False, factory=_slsqp_factory),
+           casadi=False, factory=_slsqp_factory, package="scipy"),
 ):
     register_plugin(_p)
 

@@ -15,12 +15,23 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields, replace
+from enum import StrEnum
 from typing import Any
 
 import numpy as np
 
-
 FORMAT_VERSION = "2"
+
+
+class Status(StrEnum):
+    """A result's status: ``optimal`` (solved and cross-checked, see ``check.agrees``), ``infeasible``
+    (proven by a family's certificate — never by an NLP solver alone) or ``failed`` (anything else; the
+    solver's own words are in ``solver.status``). A ``StrEnum``: it compares equal to, and is written to
+    JSON as, its string."""
+
+    OPTIMAL = "optimal"
+    INFEASIBLE = "infeasible"
+    FAILED = "failed"
 
 
 def interval(lower: float | None, upper: float | None) -> dict:
@@ -136,15 +147,46 @@ class Objective:
 
 @dataclass(frozen=True)
 class Check:
-    """An independent cross-check of the NLP's answer."""
+    """An independent cross-check of the NLP's answer.
+
+    ``lower`` and ``upper`` are the certified bracket on the optimum, where the check proves one (None: no
+    bound proven on that side); ``details`` holds what else the family's check reports. A bracket passed
+    inside ``details`` (keys ``lower`` / ``upper``, as families wrote it before these fields) is moved
+    into the fields. JSON writes the bracket as the check's ``lower`` / ``upper`` keys, both of them when
+    either side is known.
+    """
 
     method: str
     value: float | None
     agrees: bool
     details: Mapping[str, Any] = field(default_factory=dict)
+    lower: float | None = None
+    upper: float | None = None
+
+    def __post_init__(self):
+        if "lower" not in self.details and "upper" not in self.details:
+            return
+        details = dict(self.details)
+        for side in ("lower", "upper"):
+            if side not in details:
+                continue
+            given, mine = details.pop(side), getattr(self, side)
+            if mine is not None and given is not None and float(given) != mine:
+                raise ValueError(f"Check.{side} is {mine!r} but details[{side!r}] is {given!r}: give it once")
+            if mine is None and given is not None:
+                object.__setattr__(self, side, float(given))
+        object.__setattr__(self, "details", details)
+
+    @property
+    def bracket(self) -> dict:
+        """``{"lower", "upper"}`` when the check proves either side, else empty (its JSON keys)."""
+        if self.lower is None and self.upper is None:
+            return {}
+        return {"lower": self.lower, "upper": self.upper}
 
     def to_json(self) -> dict:
-        return jsonable({"method": self.method, "value": self.value, "agrees": self.agrees, **self.details})
+        return jsonable({"method": self.method, "value": self.value, "agrees": self.agrees, **self.bracket,
+                         **self.details})
 
 
 @dataclass(frozen=True)
@@ -202,7 +244,7 @@ class Result:
 
     name: str
     problem: str
-    status: str  # optimal | infeasible | failed
+    status: Status  #: a :class:`Status` (a plain string of one is converted)
     objective: Objective
     fingers: tuple[Finger, ...]
     check: Check
@@ -215,6 +257,10 @@ class Result:
     warnings: tuple[str, ...] = ()  #: e.g. a finger on a corner, with the margin that avoids it
     outline: Mapping[str, Any] | None = None  #: how the part's outline was read (format, unit, counts)
 
+    def __post_init__(self):
+        if type(self.status) is not Status:
+            object.__setattr__(self, "status", Status(self.status))
+
     @property
     def extra(self) -> dict:
         """Every top-level JSON key beyond the core ones (extras, warnings, outline, search), as JSON data:
@@ -226,7 +272,7 @@ class Result:
     @property
     def ok(self) -> bool:
         """Solved (optimal or proven infeasible), cross-check agreeing, expectation met."""
-        return (self.error is None and self.status in ("optimal", "infeasible") and self.check.agrees
+        return (self.error is None and self.status in (Status.OPTIMAL, Status.INFEASIBLE) and self.check.agrees
                 and (self.expect is None or self.expect.met))
 
     def with_expect(self, expect_spec) -> Result:
@@ -248,7 +294,7 @@ class Result:
         from optigrip import __version__
 
         out = {"optigrip_version": __version__, "format_version": FORMAT_VERSION,
-               "name": self.name, "problem": self.problem, "status": self.status,
+               "name": self.name, "problem": self.problem, "status": self.status.value,
                "objective": jsonable({"name": self.objective.name, "sense": self.objective.sense,
                                        "value": self.objective.value if self.status == "optimal" else None,
                                        "bound": self.objective.bound}),

@@ -6,7 +6,7 @@ objects allow further properties.
 """
 from __future__ import annotations
 
-from optigrip.models.result import FORMAT_VERSION
+from optigrip.models.result import FORMAT_VERSION, Status
 
 _NUM = {"type": ["number", "null"]}
 _INT = {"type": ["integer", "null"]}
@@ -22,7 +22,8 @@ _FINGER = {
 _CHECK = {
     "type": "object",
     "required": ["method", "value", "agrees"],
-    "properties": {"method": {"type": "string"}, "value": _NUM, "agrees": {"type": "boolean"}},
+    "properties": {"method": {"type": "string"}, "value": _NUM, "agrees": {"type": "boolean"},
+                   "lower": _NUM, "upper": _NUM},  # the certified bracket, when the check proves one
 }
 
 _SOLVER = {
@@ -58,7 +59,7 @@ _RESULT = {
         "format_version": {"const": FORMAT_VERSION},
         "name": {"type": "string"},
         "problem": {"type": "string"},
-        "status": {"enum": ["optimal", "infeasible", "failed"]},
+        "status": {"enum": [s.value for s in Status]},
         "objective": {"type": "object", "required": ["name", "sense", "value"],
                       "properties": {"name": {"type": "string"}, "sense": {"enum": ["min", "max"]},
                                      "value": _NUM, "bound": _NUM},

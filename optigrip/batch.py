@@ -62,9 +62,9 @@ def solve_one(path: str, solver: str | None = None, top: int = 5, progress: bool
 
     ``verbose``: the plugin prints its log, to stderr (stdout stays for results).
     """
-    from optigrip.pipeline import Settings, failed_result, solve_problem
     from optigrip.formulations.backend import check_options, check_solver
     from optigrip.models.spec import load_problem
+    from optigrip.pipeline import Settings, failed_result, solve_problem
 
     try:
         problem = load_problem(path)
@@ -141,8 +141,8 @@ def _collect(future, path: str, solver: str | None) -> Outcome:
     exc = future.exception()
     if exc is None:
         return future.result()
-    from optigrip.pipeline import failed_result
     from optigrip.models.spec import load_problem
+    from optigrip.pipeline import failed_result
 
     problem = load_problem(path)
     return Outcome(path, result=failed_result(problem, f"worker died: {type(exc).__name__}: {exc}",

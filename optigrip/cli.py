@@ -292,8 +292,8 @@ def cmd_compare(args) -> int:
 
 
 def cmd_compile(args) -> int:
-    from optigrip.pipeline import family_module
     from optigrip.models.spec import load_problem
+    from optigrip.pipeline import family_module
     from optigrip.reporting.compile_view import emit, print_structure
 
     try:

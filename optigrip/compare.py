@@ -62,8 +62,8 @@ def _median(values: Sequence[float]) -> float | None:
 
 def _cell(path: str, solver: str, repeat: int, quiet_stderr: bool = False) -> dict:
     """Solve one file with one solver ``repeat`` times; plain data back (never raises)."""
-    from optigrip.pipeline import Settings, solve_problem
     from optigrip.models.spec import load_problem
+    from optigrip.pipeline import Settings, solve_problem
     from optigrip.reporting.quiet import solver_output
 
     try:

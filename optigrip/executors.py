@@ -89,8 +89,8 @@ class _Sink:
 # --- failures of the unit of work ----------------------------------------------------------------
 def failed_outcome(path: str, message: str, solver: str | None) -> Outcome:
     """A ``failed`` row for a problem whose solve timed out or whose worker died."""
-    from optigrip.pipeline import failed_result
     from optigrip.models.spec import load_problem
+    from optigrip.pipeline import failed_result
 
     try:
         problem = load_problem(path)
@@ -241,10 +241,10 @@ def solve_text(text: str, solver: str | None = None, top: int = 5, exhaustive: b
     The problem's name defaults to ``stdin``; relative ``object.file`` paths are read from the working
     folder.  Like :func:`solve_one`, it never raises for bad input or a crashing solve.
     """
-    from optigrip.pipeline import Settings, failed_result, solve_problem
     from optigrip.formulations.backend import check_solver
     from optigrip.models.spec import parse_problem
     from optigrip.models.yamlio import load_yaml_text
+    from optigrip.pipeline import Settings, failed_result, solve_problem
     from optigrip.reporting.quiet import solver_output
 
     try:

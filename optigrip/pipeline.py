@@ -8,12 +8,13 @@ module loads no solver code, so loading and validating problems stays cheap.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 from optigrip.flags import flag_near_vertices, refuse_absurd
 from optigrip.formulations.settings import DEFAULT_SOLVER, Settings
 from optigrip.models import registry
-from optigrip.models.result import Check, Objective, Result, SolverInfo
+from optigrip.models.result import Check, Objective, Result, SolverInfo, Status
 from optigrip.models.spec import Problem
 
 __all__ = ["Settings", "failed_result", "family_module", "solve_problem", "with_bound"]
@@ -41,11 +42,11 @@ def solve_problem(problem: Problem, settings: Settings | None = None) -> Result:
 def with_bound(result: Result) -> Result:
     """Carry the check's certified bracket as the objective's bound (Pyomo's ``objective_bound``): the
     certificate's upper end for a ``max`` objective, its lower end for a ``min`` one."""
-    obj, details = result.objective, result.check.details or {}
-    if obj.bound is not None or result.status != "optimal":
+    obj = result.objective
+    if obj.bound is not None or result.status != Status.OPTIMAL:
         return result
-    side = details.get("upper" if obj.sense == "max" else "lower")
-    if not isinstance(side, (int, float)) or side != side or abs(side) == float("inf"):
+    side = result.check.upper if obj.sense == "max" else result.check.lower
+    if side is None or not math.isfinite(side):
         return result
     return replace(result, objective=replace(obj, bound=float(side)))
 
@@ -53,6 +54,6 @@ def with_bound(result: Result) -> Result:
 def failed_result(problem: Problem, message: str, solver: str = DEFAULT_SOLVER) -> Result:
     """A ``failed`` result for a problem whose solve raised unexpectedly (reported, never hidden)."""
     name, sense = registry.objective_for(problem.kind, getattr(problem.spec, "objective", None))
-    return Result(name=problem.name, problem=problem.kind, status="failed", objective=Objective(name, sense, None),
+    return Result(name=problem.name, problem=problem.kind, status=Status.FAILED, objective=Objective(name, sense, None),
                   fingers=(), check=Check("none", None, False), solver=SolverInfo(solver, "error", 0, 0.0),
                   source=problem.source, error=message)

@@ -31,7 +31,8 @@ def proposition3(angles: Sequence[float], torques: Sequence[float], free_angle: 
     ``tau_opt``, ``R_fc`` and every candidate it compared (a record with those attributes)."""
     from optigrip.formulations import force_closure
 
-    return force_closure.enumerate_case(list(angles), list(torques), float(free_angle), tuple(torque_range), float(torque_weight))
+    return force_closure.enumerate_case(list(angles), list(torques), float(free_angle), tuple(torque_range),
+                                        float(torque_weight))
 
 
 @dataclass(frozen=True)

@@ -85,8 +85,8 @@ def reference() -> dict[str, float]:
     The optimal prehension grip puts a finger on a reflex vertex of the flattened fillet; each chord
     vertex has a normal cone as wide as the angle between its chords, so the value depends on the
     flattening (2.579 with 4 chords, 2.621 with 18): the demos state their tolerance."""
-    from optigrip.pipeline import solve_problem
     from optigrip.models.spec import parse_problem
+    from optigrip.pipeline import solve_problem
 
     _, g = exact_area_centroid()
     out = {}

@@ -131,3 +131,44 @@ def test_multisets_have_three_distinct_edges():
     assert all(len(set(m)) >= 3 for m in ms)
     # C(5,4) with 4 distinct + 5 * C(4,2) with one pair doubled
     assert len(ms) == 5 + 5 * 6
+
+
+def test_an_unlisted_status_is_failed_whatever_its_wording():
+    """No guess from a substring: text that merely mentions infeasibility or a limit is not classified."""
+    for raw in ("Some_New_Infeasible_Status", "Iteration_Limit_Maybe", "Almost_Acceptable"):
+        assert map_status("ipopt", {"return_status": raw}) == "failed"
+    assert map_status("sleqp", {"return_status": "whatever it says", "success": True}) == "optimal"
+
+
+def test_an_unknown_status_reaches_the_solution_as_failed_with_its_raw_text():
+    """A solver function returning a status nobody mapped: the solution is ``failed`` and keeps its words."""
+    from optigrip.formulations.plugins import Termination
+
+    class Stub:  # nlpsol's calling convention
+        def __call__(self, *, x0, p, lbx, ubx, lbg, ubg):
+            return {"x": np.asarray(x0, float), "f": 0.0, "g": np.zeros(len(lbg)), "lam_g": np.zeros(len(lbg))}
+
+        def stats(self):
+            return {"return_status": "Infeasible_Problem_Detected_Probably", "iter_count": 3}
+
+    nlp = _max_min_nlp()
+    sol = backend.run(Stub(), nlp, Instance(np.array([0.5, 1.0]), np.zeros(nlp.nx), np.zeros(nlp.nx),
+                                            np.ones(nlp.nx)), "ipopt")
+    assert sol.status is Termination.FAILED and sol.raw_status == "Infeasible_Problem_Detected_Probably"
+    assert not sol.ok and sol.iterations == 3
+
+
+def test_plugins_say_why_they_are_unavailable_and_their_version():
+    from importlib.metadata import version
+
+    from optigrip.formulations.plugins import Plugin, plugins
+
+    ipopt = plugins()["ipopt"]
+    assert ipopt.available() and ipopt.unavailable_reason() is None and ipopt.version() == version("casadi")
+    assert plugins()["slsqp"].version() == version("scipy")
+    ghost = Plugin("no_such_nlpsol_plugin")
+    reason = ghost.unavailable_reason()
+    assert not ghost.available() and "no_such_nlpsol_plugin" in reason and ca.__version__ in reason
+    missing = Plugin("py-ghost", casadi=False, package="no_such_package_for_optigrip")
+    assert not missing.available() and "no_such_package_for_optigrip" in missing.unavailable_reason()
+    assert missing.version() is None

@@ -273,10 +273,10 @@ def test_compare_refuses_an_unknown_solver(capsys):
 
 def test_no_negative_zero_in_json(monkeypatch, capsys):
     from optigrip import batch
-    from optigrip.pipeline import failed_result
     from optigrip.formulations.force_closure.extras import ForceClosureExtras, RankedAssignment, TorqueWeight
     from optigrip.models.result import Finger
     from optigrip.models.spec import load_problem
+    from optigrip.pipeline import failed_result
 
     base = failed_result(load_problem(CASE1), "synthetic")
     from dataclasses import replace

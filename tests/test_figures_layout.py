@@ -20,8 +20,8 @@ from matplotlib.path import Path
 from matplotlib.text import Annotation, Text
 from scipy.spatial import ConvexHull
 
-from optigrip.pipeline import Settings, solve_problem
 from optigrip.models.spec import load_problem
+from optigrip.pipeline import Settings, solve_problem
 from optigrip.reporting import plot
 from tests.conftest import PROBLEMS_DIR
 

@@ -8,13 +8,13 @@ from itertools import product
 import numpy as np
 import pytest
 
-from optigrip.pipeline import Settings, solve_problem
 from optigrip.formulations.backend import CACHE
 from optigrip.formulations.force_closure import grip, search
 from optigrip.formulations.force_closure.certificate import certify
 from optigrip.formulations.force_closure.solver import cross_check, nlps
 from optigrip.models.closure import multisets
 from optigrip.models.polygon import Polygon
+from optigrip.pipeline import Settings, solve_problem
 from tests.conftest import (
     HEXAGON,
     L_PLATE,

@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from optigrip.pipeline import Settings, solve_problem
 from optigrip.formulations.force_closure.proposition3 import enumerate_case
 from optigrip.models.spec import load_problem
+from optigrip.pipeline import Settings, solve_problem
 from tests.conftest import PROBLEMS_DIR, solver_params
 
 # Paper 001, Section IV tables and "Procedure" lines.

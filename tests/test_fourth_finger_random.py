@@ -4,12 +4,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from optigrip.pipeline import Settings, solve_problem
 from optigrip.formulations.backend import CACHE, compiled
 from optigrip.formulations.force_closure.nlp import epsilon_nlp
 from optigrip.formulations.force_closure.verify import epsilon_qhull
 from optigrip.models.closure import directions_can_close
 from optigrip.models.polygon import Polygon
+from optigrip.pipeline import Settings, solve_problem
 from tests.conftest import HEXAGON, make_problem, random_convex_polygon, regular_polygon, solver_params
 
 

@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 from scipy.spatial import ConvexHull
 
-from optigrip.pipeline import solve_problem
 from optigrip.formulations.backend import CACHE
 from optigrip.models.errors import InputError
+from optigrip.pipeline import solve_problem
 from tests.conftest import HEXAGON, PROBLEMS_DIR, ROOT, make_problem
 
 SQUARE = [[-1, -1], [1, -1], [1, 1], [-1, 1]]

@@ -17,8 +17,8 @@ import pytest
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull
 
-from optigrip.pipeline import solve_problem
 from optigrip.formulations.friction.geometry import epsilon_batch
+from optigrip.pipeline import solve_problem
 from tests.conftest import make_problem
 
 

@@ -19,11 +19,11 @@ import yaml
 from rich.console import Console
 from shapely.geometry import Polygon as ShapelyPolygon
 
-from optigrip.pipeline import Settings, solve_problem
 from optigrip.flags import refuse_absurd
 from optigrip.formulations.force_closure import search
 from optigrip.models.errors import InputError
 from optigrip.models.polygon import Polygon
+from optigrip.pipeline import Settings, solve_problem
 from optigrip.reporting.text import print_detail
 from tests.conftest import ROOT, make_problem
 from tests.test_tolerances import plane_epsilon

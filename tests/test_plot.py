@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 from scipy.spatial import ConvexHull
 
-from optigrip.pipeline import Settings, solve_problem
 from optigrip.models.spec import load_problem
+from optigrip.pipeline import Settings, solve_problem
 from optigrip.reporting import plot
 from tests.conftest import PROBLEMS_DIR, ROOT
 

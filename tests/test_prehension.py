@@ -9,13 +9,13 @@ import numpy as np
 import pytest
 
 from optigrip.formulations import backend
-from optigrip.pipeline import Settings, solve_problem
 from optigrip.formulations.prehension import analytic, sampling
 from optigrip.formulations.prehension.geometry import all_features, frame_for
 from optigrip.formulations.prehension.grips import Candidate
 from optigrip.formulations.prehension.options import nlp_options
 from optigrip.formulations.prehension.search import Ctx, solve_candidate
 from optigrip.models.errors import InputError
+from optigrip.pipeline import Settings, solve_problem
 from tests.conftest import L_PLATE, PROBLEMS_DIR, ROOT, make_problem
 
 pytestmark = pytest.mark.filterwarnings("ignore::RuntimeWarning")

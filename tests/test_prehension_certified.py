@@ -9,9 +9,9 @@ from itertools import combinations
 import numpy as np
 import pytest
 
-from optigrip.pipeline import Settings, solve_problem
 from optigrip.formulations.prehension import analytic, bounds
 from optigrip.formulations.prehension.geometry import all_features, frame_for
+from optigrip.pipeline import Settings, solve_problem
 from tests.conftest import L_PLATE, make_problem, random_convex_polygon, regular_polygon
 from tests.test_prehension import _cross2
 

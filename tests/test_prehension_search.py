@@ -12,8 +12,8 @@ from hypothesis import strategies as st
 
 import optigrip.formulations.prehension.solver as prehension
 from optigrip.formulations import backend
-from optigrip.pipeline import Settings, solve_problem
 from optigrip.formulations.prehension.geometry import all_features, frame_for
+from optigrip.pipeline import Settings, solve_problem
 from tests.conftest import TRIANGLE, make_problem
 from tests.test_prehension import NOTCH, _brute_pair
 from tests.test_prehension_certified import _sampled

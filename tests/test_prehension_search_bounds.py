@@ -13,9 +13,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from optigrip.pipeline import Settings, solve_problem
 from optigrip.formulations.prehension import arc_bounds, bounds
 from optigrip.formulations.prehension.search import REFINE
+from optigrip.pipeline import Settings, solve_problem
 from tests.conftest import make_problem, random_convex_polygon
 from tests.test_prehension_certified import _assert_same, _both, _sampled, elongated, sampling_setup
 

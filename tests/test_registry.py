@@ -5,12 +5,12 @@ from typing import Literal
 
 import pytest
 
-from optigrip.pipeline import solve_problem
 from optigrip.models import registry
 from optigrip.models.errors import InputError
 from optigrip.models.result import Check, Objective, Result, SolverInfo
 from optigrip.models.spec import BaseProblemSpec, Num, ObjectSpec, parse_problem, require_object
-from tests.conftest import TRIANGLE
+from optigrip.pipeline import solve_problem
+from tests.conftest import ROOT, TRIANGLE
 
 
 def test_every_kind_has_one_family_a_spec_model_and_objectives():
@@ -66,3 +66,25 @@ def test_a_family_registered_from_outside_is_parsed_validated_and_solved(monkeyp
     with pytest.raises(InputError) as err:
         parse_problem({"problem": "toy-area", "friction": 1.0, "object": {"vertices": TRIANGLE}}, "toy.yaml")
     assert err.value.key == "friction" and "prehension" in err.value.message
+
+
+def test_bundled_families_are_found_on_disk_without_importing_the_formulations_package():
+    import subprocess
+    import sys
+
+    on_disk = sorted(p.parent.name for p in (ROOT / "formulations").glob("*/family.py"))
+    assert [m.split(".")[-2] for m in registry.family_modules()] == on_disk and len(on_disk) >= 4
+    code = ("import sys, optigrip.models.registry as r; names = r.family_modules(); "
+            "print(len(names), 'optigrip.formulations' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
+    assert out.stdout.split() == [str(len(on_disk)), "False"]
+
+
+def test_isolated_undoes_a_registration():
+    before = registry.kinds()
+    with registry.isolated():
+        registry.register(registry.Family(name="toy_isolated", kinds={"toy-isolated": _AreaSpec},
+                                          objectives={("toy-isolated", None): ("area", "max")},
+                                          module="toy_isolated_solver", validate=_validate))
+        assert "toy-isolated" in registry.kinds()
+    assert registry.kinds() == before

@@ -79,9 +79,9 @@ def test_a_new_family_brings_its_extras_and_plot_hook_and_nothing_else_changes(m
     import numpy as np
     from rich.console import Console
 
-    from optigrip.pipeline import solve_problem
     from optigrip.models.result import Check, Extras, Finger, Objective, Result, SolverInfo
     from optigrip.models.spec import BaseProblemSpec, ObjectSpec, parse_problem, require_object
+    from optigrip.pipeline import solve_problem
     from optigrip.reporting import plot, text
     from tests.conftest import TRIANGLE
 

@@ -107,3 +107,32 @@ def test_a_finger_on_a_corner_is_flagged_in_its_record(solved):
     assert len(r.warnings) >= len(flagged)
     for f in flagged:
         assert min(f.at, 1 - f.at) <= 1e-6
+
+
+def test_status_is_an_enum_that_reads_and_writes_as_its_string():
+    import json
+
+    from optigrip.models.result import Check, Objective, Result, SolverInfo, Status
+
+    r = Result("n", "toy", "infeasible", Objective("q", "max", None), (), Check("lp", None, True),
+               SolverInfo("ipopt", "x", 0, 0.0))
+    assert r.status is Status.INFEASIBLE and r.status == "infeasible" and f"{r.status}" == "infeasible"
+    assert json.loads(json.dumps(r.to_json()))["status"] == "infeasible"
+    with pytest.raises(ValueError):
+        Result("n", "toy", "optimal-ish", Objective("q", "max", None), (), Check("lp", None, True),
+               SolverInfo("ipopt", "x", 0, 0.0))
+
+
+def test_the_check_bracket_is_typed_and_keeps_its_json_keys():
+    from optigrip.models.result import Check
+
+    legacy = Check("bisection", 0.5, True, {"lower": 0.4, "upper": 0.6, "steps": 7})
+    typed = Check("bisection", 0.5, True, {"steps": 7}, lower=0.4, upper=0.6)
+    assert legacy == typed and legacy.lower == 0.4 and legacy.upper == 0.6 and "lower" not in legacy.details
+    assert legacy.to_json() == {"method": "bisection", "value": 0.5, "agrees": True, "lower": 0.4, "upper": 0.6,
+                                "steps": 7}
+    one_sided = Check("bnb", 0.0, True, {"upper": 0.0})
+    assert one_sided.to_json()["lower"] is None and one_sided.to_json()["upper"] == 0.0
+    assert "lower" not in Check("lp", None, True).to_json()
+    with pytest.raises(ValueError):
+        Check("x", None, True, {"lower": 1.0}, lower=2.0)

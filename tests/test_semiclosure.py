@@ -5,12 +5,12 @@ import numpy as np
 import pytest
 
 from optigrip.formulations import backend
-from optigrip.pipeline import Settings, solve_problem
 from optigrip.formulations.semiclosure import certificate, primal
 from optigrip.formulations.semiclosure.search import quadruple, solve_quadruple
 from optigrip.formulations.semiclosure.solver import _flat_values
 from optigrip.models.closure import directions_can_close
 from optigrip.models.polygon import Polygon
+from optigrip.pipeline import Settings, solve_problem
 from tests.conftest import make_problem, random_convex_polygon, regular_polygon
 
 SETTINGS = Settings(top=3, progress=False)

@@ -9,10 +9,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from optigrip.pipeline import Settings, solve_problem
 from optigrip.formulations.semiclosure import bounds, pruned, search_check
 from optigrip.formulations.semiclosure.search import quadruple
 from optigrip.models.polygon import Polygon
+from optigrip.pipeline import Settings, solve_problem
 from tests.conftest import make_problem
 
 

@@ -8,10 +8,10 @@ import pytest
 from hypothesis import Phase, given, settings
 from hypothesis import strategies as st
 
-from optigrip.pipeline import Settings, solve_problem
 from optigrip.formulations.semiclosure import bounds, closed_form, primal, pruned
 from optigrip.models.closure import multisets
 from optigrip.models.polygon import Polygon
+from optigrip.pipeline import Settings, solve_problem
 from tests.conftest import make_problem
 
 FAST = Settings(top=1, progress=False)

@@ -15,9 +15,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.optimize import minimize_scalar
 
-from optigrip.pipeline import Settings, solve_problem
 from optigrip.formulations.force_closure.proposition3 import enumerate_case
 from optigrip.models.spec import parse_problem
+from optigrip.pipeline import Settings, solve_problem
 from tests.conftest import ROOT, make_problem
 
 SETTINGS = Settings(progress=False)

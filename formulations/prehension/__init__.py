@@ -11,7 +11,8 @@ an edge's feature in it (``frame_for``, ``edge_feature``), SPEC §2's analytic o
 from __future__ import annotations
 
 #: Public name -> the sub-module defining it (imported on first access, so the package stays light).
-_EXPORTS = {"edge_feature": "geometry", "frame_for": "geometry", "edge_triple": "analytic", "edge_closed_form": "analytic"}
+_EXPORTS = {"edge_feature": "geometry", "frame_for": "geometry", "edge_triple": "analytic",
+            "edge_closed_form": "analytic"}
 __all__ = ["edge_closed_form", "edge_feature", "edge_triple", "frame_for"]
 
 

@@ -96,8 +96,9 @@ def contact_sampler(problem) -> ContactSampler:
     problem (its contacts, μ and quality), with the problem's λ and margin."""
     if problem.kind == "force-closure":
         from optigrip.formulations import force_closure as fc
+        from optigrip.formulations.edges import EdgeArrays
 
-        ed = fc.EdgeData.from_polygon(problem.polygon, problem.center, problem.spec.margin,
+        ed = EdgeArrays.from_polygon(problem.polygon, problem.center, problem.spec.margin,
                                       fc.torque_weight(problem))
         return ContactSampler(ed.lo, ed.hi, 4, lambda edges, at: fc.epsilon(ed, np.asarray(edges),
                                                                             np.asarray(at, float)))

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from optigrip.formulations.edges import EdgeArrays
 from optigrip.formulations.force_closure import bounds as B
 from optigrip.formulations.force_closure.verify import epsilon_qhull
 from optigrip.models.closure import directions_can_close, multisets
@@ -28,7 +29,7 @@ def _polygons():
 
 @pytest.mark.parametrize("name,poly", _polygons())
 def test_candidates_are_the_spanning_multisets(name, poly):
-    ed = B.EdgeData.from_polygon(poly, poly.centroid, 0.0, 1.0)
+    ed = EdgeArrays.from_polygon(poly, poly.centroid, 0.0, 1.0)
     quads, ranked, total = B.candidate_quadruples(ed)
     assert total == len(multisets(poly.n))
     want = {e for e in multisets(poly.n) if directions_can_close([poly.inward_normal(i) for i in e])}
@@ -43,7 +44,7 @@ def test_quadruple_bounds_above_dense_sampling(name, poly):
     rng = np.random.default_rng(7)
     lam = 1.0 / (0.5 * poly.diameter)
     center = poly.centroid + 0.05 * poly.diameter * rng.uniform(-1, 1, 2)
-    ed = B.EdgeData.from_polygon(poly, center, 0.02 * poly.diameter, lam)
+    ed = EdgeArrays.from_polygon(poly, center, 0.02 * poly.diameter, lam)
     quads, ranked, _ = B.candidate_quadruples(ed)
     er = ed.take(ranked)
     qb, _ = B.quadruple_bounds(B.TripleTable(er), quads)
@@ -66,7 +67,7 @@ def test_face_bounds_above_sampling_per_cell():
     """One face, many random boxes: σD/‖n‖ sampled inside each box never exceeds the box's bound."""
     rng = np.random.default_rng(3)
     poly = Polygon.from_vertices(random_convex_polygon(rng, 9))
-    ed = B.EdgeData.from_polygon(poly, poly.centroid, 0.0, 1.7)
+    ed = EdgeArrays.from_polygon(poly, poly.centroid, 0.0, 1.7)
     tri = np.array([[0, 3, 6], [1, 1, 5], [2, 4, 4], [0, 2, 7]])
     af = B.affine_faces(ed, tri)
     for _ in range(20):
@@ -82,7 +83,7 @@ def test_face_bounds_above_sampling_per_cell():
 def test_exact_epsilon_matches_qhull():
     rng = np.random.default_rng(5)
     poly = Polygon.from_vertices(random_convex_polygon(rng, 7))
-    ed = B.EdgeData.from_polygon(poly, poly.centroid, 0.0, 1.0)
+    ed = EdgeArrays.from_polygon(poly, poly.centroid, 0.0, 1.0)
     checked = 0
     for edges in multisets(poly.n):
         at = rng.uniform(0, 1, 4)
@@ -100,7 +101,7 @@ def test_sorted_by_edge_keeps_epsilon_signed():
     """Reordering fingers flips the orientation by the permutation's sign: the signed ε is unchanged."""
     rng = np.random.default_rng(9)
     poly = Polygon.from_vertices(random_convex_polygon(rng, 8))
-    ed = B.EdgeData.from_polygon(poly, poly.centroid, 0.0, 1.0)
+    ed = EdgeArrays.from_polygon(poly, poly.centroid, 0.0, 1.0)
     for _ in range(20):
         edges = rng.choice(8, 4, replace=False)
         at = rng.uniform(0, 1, 4)

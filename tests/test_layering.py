@@ -25,6 +25,7 @@ LAYERS = (
                                    "optigrip.formulations.scipy_backend", "optigrip.formulations.native",
                                    "optigrip.formulations.agreement", "optigrip.formulations.bisection",
                                    "optigrip.formulations.lazy", "optigrip.formulations.progress",
+                                   "optigrip.formulations.edges",
                                    "optigrip.formulations.tetrahedron")),
     ("backend", ("optigrip.formulations.backend",)),
     ("formulations: families", ("optigrip.formulations.force_closure", "optigrip.formulations.friction",

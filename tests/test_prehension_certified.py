@@ -9,6 +9,7 @@ from itertools import combinations
 import numpy as np
 import pytest
 
+from optigrip.formulations.edges import EdgeArrays
 from optigrip.formulations.prehension import analytic, bounds
 from optigrip.formulations.prehension.geometry import all_features, frame_for
 from optigrip.pipeline import Settings, solve_problem
@@ -124,7 +125,7 @@ def sampling_setup(V, grid: int):
     (concave(7, 3, 2), "max"), (elongated(7), "max"), pytest.param(L_PLATE, "total", marks=pytest.mark.slow)])
 def test_bounds_never_above_sampled_forces(V, objective):
     edges, verts, world, H = sampling_setup(V, 121)
-    et = bounds.edge_triples(bounds.EdgeArrays.of(edges), bounds.index_triples(len(edges)))
+    et = bounds.edge_triples(EdgeArrays.of(edges), bounds.index_triples(len(edges)))
     lb_e = et.lower_bound(objective)
     checked = 0
     for trip in combinations(list(edges) + list(verts), 3):
@@ -150,8 +151,8 @@ def test_bounds_never_above_sampled_forces(V, objective):
 def test_shares_by_solve_agree_with_the_closed_form():
     pb = make_problem("prehension", random_convex_polygon(np.random.default_rng(5), 9))
     edges, _ = all_features(pb.polygon, frame_for(pb.polygon, pb.center))
-    et = bounds.edge_triples(bounds.EdgeArrays.of(edges), bounds.index_triples(len(edges)))
-    other = bounds.shares_by_solve(bounds.EdgeArrays.of(edges).n[et.idx])
+    et = bounds.edge_triples(EdgeArrays.of(edges), bounds.index_triples(len(edges)))
+    other = bounds.shares_by_solve(EdgeArrays.of(edges).n[et.idx])
     assert np.array_equal(np.isfinite(other).all(1), et.spans)
     assert np.allclose(other[et.spans], et.sigma[et.spans], atol=1e-12)
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from optigrip.formulations.edges import EdgeArrays
 from optigrip.formulations.prehension import arc_bounds, bounds
 from optigrip.formulations.prehension.search import REFINE
 from optigrip.pipeline import Settings, solve_problem
@@ -38,7 +39,7 @@ def _values(q, smax, objective):
 
 def _check_edges(V, objective, limit=None):
     edges, _, world, H = sampling_setup(V, 161)
-    et = bounds.edge_triples(bounds.EdgeArrays.of(edges), bounds.index_triples(len(edges)))
+    et = bounds.edge_triples(EdgeArrays.of(edges), bounds.index_triples(len(edges)))
     lb = et.lower_bound(objective)
     rows = np.flatnonzero(et.spans & ~et.lands)
     rows = rows[np.argsort(-et.excess[rows])][:limit]

@@ -6,14 +6,15 @@ lists the families, which imports this package; the solver (:mod:`.solver`) is i
 problem of this family is solved or compiled.
 
 Public surface (what :mod:`optigrip.references` uses), loaded on first access: Proposition 3's case
-enumeration (``enumerate_case``), the search's per-edge arrays (``EdgeData``), the vectorised exact ε of
-placements (``epsilon``) and the torque weight λ of a problem (``torque_weight``).
+enumeration (``enumerate_case``), the vectorised exact ε of placements on
+:class:`~optigrip.formulations.edges.EdgeArrays` (``epsilon``) and the torque weight λ of a problem
+(``torque_weight``).
 """
 from __future__ import annotations
 
 #: Public name -> the sub-module defining it (imported on first access, so the package stays light).
-_EXPORTS = {"enumerate_case": "proposition3", "EdgeData": "bounds", "epsilon": "bounds", "torque_weight": "grip"}
-__all__ = ["EdgeData", "enumerate_case", "epsilon", "torque_weight"]
+_EXPORTS = {"enumerate_case": "proposition3", "epsilon": "bounds", "torque_weight": "grip"}
+__all__ = ["enumerate_case", "epsilon", "torque_weight"]
 
 
 def __getattr__(name: str):

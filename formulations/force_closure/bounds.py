@@ -44,54 +44,20 @@ from itertools import combinations
 
 import numpy as np
 
+from optigrip.formulations.edges import EdgeArrays
+
 #: Relative slack added to every bound to cover floating-point rounding of the affine maps.
 ROUND = 1e-12
-
-
-@dataclass(frozen=True)
-class EdgeData:
-    """Per-edge numbers of a polygon search: directions ``d`` (n, 2), torque lines and fraction boxes."""
-
-    d: np.ndarray
-    tau0: np.ndarray
-    tau1: np.ndarray
-    lo: np.ndarray
-    hi: np.ndarray
-    torque_weight: float
-
-    @classmethod
-    def from_polygon(cls, poly, center, margin: float, torque_weight: float) -> EdgeData:
-        n = poly.n
-        d = np.array([poly.inward_normal(e) for e in range(n)])
-        tl = np.array([poly.torque_line(e, center) for e in range(n)])
-        box = [poly.fraction_interval(e, margin) for e in range(n)]
-        lo = np.array([b[0] if b else np.nan for b in box])
-        hi = np.array([b[1] if b else np.nan for b in box])
-        return cls(d, tl[:, 0], tl[:, 1], lo, hi, float(torque_weight))
-
-    @property
-    def n(self) -> int:
-        return len(self.d)
-
-    def take(self, edges: np.ndarray) -> EdgeData:
-        """The same numbers for the edges ``edges`` only, in that order (a search's rank order)."""
-        return EdgeData(self.d[edges], self.tau0[edges], self.tau1[edges], self.lo[edges], self.hi[edges],
-                        self.torque_weight)
-
-    @property
-    def usable(self) -> np.ndarray:
-        """Edges with room for a finger (a fraction box)."""
-        return np.isfinite(self.lo)
 
 
 def _cross2(u, v):
     return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
 
 
-def wrenches(ed: EdgeData, edges: np.ndarray, at: np.ndarray) -> np.ndarray:
+def wrenches(ed: EdgeArrays, edges: np.ndarray, at: np.ndarray) -> np.ndarray:
     """Wrenches (..., k, 3) of fingers on ``edges`` (..., k) at fractions ``at`` (..., k)."""
     tau = ed.tau0[edges] + at * ed.tau1[edges]
-    return np.concatenate([ed.d[edges], (ed.torque_weight * tau)[..., None]], axis=-1)
+    return np.concatenate([ed.n[edges], (ed.torque_weight * tau)[..., None]], axis=-1)
 
 
 def face_values(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -101,7 +67,7 @@ def face_values(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.einsum("...i,...i", n, a), n
 
 
-def epsilon(ed: EdgeData, edges: np.ndarray, at: np.ndarray, orientation=None) -> np.ndarray:
+def epsilon(ed: EdgeArrays, edges: np.ndarray, at: np.ndarray, orientation=None) -> np.ndarray:
     """Exact ε of quadruples (..., 4) at fractions (..., 4): ``max(0, max_s min_m s(−1)^m D_m/‖n_m‖)``.
 
     With ``orientation`` (an int or array) the signed value ``min_m s(−1)^m D_m/‖n_m‖`` of that
@@ -132,7 +98,7 @@ class AffineFaces:
     N1: np.ndarray  # (T, 3 comps, 3 fractions)
 
 
-def affine_faces(ed: EdgeData, triples: np.ndarray) -> AffineFaces:
+def affine_faces(ed: EdgeArrays, triples: np.ndarray) -> AffineFaces:
     """The affine maps of every triple's face (evaluation at 0 and at the unit offsets)."""
     T = len(triples)
     zero = np.zeros((T, 3))
@@ -189,14 +155,14 @@ def cell_boxes(lo: np.ndarray, hi: np.ndarray, grid: int) -> tuple[np.ndarray, n
 class TripleTable:
     """Face bounds of every sorted rank triple (rows of :func:`triples`), per sign ``σ`` and per cell.
 
-    ``ed`` is a search's :class:`EdgeData` in rank order (:meth:`EdgeData.take`), so every face of a
+    ``ed`` is a search's :class:`EdgeArrays` in rank order (:meth:`EdgeArrays.take`), so every face of a
     rank-sorted quadruple is a rank-sorted triple and a row of the table.  ``expanded[σ][m]`` holds, per
     row, face ``m``'s bound in each of the quadruple's ``grid⁴`` cells, rounded up to float32.
     """
 
-    def __init__(self, ed: EdgeData, grid: int = 2, chunk: int = 20_000):
+    def __init__(self, ed: EdgeArrays, grid: int = 2, chunk: int = 20_000):
         self.ed, self.grid = ed, grid
-        m = ed.n
+        m = len(ed)
         tri, _ = _triples(m)
         self.index = np.full((m, m, m), -1, dtype=np.int64)
         self.index[tri[:, 0], tri[:, 1], tri[:, 2]] = np.arange(len(tri))
@@ -257,7 +223,7 @@ def quadruple_bounds(table: TripleTable, quads: np.ndarray, chunk: int = 200_000
 _JITTER = np.array([-0.15, -0.05, 0.05, 0.15])
 
 
-def cell_centre(ed: EdgeData, quads: np.ndarray, cell: np.ndarray, grid: int) -> np.ndarray:
+def cell_centre(ed: EdgeArrays, quads: np.ndarray, cell: np.ndarray, grid: int) -> np.ndarray:
     """Start fractions (Q, 4) in quadruple cell ``cell`` (Q,): its centre, fingers slightly apart."""
     digits = np.stack([(cell // grid ** (3 - k)) % grid for k in range(4)], axis=-1)
     lo, hi = ed.lo[quads], ed.hi[quads]
@@ -274,7 +240,7 @@ def _triples(m: int) -> tuple[np.ndarray, np.ndarray]:
     return np.concatenate([tri, rep]), np.r_[np.zeros(len(tri), bool), np.ones(len(rep), bool)]
 
 
-def candidate_quadruples(ed: EdgeData, tol: float = 1e-12) -> tuple[np.ndarray, np.ndarray, int]:
+def candidate_quadruples(ed: EdgeArrays, tol: float = 1e-12) -> tuple[np.ndarray, np.ndarray, int]:
     """The 4-multisets of usable edges (≥ 3 distinct) whose normals positively span the plane, as rows of
     ranks; the edge of each rank; and the number of 4-multisets of all edges (the search's candidates).
 
@@ -284,10 +250,10 @@ def candidate_quadruples(ed: EdgeData, tol: float = 1e-12) -> tuple[np.ndarray, 
     angles below ``π − tol`` — reads directly off the row, and for a rank triple ``r0 ≤ r1 ≤ r2`` the
     admissible fourth ranks form one contiguous range: enumerated without testing the rest.
     """
-    n = ed.n
+    n = len(ed)
     total = (n * (n - 1) * (n - 2) * (n - 3)) // 24 + n * (n - 1) * (n - 2) // 2
     usable = np.flatnonzero(ed.usable)
-    theta = np.arctan2(ed.d[usable, 1], ed.d[usable, 0])
+    theta = np.arctan2(ed.n[usable, 1], ed.n[usable, 0])
     order = np.lexsort((usable, theta))
     ranked, th = usable[order], theta[order]
     tri, rep = _triples(len(ranked))

@@ -11,6 +11,7 @@ import numpy as np
 from optigrip.formulations import backend
 from optigrip.formulations.backend import Solution
 from optigrip.formulations.backend import solve as nlp_solve
+from optigrip.formulations.edges import EdgeArrays
 from optigrip.formulations.force_closure import bounds, grip
 from optigrip.formulations.force_closure.nlp import epsilon_nlp
 from optigrip.formulations.progress import track
@@ -139,10 +140,10 @@ class BoundedOutcome(SearchOutcome):
     pruned_top: tuple[tuple[tuple[int, ...], float], ...] = ()  # the best-bounded pruned multisets
 
 
-def _fingers(ed: bounds.EdgeData, rows, edge_ids) -> grip.Fingers:
+def _fingers(ed: EdgeArrays, rows, edge_ids) -> grip.Fingers:
     """All four fingers free on edges ``edge_ids``, built from the search's per-edge arrays (rows ``rows``
     of ``ed``) instead of recomputing the polygon's normals and torque lines per candidate."""
-    lines = tuple(FingerLine(ed.d[r], float(ed.tau0[r]), float(ed.tau1[r]), float(ed.lo[r]), float(ed.hi[r]))
+    lines = tuple(FingerLine(ed.n[r], float(ed.tau0[r]), float(ed.tau1[r]), float(ed.lo[r]), float(ed.hi[r]))
                   for r in rows)
     return grip.Fingers(lines, (False,) * 4, tuple(int(e) for e in edge_ids), ed.torque_weight)
 
@@ -181,7 +182,7 @@ def search_bounded(poly, center, margin: float, torque_weight: float, solver: st
     ``progress(done, total, label)`` (optional) hears how many bounded candidates have been decided.
     """
     t_start = time.perf_counter()
-    ed = bounds.EdgeData.from_polygon(poly, center, margin, torque_weight)
+    ed = EdgeArrays.from_polygon(poly, center, margin, torque_weight)
     quads, ranked, total = bounds.candidate_quadruples(ed)
     er = ed.take(ranked)
     qb, qcell = bounds.quadruple_bounds(bounds.TripleTable(er, grid), quads)

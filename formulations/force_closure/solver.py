@@ -16,6 +16,7 @@ import numpy as np
 
 from optigrip.formulations.agreement import RTOL, above, agree, within
 from optigrip.formulations.backend import Instance
+from optigrip.formulations.edges import EdgeArrays
 from optigrip.formulations.epigraph import SymbolicNLP
 from optigrip.formulations.force_closure import grip, search
 from optigrip.formulations.force_closure.certificate import certify
@@ -272,7 +273,7 @@ def instances(problem: Problem, limit: int = 600) -> tuple[SymbolicNLP, list[Ins
     from optigrip.formulations.force_closure import bounds
 
     lam = grip.torque_weight(problem)
-    ed = bounds.EdgeData.from_polygon(problem.polygon, problem.center, problem.spec.margin, lam)
+    ed = EdgeArrays.from_polygon(problem.polygon, problem.center, problem.spec.margin, lam)
     quads, ranked, _ = bounds.candidate_quadruples(ed)
     er = ed.take(ranked)
     qb, cell = bounds.quadruple_bounds(bounds.TripleTable(er), quads)

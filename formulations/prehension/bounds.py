@@ -26,31 +26,13 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from optigrip.formulations.edges import EdgeArrays
 from optigrip.formulations.prehension.geometry import clip_halfplane
 
 #: Sign tolerance of unit-normal cross products (dimensionless: the normals are unit vectors).
 SPAN_TOL = 1e-9
 #: Fraction tolerance of the closed form landing on its edges (fractions are dimensionless).
 FRACTION_TOL = 1e-9
-
-
-@dataclass(frozen=True)
-class EdgeArrays:
-    """Per-edge arrays of the features: start ``a``, vector ``e``, inward normal ``n``, ``[lo, hi]``."""
-
-    a: np.ndarray
-    e: np.ndarray
-    n: np.ndarray
-    lo: np.ndarray
-    hi: np.ndarray
-
-    @classmethod
-    def of(cls, edges) -> EdgeArrays:
-        if not edges:
-            z = np.zeros((0, 2))
-            return cls(z, z, z, np.zeros(0), np.zeros(0))
-        return cls(np.array([f.a for f in edges]), np.array([f.e for f in edges]),
-                   np.array([f.n for f in edges]), np.array([f.lo for f in edges]), np.array([f.hi for f in edges]))
 
 
 def index_triples(n: int) -> np.ndarray:

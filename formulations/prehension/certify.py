@@ -22,6 +22,7 @@ from itertools import product
 
 import numpy as np
 
+from optigrip.formulations.edges import EdgeArrays
 from optigrip.formulations.prehension import bounds, sampling
 
 #: Relative slack of "cannot beat": the same as the search's tie tolerance.
@@ -157,7 +158,7 @@ def verify(edges, vertices, outcome, objective: str, best: float, unit: float, s
         need = spans & (lb < target)
         # the search's empty-strip proofs, re-derived from another pair of strips, then the off-strip bound
         sub = np.flatnonzero(need & ~outcome.edge_solved)
-        need[sub] &= ~bounds.empty_strips(bounds.EdgeArrays.of(edges), idx[sub], first=1)
+        need[sub] &= ~bounds.empty_strips(EdgeArrays.of(edges), idx[sub], first=1)
         sub = np.flatnonzero(need)
         need[sub] = lb[sub] * (1.0 + _off_strip_excess(edges, idx[sub], sig[sub])) < target
         missing = need & ~outcome.edge_solved

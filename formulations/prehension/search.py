@@ -24,6 +24,7 @@ import numpy as np
 
 from optigrip.formulations.agreement import agree
 from optigrip.formulations.backend import Solution
+from optigrip.formulations.edges import EdgeArrays
 from optigrip.formulations.prehension import analytic, arc_bounds, bounds, sampling
 from optigrip.formulations.prehension.grips import (
     Candidate,
@@ -255,7 +256,7 @@ def search(edges, vertices, anti_parallel, ctx: Ctx, top: int, exhaustive: bool 
     solved_v: dict[int, tuple[Solution, ...]] = {}
     failed: list[tuple[str, float]] = []
     # edge triples, all at once
-    E = bounds.EdgeArrays.of(edges)
+    E = EdgeArrays.of(edges)
     et = bounds.edge_triples(E, bounds.index_triples(len(edges)), sharpen=False)
     sharp = ctx.objective != "total" or not et.lands.any() or exhaustive
     if sharp:

@@ -33,6 +33,9 @@ class Status(StrEnum):
     INFEASIBLE = "infeasible"
     FAILED = "failed"
 
+    def __repr__(self) -> str:  # as the string it equals (a Result built from it is equal), e.g. in reprs
+        return repr(self.value)
+
 
 def interval(lower: float | None, upper: float | None) -> dict:
     """A range for JSON: ``{"lower", "upper"}``, an infinite or missing side ``null``."""

@@ -86,7 +86,7 @@ def test_jaw_search_square_beats_every_sampled_grip_and_is_bracketed():
     mu = 0.4
     r = solve_problem(friction(SQUARE, contacts=2, friction=mu))
     assert r.status == "optimal" and r.check.agrees
-    lo, up = r.check.details["lower"], r.check.details["upper"]
+    lo, up = r.check.lower, r.check.upper
     assert lo <= r.objective.value <= up and (up - lo) <= 1e-6 * lo
     rng = np.random.default_rng(3)
     v = np.array(SQUARE, float)

@@ -171,6 +171,6 @@ def test_three_contact_search_closes_its_bracket(quality):
     edges = [f.edge for f in r.fingers]
     at = np.array([f.at for f in r.fingers])
     mine = eps_independent(grip_wrenches(PENTAGON, edges, at, mu, lam, g)[0], quality)
-    assert mine == pytest.approx(d["lower"], rel=1e-9)
+    assert mine == pytest.approx(r.check.lower, rel=1e-9)
     best = sampled_best(PENTAGON, mu, lam, g, lambda W: eps_independent(W, quality), np.random.default_rng(5))
-    assert 0.5 * d["upper"] < best <= d["upper"] * (1 + 1e-12)
+    assert 0.5 * r.check.upper < best <= r.check.upper * (1 + 1e-12)

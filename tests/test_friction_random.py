@@ -206,9 +206,9 @@ def test_invariance_three_contacts(name):
     assert base.check.details["gap"] <= 1e-6 and moved.check.details["gap"] <= 1e-6
     assert moved.objective.value == pytest.approx(base.objective.value, rel=2e-6)
     for r in (base, moved):
-        assert r.check.details["lower"] <= r.check.details["upper"]
-    assert moved.check.details["upper"] >= base.objective.value * (1 - 1e-9)
-    assert base.check.details["upper"] >= moved.objective.value * (1 - 1e-9)
+        assert r.check.lower <= r.check.upper
+    assert moved.check.upper >= base.objective.value * (1 - 1e-9)
+    assert base.check.upper >= moved.objective.value * (1 - 1e-9)
 
 
 def sampled_best(v, mu, lam, g, score, rng, draws: int = 1500) -> float:

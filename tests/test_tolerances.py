@@ -76,7 +76,7 @@ def test_unit_square_small_torque_weight(lam):
     assert res.status == "optimal" and res.check.agrees
     assert res.objective.value == pytest.approx(lam / 2, rel=1e-7)
     # the certificate's bracket is relative too: it contains λ/2
-    lower, upper = res.check.details["lower"], res.check.details["upper"]
+    lower, upper = res.check.lower, res.check.upper
     assert lower <= lam / 2 * (1 + 1e-9) and upper >= lam / 2 * (1 - 1e-9) and upper - lower <= 1e-6 * lam
 
 

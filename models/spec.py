@@ -125,11 +125,26 @@ MAX_NAME = 200
 MAX_VERTICES = 1000
 
 
-def _check_limits(data: dict) -> None:
-    """Refuse a document whose kind is not a name, or whose name or outline is too large to handle.
+def vertex_limit(data: dict):
+    """The :class:`~optigrip.models.outlines.limits.VertexLimit` of a raw document: the most vertices its
+    outline may have once read (1000, or the family's smaller limit when the document asks for a
+    whole-polygon search, ``Family.search_limit``), the same for every outline format."""
+    from optigrip.models.outlines.limits import VertexLimit
 
-    A family may declare a smaller limit for a whole-polygon search of a kind (``Family.search_limit``).
-    """
+    kind = data.get("problem")
+    obj = data.get("object")
+    simplify = isinstance(obj, dict) and obj.get("simplify") is not None
+    fam = registry.family_for(kind) if isinstance(kind, str) and kind in registry.kinds() else None
+    search = fam.search_limit(data) if fam is not None and fam.search_limit is not None else None
+    if search is None:
+        return VertexLimit(MAX_VERTICES, "an outline", "", simplify)
+    return VertexLimit(min(MAX_VERTICES, search), f"a {kind} search",
+                       " or fix the features (contacts / edges / fingers with 'at')", simplify)
+
+
+def _check_limits(data: dict) -> None:
+    """Refuse a document whose kind is not a name, or whose name or inline outline is too large to handle
+    (bounded work before any type check; outlines in other forms are held to the same limit as read)."""
     kind = data.get("problem")
     if "problem" in data and not isinstance(kind, str):
         raise InputError(f"must be one name, got a {type(kind).__name__}; allowed: {', '.join(registry.kinds())}",
@@ -142,15 +157,9 @@ def _check_limits(data: dict) -> None:
     vertices = obj.get("vertices") if isinstance(obj, dict) else None
     if not isinstance(vertices, list):
         return
-    n = len(vertices)
-    fam = registry.family_for(kind) if kind in registry.kinds() else None
-    search = fam is not None and fam.search_limit is not None and fam.search_limit(data) is not None
-    limit = min(MAX_VERTICES, fam.search_limit(data)) if search else MAX_VERTICES
-    if n > limit:
-        what = f"a {kind} search" if search else "an outline"
-        fix = " or fix the features (contacts / edges / fingers with 'at')" if search else ""
-        raise InputError(f"{n} vertices, more than the limit of {limit} for {what}; simplify the outline "
-                         f"(object.simplify, e.g. about 1% of the part size){fix}", key="object.vertices")
+    holes = obj.get("holes")
+    n = len(vertices) + (sum(len(h) for h in holes if isinstance(h, list)) if isinstance(holes, list) else 0)
+    vertex_limit(data).check_read(n, "object.vertices")
 
 
 def _check_keys(data: dict) -> type[BaseProblemSpec]:
@@ -245,14 +254,30 @@ def check_common(spec: BaseProblemSpec, data: dict) -> None:
         raise InputError("give 'value' (with optional 'tolerance') or 'status'", key="expect")
 
 
-def object_geometry(obj: ObjectSpec, source: str) -> Geometry:
+def check_margin_room(spec: BaseProblemSpec, geometry: Geometry | None) -> None:
+    """A margin must leave room for a finger on some edge: 0 ≤ margin ≤ half the longest edge (each edge
+    keeps ``margin`` free at both ends; an edge of length ℓ has room when margin ≤ ℓ / 2)."""
+    margin = getattr(spec, "margin", 0.0)
+    if geometry is None or not margin > 0:
+        return
+    poly = geometry.polygon
+    longest = max(poly.edge_length(e) for e in range(poly.n))
+    if not margin <= longest / 2:
+        raise InputError(f"{margin:g} leaves no room on any edge: each edge keeps the margin free at both ends, so "
+                         f"the allowed range is 0 ≤ margin ≤ half the edge's length; here ≤ {longest / 2:.6g} (the "
+                         f"longest edge is {longest:.6g} long)", key="margin")
+
+
+def object_geometry(obj: ObjectSpec, source: str, *, limit=None, allow_outside: bool = False) -> Geometry:
     """Read and validate an ``object`` block: the outline (any of its forms), the centre of mass (given,
     or the area centroid, holes subtracted), which must lie in the outline's convex hull. Relative file
-    paths are read from the folder of ``source`` (the working folder for stdin)."""
+    paths are read from the folder of ``source`` (the working folder for stdin and mappings); a file
+    outside that folder is refused unless ``allow_outside``. ``limit`` (a ``VertexLimit``, see
+    :func:`vertex_limit`) bounds the outline as read."""
     from optigrip.models.outlines import read_outline
 
     base = Path(source).parent if source and not source.startswith("<") else Path.cwd()
-    outline = read_outline(obj, base)
+    outline = read_outline(obj, base, limit=limit, allow_outside=allow_outside)
     try:
         poly = Polygon.from_vertices(outline.exterior, holes=outline.holes)
     except InputError as err:
@@ -280,8 +305,21 @@ def require_object(spec: BaseProblemSpec, geometry: Geometry | None) -> Geometry
 
 
 # --- entry points --------------------------------------------------------------------------------
-def parse_problem(data: Any, source: str = "<string>") -> Problem:
-    """Validate a parsed YAML/JSON document (a mapping); ``source`` names the file in error messages."""
+def parse_problem(data: Any, source: str = "<string>", *, allow_outside: bool = False) -> Problem:
+    """Validate a parsed YAML/JSON document (a mapping); ``source`` names the file in error messages.
+
+    Outline files (``object.file``) are read from the folder of ``source`` (the working folder when
+    ``source`` is no path, e.g. ``<stdin>``); one outside it (``..``, an absolute path, a symlink leading
+    out) is refused unless ``allow_outside``. Numeric warnings of shapely / numpy never reach stderr.
+    """
+    import warnings
+
+    with warnings.catch_warnings(), np.errstate(all="ignore"):
+        warnings.simplefilter("ignore", RuntimeWarning)  # degenerate input is refused by name, not warned about
+        return _parse(data, source, allow_outside)
+
+
+def _parse(data: Any, source: str, allow_outside: bool) -> Problem:
     try:
         if not isinstance(data, dict):
             got = "an empty file" if data is None else type(data).__name__
@@ -295,8 +333,10 @@ def parse_problem(data: Any, source: str = "<string>") -> Problem:
             raise _type_error(exc) from None
         check_common(spec, data)
         obj = getattr(spec, "object", None)
-        geometry = None if obj is None else object_geometry(obj, source)
+        limit = vertex_limit(data)
+        geometry = None if obj is None else object_geometry(obj, source, limit=limit, allow_outside=allow_outside)
         geometry = registry.family_for(spec.problem).validate(spec, data, geometry)
+        check_margin_room(spec, geometry)  # after the family's own checks of fixed edges, which name the edge
     except InputError as err:
         raise err.located(file=source) from None
     if geometry is None:
@@ -305,9 +345,10 @@ def parse_problem(data: Any, source: str = "<string>") -> Problem:
                    outline=geometry.outline)
 
 
-def load_problem(path: str | Path) -> Problem:
-    """Read, parse and validate one problem file."""
-    return parse_problem(load_yaml_file(path), str(path))
+def load_problem(path: str | Path, *, allow_outside: bool = False) -> Problem:
+    """Read, parse and validate one problem file; ``allow_outside`` lets its outline file lie outside the
+    problem file's folder."""
+    return parse_problem(load_yaml_file(path), str(path), allow_outside=allow_outside)
 
 
 def spec_schema() -> dict:

@@ -24,6 +24,11 @@ def _problem(obj: dict, source: str = "test.yaml"):
     return parse_problem({"problem": "semiclosure", "object": obj}, source)
 
 
+def _fixed(obj: dict, source: str = "test.yaml"):
+    """A problem with its features fixed: no search, so a finely flattened outline stays under the limit."""
+    return parse_problem({"problem": "semiclosure", "object": obj, "edges": [0, 1, 2, 3]}, source)
+
+
 def _error(obj: dict, source: str = "test.yaml") -> InputError:
     with pytest.raises(InputError) as info:
         _problem(obj, source)
@@ -174,7 +179,7 @@ def test_svg_bezier_within_the_chordal_tolerance(tmp_path):
     (tmp_path / "b.svg").write_text('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 100 100">'
                                     '<path id="p" d="M 0 100 L 100 100 L 100 50 C 70 0 30 0 0 50 Z"/></svg>')
     tol = 0.02
-    p = _problem({"file": "b.svg", "tolerance": tol}, str(tmp_path / "p.yaml"))
+    p = _fixed({"file": "b.svg", "tolerance": tol}, str(tmp_path / "p.yaml"))
     v = p.polygon.vertices
     boundary = LineString(np.vstack([v, v[:1]]))
     ctrl = np.array([[100, 50], [70, 100], [30, 100], [0, 50]], float)  # y turned up: y = 100 - y_svg
@@ -188,8 +193,8 @@ def test_svg_bezier_within_the_chordal_tolerance(tmp_path):
 def test_simplify_is_reported_and_within_its_tolerance(tmp_path):
     _dxf(tmp_path / "s.dxf", _stadium)
     src = str(tmp_path / "p.yaml")
-    fine = _problem({"file": "s.dxf", "tolerance": 0.001}, src)
-    simple = _problem({"file": "s.dxf", "tolerance": 0.001, "simplify": 0.5}, src)
+    fine = _fixed({"file": "s.dxf", "tolerance": 0.001}, src)
+    simple = _fixed({"file": "s.dxf", "tolerance": 0.001, "simplify": 0.5}, src)
     o = simple.outline
     assert o["vertices_flattened"] == fine.polygon.n and o["vertices"] == simple.polygon.n < fine.polygon.n
     a, b = ShapelyPolygon(fine.polygon.vertices), ShapelyPolygon(simple.polygon.vertices)

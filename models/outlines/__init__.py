@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from optigrip.models.errors import InputError
+from optigrip.models.outlines.limits import MAX_OUTLINE_FILE_BYTES, VertexLimit
 from optigrip.models.outlines.rings import (
     Loop,
     check_holes,
@@ -52,18 +53,37 @@ class Outline:
     report: dict[str, Any] = field(default_factory=dict)
 
 
-def resolve_file(name: str, base_dir: Path) -> Path:
-    """``name`` as a path, relative ones against the problem file's folder; must exist."""
-    path = Path(name).expanduser()
-    if not path.is_absolute():
-        path = base_dir / path
-    if not path.is_file():
+def resolve_file(name: str, base_dir: Path, *, allow_outside: bool = False) -> Path:
+    """``name`` as a resolved path (relative ones against the problem file's folder): it must be a regular
+    file of at most :data:`MAX_OUTLINE_FILE_BYTES` bytes inside ``base_dir`` (symlinks followed), unless
+    ``allow_outside``."""
+    base = Path(base_dir).resolve()
+    try:
+        path = (base / Path(name).expanduser()).resolve()
+    except (OSError, RuntimeError, ValueError) as exc:  # a symlink loop, a NUL byte
+        raise InputError(f"cannot resolve the path {name!r} ({type(exc).__name__})", key="object.file") from None
+    if not allow_outside and not path.is_relative_to(base):
+        raise InputError(f"{name!r} leads outside the problem file's folder {str(base)!r} (to {str(path)!r}); "
+                         "outline files are read from inside it: move the file there, or allow it explicitly "
+                         "(optigrip --allow-outside, or allow_outside=True in the library)", key="object.file")
+    try:
+        info = path.stat()
+    except OSError:
+        info = None
+    if info is None:
         raise InputError(f"no such file {str(path)!r} (relative paths are read from the problem file's folder, "
-                         f"{str(base_dir)!r})", key="object.file")
+                         f"{str(base)!r})", key="object.file")
+    if not path.is_file():
+        raise InputError(f"{str(path)!r} is not a regular file (a folder, a device or a pipe); expected an outline "
+                         "file", key="object.file")
+    if info.st_size > MAX_OUTLINE_FILE_BYTES:
+        raise InputError(f"{str(path)!r} has {info.st_size} bytes, more than the limit of {MAX_OUTLINE_FILE_BYTES} "
+                         "for an outline file; export only the part's outline", key="object.file")
     return path
 
 
-def read_outline(obj, base_dir: Path | str = ".") -> Outline:
+def read_outline(obj, base_dir: Path | str = ".", *, limit: VertexLimit | None = None,
+                 allow_outside: bool = False) -> Outline:
     """Read the outline an ``ObjectSpec`` describes.
 
     Parameters
@@ -71,7 +91,11 @@ def read_outline(obj, base_dir: Path | str = ".") -> Outline:
     obj : ObjectSpec
         The type-checked ``object:`` block (exactly one of vertices, wkt, geojson, file).
     base_dir : path
-        Folder that relative ``file:`` paths are read from (the problem file's folder).
+        Folder that relative ``file:`` paths are read from (the problem file's folder); files outside it
+        are refused unless ``allow_outside``.
+    limit : VertexLimit, optional
+        Most vertices of the outline once read, flattened and simplified, holes included (default: the
+        1000 of any outline); reading stops as soon as it cannot hold.
     """
     given = [k for k in ("vertices", "wkt", "geojson", "file") if getattr(obj, k) is not None]
     if len(given) != 1:
@@ -93,30 +117,32 @@ def read_outline(obj, base_dir: Path | str = ".") -> Outline:
         raise InputError("'tolerance' is the chordal tolerance of curve flattening, for .dxf and .svg files "
                          "only; use 'simplify' to thin a polygon", key="object.tolerance")
 
+    limit = VertexLimit(simplify=obj.simplify is not None) if limit is None else limit
     file_units = None
     report: dict[str, Any] = {"format": source, "file": None}
     if source == "vertices":
         outer = _plain_loop(obj.vertices, "object.vertices")
         holes = [_plain_loop(h, f"object.holes[{i}]") for i, h in enumerate(obj.holes or ())]
         key = "object.vertices"
+        limit.check_read(outer.read + sum(h.read for h in holes), key)
     elif source in ("wkt", "geojson"):
         from optigrip.models.outlines.text import read_geojson, read_wkt
 
         key = f"object.{source}"
-        outer, holes = (read_wkt if source == "wkt" else read_geojson)(getattr(obj, source), key)
+        outer, holes = (read_wkt if source == "wkt" else read_geojson)(getattr(obj, source), key, None, limit)
     else:
         key = "object.file"
         fmt = _file_format(obj)
-        path = resolve_file(obj.file, Path(base_dir))
+        path = resolve_file(obj.file, Path(base_dir), allow_outside=allow_outside)
         report.update(format=fmt, file=str(path))
         if fmt in ("wkt", "geojson"):
             from optigrip.models.outlines.text import read_geojson, read_wkt
 
-            outer, holes = (read_wkt if fmt == "wkt" else read_geojson)(_read_text(path), key, str(path))
+            outer, holes = (read_wkt if fmt == "wkt" else read_geojson)(_read_text(path), key, str(path), limit)
         else:
             reader = _dxf_reader() if fmt == "dxf" else _svg_reader()
             loops, info = reader(path, obj.tolerance, DEFAULT_RELATIVE_TOLERANCE,
-                                 obj.layer if fmt == "dxf" else obj.id)
+                                 obj.layer if fmt == "dxf" else obj.id, limit)
             file_units = info.pop("file_units", None)
             report.update(info)
             outer, holes = split_outer_holes(loops, key, str(path))
@@ -136,6 +162,7 @@ def read_outline(obj, base_dir: Path | str = ".") -> Outline:
         exterior, hole_rings = simplify_rings(exterior, hole_rings, obj.simplify)
         report["simplify"] = obj.simplify
     report.update(vertices=len(exterior), holes=len(hole_rings), hole_vertices=int(sum(len(h) for h in hole_rings)))
+    limit.check_final(report["vertices"] + report["hole_vertices"], key)
     for arr in (exterior, *hole_rings):
         arr.setflags(write=False)
     return Outline(exterior, tuple(hole_rings), report)
@@ -153,9 +180,17 @@ def _file_format(obj) -> str | None:
 
 def _read_text(path: Path) -> str:
     try:
-        return path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read {str(path)!r} ({type(exc).__name__}: {exc})", key="object.file") from None
+        with path.open("rb") as fh:  # at most the limit: the file may have grown since its size was checked
+            raw = fh.read(MAX_OUTLINE_FILE_BYTES + 1)
+        if len(raw) > MAX_OUTLINE_FILE_BYTES:
+            raise InputError(f"{str(path)!r} has more than {MAX_OUTLINE_FILE_BYTES} bytes, the limit for an outline "
+                             "file", key="object.file")
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise InputError(f"cannot read {str(path)!r}: byte {exc.start} is not UTF-8 text; expected a UTF-8 "
+                         "text file", key="object.file") from None
+    except OSError as exc:
+        raise InputError(f"cannot read {str(path)!r} ({type(exc).__name__})", key="object.file") from None
 
 
 def _plain_loop(points, key: str) -> Loop:

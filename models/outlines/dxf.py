@@ -2,11 +2,14 @@
 to end, every curve flattened to a chordal tolerance."""
 from __future__ import annotations
 
+import re
+from itertools import islice
 from pathlib import Path
 
 import numpy as np
 
 from optigrip.models.errors import InputError
+from optigrip.models.outlines.limits import VertexLimit, check_tolerance
 from optigrip.models.outlines.rings import Loop, Piece, chain
 
 KEY = "object.file"
@@ -20,30 +23,43 @@ def _label(e) -> str:
     return f"{e.dxftype()} #{e.dxf.handle} (layer {e.dxf.layer!r})"
 
 
-def _xy(points) -> np.ndarray:
-    return np.array([(p.x, p.y) for p in points], dtype=float)
+class _Full(Exception):
+    """Flattening made more points than the vertex limit lets through."""
 
 
-def _flatten(e, tol: float) -> np.ndarray:
-    """Points of one primitive entity, start to end, within ``tol`` of the curve."""
+def _xy(points, room: int) -> np.ndarray:
+    """The first points of an iterator of vertices; more than ``room`` raise :class:`_Full`."""
+    xy = np.array([(p.x, p.y) for p in islice(points, room + 1)], dtype=float).reshape(-1, 2)
+    if len(xy) > room:
+        raise _Full
+    return xy
+
+
+def _flatten(e, tol: float, room: int) -> np.ndarray:
+    """Points of one primitive entity, start to end, within ``tol`` of the curve (at most ``room``)."""
     kind = e.dxftype()
     if kind == "LINE":
-        return _xy([e.dxf.start, e.dxf.end])
+        return _xy(iter([e.dxf.start, e.dxf.end]), max(room, 2))
     if kind in ("ARC", "CIRCLE"):
-        return _xy(e.flattening(sagitta=tol))
-    return _xy(e.flattening(distance=tol))  # ELLIPSE, SPLINE
+        return _xy(e.flattening(sagitta=tol), room)
+    return _xy(e.flattening(distance=tol), room)  # ELLIPSE, SPLINE
 
 
-def _polyline_pieces(e, tol: float) -> list[Piece]:
-    label = _label(e)
-    return [Piece(_flatten(v, tol), label) for v in e.virtual_entities() if v.dxftype() in ("LINE", "ARC")]
+def _polyline_pieces(e, tol: float, room: int) -> list[Piece]:
+    label, pieces = _label(e), []
+    for v in e.virtual_entities():
+        if v.dxftype() in ("LINE", "ARC"):
+            pieces.append(Piece(_flatten(v, tol, room), label))
+            room -= len(pieces[-1].points) - 1
+    return pieces
 
 
 def _polyline_vertices(e) -> int:
     return len(e) if e.dxftype() == "LWPOLYLINE" else len(list(e.vertices))
 
 
-def read_dxf(path: Path, tolerance: float | None, relative_default: float, layer: str | None):
+def read_dxf(path: Path, tolerance: float | None, relative_default: float, layer: str | None,
+             limit: VertexLimit = VertexLimit()):
     """Closed loops of ``path`` (candidates for the outline and its holes) and what was read.
 
     Parameters
@@ -55,15 +71,33 @@ def read_dxf(path: Path, tolerance: float | None, relative_default: float, layer
         ``relative_default`` times the largest side of the outline entities' bounding box.
     layer : str or None
         Read only the entities on this layer.
+    limit : VertexLimit
+        Flattening stops once the loops hold more vertices than it lets through.
     """
     import ezdxf
-    from ezdxf import bbox
 
     try:
         doc = ezdxf.readfile(str(path))
-    except (OSError, ezdxf.DXFError) as exc:
-        raise InputError(f"cannot read the DXF {str(path)!r} ({type(exc).__name__}: {exc})", key=KEY) from None
-    msp = doc.modelspace()
+        msp = doc.modelspace()
+    except OSError as exc:
+        raise InputError(f"cannot read the DXF {str(path)!r} ({type(exc).__name__})", key=KEY) from None
+    except Exception as exc:  # noqa: BLE001 - ezdxf raises many types on corrupt files (binary DXF above all)
+        line = re.search(r"line[: ]+(\d+)", str(exc))
+        where = f" near line {line.group(1)}" if line else ""
+        raise InputError(f"cannot read the DXF {str(path)!r}: not a valid DXF file{where} ({type(exc).__name__}); "
+                         "expected an ASCII or binary DXF as AutoCAD writes it", key=KEY) from None
+    try:
+        return _read(doc, msp, path, tolerance, relative_default, layer, limit)
+    except (InputError, _Full):
+        raise
+    except Exception as exc:  # noqa: BLE001 - a corrupt entity fails deep inside ezdxf
+        raise InputError(f"cannot read the DXF {str(path)!r}: an entity holds invalid data ({type(exc).__name__}); "
+                         "expected finite coordinates and well-formed entities", key=KEY) from None
+
+
+def _read(doc, msp, path: Path, tolerance, relative_default: float, layer, limit: VertexLimit):
+    from ezdxf import bbox
+
     wanted = [e for e in msp if e.dxftype() in CURVES + POLYLINES]
     if layer is not None:
         layers = sorted({e.dxf.layer for e in wanted})
@@ -77,17 +111,41 @@ def read_dxf(path: Path, tolerance: float | None, relative_default: float, layer
                          f"SPLINE in the model space (found: {', '.join(ignored) or 'nothing'})", key=KEY)
     box = bbox.extents(wanted)
     size = max(box.size.x, box.size.y)
+    if not np.isfinite(size):
+        raise InputError(f"the outline entities in {path} have non-finite coordinates", key=KEY)
     if not size > 0:
         raise InputError(f"the outline entities in {path} have zero extent", key=KEY)
+    check_tolerance(tolerance, size, str(path))
     tol = tolerance if tolerance is not None else relative_default * size
+    try:
+        loops, loose = _loops(wanted, tol, limit.cap, path)
+    except _Full:
+        raise limit.error(limit.cap, KEY, stopped=True) from None
+    loops += chain(loose, tol, KEY, str(path))
+    info = {"tolerance": float(tol), "tolerance_default": tolerance is None, "entities": len(wanted),
+            "file_units": INSUNITS.get(int(doc.header.get("$INSUNITS", 0) or 0))}
+    if ignored:
+        info["ignored_entities"] = ignored
+    return loops, info
 
-    loops, loose = [], []
+
+def _loops(wanted, tol: float, cap: int, path: Path) -> tuple[list[Loop], list[Piece]]:
+    """The closed loops and the loose pieces of the outline entities, at most ``cap`` vertices in all
+    (else :class:`_Full`)."""
+    loops, loose, count = [], [], 0
+
+    def room() -> int:
+        return cap - count + 1  # each entity's last point repeats its first or meets the next one's
+
     for e in wanted:
         kind = e.dxftype()
         if kind in POLYLINES:
-            pieces = _polyline_pieces(e, tol)
+            if _polyline_vertices(e) > room():
+                raise _Full
+            pieces = _polyline_pieces(e, tol, room())
             if not pieces:
                 continue
+            count += sum(len(p.points) - 1 for p in pieces)
             closed = e.closed or np.linalg.norm(pieces[0].points[0] - pieces[-1].points[-1]) <= tol
             if closed:
                 for loop in chain(pieces, tol, KEY, str(path)):
@@ -96,14 +154,16 @@ def read_dxf(path: Path, tolerance: float | None, relative_default: float, layer
                 loose.append(Piece(np.vstack([pieces[0].points] + [p.points[1:] for p in pieces[1:]]), _label(e)))
         elif kind == "CIRCLE" or (kind == "ELLIPSE" and abs(abs(e.dxf.end_param - e.dxf.start_param)
                                                             - 2 * np.pi) < 1e-9):
-            loops.append(Loop(_flatten(e, tol)[:-1], read=1, label=_label(e)))
+            loops.append(Loop(_flatten(e, tol, room())[:-1], read=1, label=_label(e)))
+            count += len(loops[-1].points)
         elif kind == "SPLINE" and e.closed:
-            loops.append(Loop(_flatten(e, tol), read=len(e.control_points), label=_label(e)))
+            loops.append(Loop(_flatten(e, tol, room()), read=len(e.control_points), label=_label(e)))
+            count += len(loops[-1].points) - 1
         else:
-            loose.append(Piece(_flatten(e, tol), _label(e)))
-    loops += chain(loose, tol, KEY, str(path))
-    info = {"tolerance": float(tol), "tolerance_default": tolerance is None, "entities": len(wanted),
-            "file_units": INSUNITS.get(int(doc.header.get("$INSUNITS", 0) or 0))}
-    if ignored:
-        info["ignored_entities"] = ignored
-    return loops, info
+            loose.append(Piece(_flatten(e, tol, room()), _label(e)))
+            count += len(loose[-1].points) - 1
+    points = [x.points for x in loops + loose]
+    if points and not all(np.isfinite(p).all() for p in points):
+        raise InputError(f"the outline entities in {path} have non-finite coordinates; expected finite numbers",
+                         key=KEY)
+    return loops, loose

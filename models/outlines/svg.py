@@ -9,10 +9,15 @@ from pathlib import Path
 import numpy as np
 
 from optigrip.models.errors import InputError
+from optigrip.models.outlines.limits import VertexLimit, check_tolerance
 from optigrip.models.outlines.rings import Loop, Piece, chain
 
 KEY = "object.file"
 _NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(?:px)?\s*$")
+
+
+class _Full(Exception):
+    """Flattening made more points than the vertex limit lets through."""
 
 
 def _dist_to_segment(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
@@ -21,30 +26,41 @@ def _dist_to_segment(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
     return float(np.linalg.norm(p - (a + t * ab)))
 
 
-def _bezier(ctrl: np.ndarray, tol: float, depth: int = 0) -> list[np.ndarray]:
-    """End points of chords within ``tol`` of a Bézier curve (start point excluded).
+def _bezier(ctrl: np.ndarray, tol: float, room: int) -> list[np.ndarray]:
+    """End points of chords within ``tol`` of a Bézier curve (start point excluded), at most ``room``.
 
     A Bézier curve lies in the convex hull of its control points, so once every control point is
-    within ``tol`` of the chord the whole curve is; otherwise split it in two (de Casteljau).
+    within ``tol`` of the chord the whole curve is; otherwise split it in two (de Casteljau).  More than
+    ``room`` points raise :class:`_Full`.
     """
-    a, b = ctrl[0], ctrl[-1]
-    if depth >= 30 or all(_dist_to_segment(c, a, b) <= tol for c in ctrl[1:-1]):
-        return [b]
-    left, right, pts = [ctrl[0]], [ctrl[-1]], ctrl
-    while len(pts) > 1:
-        pts = 0.5 * (pts[:-1] + pts[1:])
-        left.append(pts[0])
-        right.append(pts[-1])
-    return _bezier(np.array(left), tol, depth + 1) + _bezier(np.array(right[::-1]), tol, depth + 1)
+    out, todo = [], [(ctrl, 0)]
+    while todo:  # depth first, left half first: the points come out in order
+        part, depth = todo.pop()
+        a, b = part[0], part[-1]
+        if depth >= 30 or all(_dist_to_segment(c, a, b) <= tol for c in part[1:-1]):
+            out.append(b)
+            if len(out) > room:
+                raise _Full
+            continue
+        left, right, pts = [part[0]], [part[-1]], part
+        while len(pts) > 1:
+            pts = 0.5 * (pts[:-1] + pts[1:])
+            left.append(pts[0])
+            right.append(pts[-1])
+        todo += [(np.array(right[::-1]), depth + 1), (np.array(left), depth + 1)]
+    return out
 
 
-def _arc(seg, tol: float) -> list[np.ndarray]:
-    """Chord end points of an elliptical arc: the sagitta of the tightest curvature kept below ``tol``."""
+def _arc(seg, tol: float, room: int) -> list[np.ndarray]:
+    """Chord end points of an elliptical arc: the sagitta of the tightest curvature kept below ``tol``;
+    more than ``room`` raise :class:`_Full` before any is made."""
     rx, ry = abs(seg.radius.real), abs(seg.radius.imag)
     r = max(rx * rx / max(ry, 1e-300), ry * ry / max(rx, 1e-300))
     sweep = math.radians(abs(seg.delta))
     step = 2 * math.acos(max(-1.0, 1 - tol / r)) if r > tol else math.pi
-    n = max(1, math.ceil(sweep / step))
+    n = max(1, math.ceil(sweep / step)) if step > 0 else room + 1
+    if n > room:
+        raise _Full
     return [np.array([seg.point(k / n).real, seg.point(k / n).imag]) for k in range(1, n + 1)]
 
 
@@ -52,19 +68,23 @@ def _c(z: complex) -> np.ndarray:
     return np.array([z.real, z.imag])
 
 
-def _flatten(subpath, tol: float) -> np.ndarray:
+def _flatten(subpath, tol: float, room: int) -> np.ndarray:
+    """The points of one subpath, at most ``room`` of them (else :class:`_Full`)."""
     from svgpathtools import Arc, CubicBezier, Line, QuadraticBezier
 
     pts = [_c(subpath.start)]
     for seg in subpath:
+        left = room - len(pts)
         if isinstance(seg, Line):
             pts.append(_c(seg.end))
         elif isinstance(seg, (QuadraticBezier, CubicBezier)):
-            pts += _bezier(np.array([_c(z) for z in seg.bpoints()]), tol)
+            pts += _bezier(np.array([_c(z) for z in seg.bpoints()]), tol, left)
         elif isinstance(seg, Arc):
-            pts += _arc(seg, tol)
+            pts += _arc(seg, tol, left)
         else:  # pragma: no cover - svgpathtools has only these four
             raise InputError(f"unsupported SVG segment {type(seg).__name__}", key=KEY)
+        if len(pts) > room:
+            raise _Full
     return np.array(pts)
 
 
@@ -79,21 +99,60 @@ def _height(root) -> tuple[float | None, str]:
     return (float(m.group(1)), "height") if m else (0.0, "y = 0")
 
 
-def read_svg(path: Path, tolerance: float | None, relative_default: float, element_id: str | None):
-    """Closed loops of ``path`` (candidates for the outline and its holes) and what was read.
+#: Shape attributes that SVG requires to be ≥ 0 (a negative one is an error in the SVG specification).
+_SIZES = {"rect": ("width", "height", "rx", "ry"), "circle": ("r",), "ellipse": ("rx", "ry")}
 
-    ``tolerance`` is the chordal tolerance in SVG user units (None: ``relative_default`` times the
-    largest side of the paths' bounding box); ``element_id`` reads only the element with that id.
-    """
+
+def _check_sizes(root, path: Path) -> None:
+    """Refuse a shape whose size is negative or not finite (SVG does not draw it; it is no outline)."""
+    for k, el in enumerate(root.iter()):
+        tag = el.tag.rsplit("}", 1)[-1] if isinstance(el.tag, str) else ""
+        for attr in _SIZES.get(tag, ()):
+            m = _NUMBER.match(el.get(attr) or "0")
+            value = float(m.group(1)) if m else None
+            if value is not None and not (math.isfinite(value) and value >= 0):
+                raise InputError(f"the <{tag}> element #{k} in {path} has a negative or non-finite {attr}; SVG "
+                                 "allows sizes ≥ 0: fix the drawing", key=KEY)
+
+
+def _parse(path: Path):
+    """The document and its paths; anything svgpathtools cannot read exactly as drawn is an input error
+    that says what kind of thing is wrong, never the file's text."""
+    import warnings
     from xml.etree.ElementTree import ParseError
 
     from svgpathtools import Document
 
     try:
-        doc = Document(str(path))
-        paths = doc.paths()
-    except (OSError, ParseError, ValueError, IndexError) as exc:
-        raise InputError(f"cannot read the SVG {str(path)!r} ({type(exc).__name__}: {exc})", key=KEY) from None
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # a skipped piece would change the geometry drawn
+            warnings.simplefilter("ignore", DeprecationWarning)
+            doc = Document(str(path), strict_transform_parsing=True)
+            _check_sizes(doc.tree.getroot(), path)
+            return doc, doc.paths()
+    except InputError:
+        raise
+    except ParseError as exc:
+        line, col = exc.position
+        raise InputError(f"cannot read the SVG {str(path)!r}: not well-formed XML at line {line}, column {col + 1}",
+                         key=KEY) from None
+    except OSError as exc:
+        raise InputError(f"cannot read the SVG {str(path)!r} ({type(exc).__name__})", key=KEY) from None
+    except Exception as exc:  # noqa: BLE001 - svgpathtools raises many types on hostile data
+        what = "a transform attribute" if "transform" in str(exc).lower() else "a path, shape or attribute"
+        raise InputError(f"cannot read the SVG {str(path)!r}: {what} is not valid SVG ({type(exc).__name__}); "
+                         "expected numbers and path commands as SVG 1.1 defines them", key=KEY) from None
+
+
+def read_svg(path: Path, tolerance: float | None, relative_default: float, element_id: str | None,
+             limit: VertexLimit = VertexLimit()):
+    """Closed loops of ``path`` (candidates for the outline and its holes) and what was read.
+
+    ``tolerance`` is the chordal tolerance in SVG user units (None: ``relative_default`` times the
+    largest side of the paths' bounding box); ``element_id`` reads only the element with that id;
+    flattening stops once the loops hold more vertices than ``limit`` lets through.
+    """
+    doc, paths = _parse(path)
     named = [(p, getattr(p, "element", None)) for p in paths if len(p)]
     if element_id is not None:
         ids = sorted(str(el.get("id")) for _, el in named if el is not None and el.get("id"))
@@ -103,21 +162,39 @@ def read_svg(path: Path, tolerance: float | None, relative_default: float, eleme
                              key="object.id")
     if not named:
         raise InputError(f"no closed outline found in {path}: it holds no path or shape", key=KEY)
-    boxes = np.array([p.bbox() for p, _ in named])  # xmin, xmax, ymin, ymax
+    try:
+        boxes = np.array([p.bbox() for p, _ in named], dtype=float)  # xmin, xmax, ymin, ymax
+        top, how = _height(doc.tree.getroot())
+    except (ValueError, OverflowError, ZeroDivisionError, TypeError):
+        raise InputError(f"the SVG {str(path)!r} has paths or a viewBox/height with invalid numbers; expected "
+                         "finite numbers", key=KEY) from None
     size = max(boxes[:, 1].max() - boxes[:, 0].min(), boxes[:, 3].max() - boxes[:, 2].min())
+    if not np.isfinite(boxes).all():
+        raise InputError(f"the paths in {path} have non-finite coordinates; expected finite numbers", key=KEY)
     if not size > 0:
         raise InputError(f"the paths in {path} have zero extent", key=KEY)
+    check_tolerance(tolerance, size, str(path))
     tol = tolerance if tolerance is not None else relative_default * size
-    top, how = _height(doc.tree.getroot())
+    if not math.isfinite(top):
+        raise InputError(f"the SVG {str(path)!r} has a non-finite viewBox or height", key=KEY)
 
-    loops, loose = [], []
+    loops, loose, count = [], [], 0
     for k, (p, el) in enumerate(named):
         tag = el.tag.rsplit("}", 1)[-1] if el is not None else "path"
         name = f"<{tag} id={el.get('id')!r}>" if el is not None and el.get("id") else f"<{tag}> #{k}"
         subs = p.continuous_subpaths()
         for j, sub in enumerate(subs):
             label = name if len(subs) == 1 else f"{name} subpath {j}"
-            pts = _flatten(sub, tol)
+            try:
+                pts = _flatten(sub, tol, limit.cap - count + 1)
+            except _Full:
+                raise limit.error(limit.cap, KEY, stopped=True) from None
+            except (ValueError, OverflowError, ZeroDivisionError):
+                raise InputError(f"{label} in {path} has a segment with non-finite or invalid numbers; expected "
+                                 "finite coordinates and radii", key=KEY) from None
+            count += len(pts) - 1  # a loop's last point repeats its first, a piece's meets the next
+            if not np.isfinite(pts).all():
+                raise InputError(f"{label} in {path} has non-finite coordinates; expected finite numbers", key=KEY)
             pts[:, 1] = top - pts[:, 1]
             if np.linalg.norm(pts[0] - pts[-1]) <= tol:
                 loops.append(Loop(pts[:-1], read=len(sub), label=label))

@@ -263,9 +263,9 @@ def check_margin_room(spec: BaseProblemSpec, geometry: Geometry | None) -> None:
     poly = geometry.polygon
     longest = max(poly.edge_length(e) for e in range(poly.n))
     if not margin <= longest / 2:
-        raise InputError(f"{margin:g} leaves no room on any edge: each edge keeps the margin free at both ends, so "
-                         f"the allowed range is 0 ≤ margin ≤ half the edge's length; here ≤ {longest / 2:.6g} (the "
-                         f"longest edge is {longest:.6g} long)", key="margin")
+        raise InputError(f"{margin:g} leaves no room on any edge: each edge keeps the margin free at both ends, "
+                         f"so the allowed range is 0 ≤ margin ≤ half the edge's length; here ≤ {longest / 2:.6g} "
+                         f"(the longest edge is {longest:.6g} long)", key="margin")
 
 
 def object_geometry(obj: ObjectSpec, source: str, *, limit=None, allow_outside: bool = False) -> Geometry:

@@ -125,7 +125,7 @@ def _progress(args) -> bool | None:
     return False if off else None
 
 
-def write_plots(pattern: str, results) -> list[Path]:
+def write_plots(pattern: str, results, allow_outside: bool = False) -> list[Path]:
     """One figure per result: ``pattern`` itself for one result, ``stem-NAME.suffix`` for several."""
     from optigrip.models.spec import load_problem
     from optigrip.reporting import plot
@@ -136,7 +136,7 @@ def write_plots(pattern: str, results) -> list[Path]:
         if path in seen:  # two files with one name: keep both figures
             path = path.with_name(f"{path.stem}-{len(seen)}{path.suffix}")
         seen.add(path)
-        written.append(plot.save(load_problem(r.source), r, path))
+        written.append(plot.save(load_problem(r.source, allow_outside=allow_outside), r, path))
     return written
 
 
@@ -171,7 +171,7 @@ def cmd_solve(args) -> int:
     if args.plot and results and paths == ["-"]:
         _plot_stdin(args.plot, results[0])
     elif args.plot and results:
-        written = write_plots(args.plot, results)
+        written = write_plots(args.plot, results, args.allow_outside)
         if not args.quiet:
             Console(stderr=True).print("plots: " + ", ".join(str(p) for p in written), highlight=False)
     return exit_code(results, errors)
@@ -262,7 +262,7 @@ def cmd_compare(args) -> int:
     bad = []
     for p in paths:  # input errors stop before any solve
         try:
-            load_problem(p)
+            load_problem(p, allow_outside=args.allow_outside)
         except InputError as err:
             bad.append(str(err.located(file=p)))
     for message in bad:
@@ -297,7 +297,7 @@ def cmd_compile(args) -> int:
     from optigrip.reporting.compile_view import emit, print_structure
 
     try:
-        problem = load_problem(args.file)
+        problem = load_problem(args.file, allow_outside=args.allow_outside)
     except InputError as err:
         _err(str(err.located(file=args.file)))
         return 2

@@ -22,6 +22,11 @@ def _add_batch_options(p) -> None:
                    help="stop a problem after SECONDS; it becomes that problem's failed row")
 
 
+def _add_allow_outside(p) -> None:
+    p.add_argument("--allow-outside", action="store_true",
+                   help="read outline files (object.file) outside the problem file's folder too (refused by default)")
+
+
 def _positive(text: str) -> int:
     value = int(text)
     if value < 1:
@@ -64,6 +69,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=_positive, default=1, help="solve files in N processes (default 1)")
     p.add_argument("--exhaustive", action="store_true", help="searches: solve every candidate, no bound pruning")
     _add_batch_options(p)
+    _add_allow_outside(p)
 
     p = sub.add_parser("compare", help="solver comparison report: every solver against the reference")
     p.add_argument("files", nargs="+", help="problem files, or directories of them")
@@ -73,6 +79,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--timeout", type=float, default=60.0,
                    help="seconds per (problem, solver) in a worker process; 0 = in-process, no timeout")
     p.add_argument("--json", action="store_true", help="rows as JSON on stdout (tables go to stderr)")
+    _add_allow_outside(p)
 
     p = sub.add_parser("check", help="regression run: solve files and compare with their expect blocks")
     p.add_argument("files", nargs="+", metavar="DIR", help="directories (or files) of YAML problems")
@@ -80,12 +87,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=_positive, default=1, help="solve files in N processes (default 1)")
     p.add_argument("--json", action="store_true", help="print the results as one JSON array")
     p.add_argument("--exhaustive", action="store_true", help="searches: solve every candidate, no bound pruning")
+    _add_allow_outside(p)
 
     p = sub.add_parser("compile", help="show the compiled NLP(s) of a problem; optionally save them")
     p.add_argument("file", help="a problem file")
     p.add_argument("--emit", choices=("casadi", "c"), help="casadi: Function.save files; c: generated C source")
     p.add_argument("--out", metavar="DIR", help="directory for --emit")
     p.add_argument("--solver", default="ipopt", help="plugin of the saved nlpsol with --emit casadi (default ipopt)")
+    _add_allow_outside(p)
 
     p = sub.add_parser("schema", help="print the JSON Schema of problem files (for editors), or of results")
     p.add_argument("--result", action="store_true", help="the schema of the JSON result format instead")

@@ -119,7 +119,8 @@ def _at(text: str, offset: int, what: str) -> str:
     return f"line {line}, column {column}: expected {what}"
 
 
-def read_wkt(text: str, key: str, file: str | None = None, limit: VertexLimit = VertexLimit()) -> tuple[Loop, list[Loop]]:
+def read_wkt(text: str, key: str, file: str | None = None,
+             limit: VertexLimit = VertexLimit()) -> tuple[Loop, list[Loop]]:
     """The exterior and hole loops of a WKT ``POLYGON``.  A parse error says where and what was expected,
     never the text itself (the file may be anything)."""
     try:

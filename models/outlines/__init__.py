@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from optigrip.models.errors import InputError
-from optigrip.models.outlines.limits import MAX_OUTLINE_FILE_BYTES, VertexLimit
+from optigrip.models.outlines.limits import MAX_OUTLINE_FILE_BYTES, VertexLimit, check_coordinates
 from optigrip.models.outlines.rings import (
     Loop,
     check_holes,
@@ -146,6 +146,7 @@ def read_outline(obj, base_dir: Path | str = ".", *, limit: VertexLimit | None =
             file_units = info.pop("file_units", None)
             report.update(info)
             outer, holes = split_outer_holes(loops, key, str(path))
+    check_coordinates([outer.points, *(h.points for h in holes)], key, report["file"])
     check_holes(outer, holes, key)
     units = obj.units or file_units
     report["units"] = units

@@ -140,7 +140,7 @@ def _loops(wanted, tol: float, cap: int, path: Path) -> tuple[list[Loop], list[P
     for e in wanted:
         kind = e.dxftype()
         if kind in POLYLINES:
-            if _polyline_vertices(e) > room():
+            if _polyline_vertices(e) > cap - count:
                 raise _Full
             pieces = _polyline_pieces(e, tol, room())
             if not pieces:

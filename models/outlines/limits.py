@@ -22,6 +22,9 @@ MAX_OUTLINE_FILE_BYTES = 16 * 1024 * 1024
 MAX_READ_VERTICES = 100_000
 #: Smallest flattening tolerance, relative to the largest side of the part's bounding box.
 MIN_RELATIVE_TOLERANCE = 1e-9
+#: Largest coordinate magnitude and smallest part size (squares of lengths must stay within float range).
+MAX_COORDINATE = 1e100
+MIN_PART_SIZE = 1e-100
 
 
 @dataclass(frozen=True)
@@ -83,3 +86,19 @@ def check_tolerance(tolerance: float | None, size: float, file: str) -> None:
         raise InputError(f"{tolerance:g} is too fine for a part of size {size:.6g} in {file}: allowed ≥ "
                          f"{MIN_RELATIVE_TOLERANCE:g} × the part's size, here ≥ {low:.3g} (the default is 1e-3 × "
                          "the size)", key="object.tolerance")
+
+
+def check_coordinates(rings, key: str, file: str | None) -> None:
+    """Every coordinate finite and within ±:data:`MAX_COORDINATE`, the part at least :data:`MIN_PART_SIZE`
+    across (lengths squared must neither overflow nor vanish)."""
+    import numpy as np
+
+    where = f" in {file}" if file else ""
+    points = np.vstack([np.asarray(r, dtype=float).reshape(-1, 2) for r in rings])
+    if not np.isfinite(points).all():
+        raise InputError(f"the outline{where} has a coordinate that is not a finite number (NaN or infinite); "
+                         "expected finite numbers", key=key)
+    size = float(np.ptp(points, axis=0).max()) if len(points) else 0.0
+    if np.abs(points).max(initial=0.0) > MAX_COORDINATE or 0 < size < MIN_PART_SIZE:
+        raise InputError(f"the outline{where} has coordinates beyond ±{MAX_COORDINATE:g} or is smaller than "
+                         f"{MIN_PART_SIZE:g} across; rescale it (state it in other units)", key=key)

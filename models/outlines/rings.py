@@ -56,28 +56,34 @@ def chain(pieces: Sequence[Piece], join_tol: float, key: str, file: str | None) 
     Ends closer than ``join_tol`` meet.  A piece left over at an open end, or an end where several
     pieces meet, is an input error that says where.
     """
-    left = list(pieces)
+    pieces = list(pieces)
+    starts = np.array([p.points[0] for p in pieces], dtype=float).reshape(-1, 2)
+    ends = np.array([p.points[-1] for p in pieces], dtype=float).reshape(-1, 2)
+    used = np.zeros(len(pieces), dtype=bool)
     loops = []
     where = f" in {file}" if file else ""
-    while left:
-        first = left.pop(0)
+    for k, first in enumerate(pieces):
+        if used[k]:
+            continue
+        used[k] = True
         pts, labels = [first.points], [first.label]
         start, end = first.points[0], first.points[-1]
         while np.linalg.norm(end - start) > join_tol:
-            hits = [(i, np.linalg.norm(p.points[0] - end) <= join_tol)
-                    for i, p in enumerate(left)
-                    if min(np.linalg.norm(p.points[0] - end), np.linalg.norm(p.points[-1] - end)) <= join_tol]
-            if not hits:
+            # the open end against every unused piece's two ends at once (a 1000-piece chain stays fast)
+            d_start, d_end = np.linalg.norm(starts - end, axis=1), np.linalg.norm(ends - end, axis=1)
+            hits = np.flatnonzero(~used & (np.minimum(d_start, d_end) <= join_tol))
+            if not len(hits):
                 raise InputError(f"the outline made of {', '.join(labels)}{where} is not closed: nothing continues "
                                  f"it at {_fmt(end)} (gap larger than the join tolerance {join_tol:.3g}); close "
                                  "the outline in the drawing or raise object.tolerance", key=key)
             if len(hits) > 1:
-                names = ", ".join(left[i].label for i, _ in hits)
+                names = ", ".join(pieces[i].label for i in hits)
                 raise InputError(f"the outline branches at {_fmt(end)}{where}: {names} all continue it; keep a "
                                  "single closed outline (or select one by layer/id)", key=key)
-            i, forward = hits[0]
-            piece = left.pop(i)
-            nxt = piece.points if forward else piece.points[::-1]
+            i = int(hits[0])
+            used[i] = True
+            piece = pieces[i]
+            nxt = piece.points if d_start[i] <= join_tol else piece.points[::-1]
             pts.append(nxt[1:])
             labels.append(piece.label)
             end = nxt[-1]

@@ -79,8 +79,9 @@ def read_dxf(path: Path, tolerance: float | None, relative_default: float, layer
     try:
         doc = ezdxf.readfile(str(path))
         msp = doc.modelspace()
-    except OSError as exc:
-        raise InputError(f"cannot read the DXF {str(path)!r} ({type(exc).__name__})", key=KEY) from None
+    except OSError as exc:  # ezdxf's word for "no DXF structure found" (the file exists: it was resolved)
+        raise InputError(f"cannot read the DXF {str(path)!r}: not a DXF file ({type(exc).__name__}); expected an "
+                         "ASCII or binary DXF as AutoCAD writes it", key=KEY) from None
     except Exception as exc:  # noqa: BLE001 - ezdxf raises many types on corrupt files (binary DXF above all)
         line = re.search(r"line[: ]+(\d+)", str(exc))
         where = f" near line {line.group(1)}" if line else ""

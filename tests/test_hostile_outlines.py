@@ -131,6 +131,17 @@ def test_a_huge_ring_is_refused_before_the_polygon_is_built(tmp_path, monkeypatc
     assert "more than 5000 vertices read (reading stopped there)" in drawn.message
 
 
+def test_an_svg_of_many_shapes_is_refused_from_its_text(tmp_path):
+    """400 small triangles (1200 vertices) are refused before svgpathtools parses them; the one shape
+    picked by ``id`` among them is read alone."""
+    tris = "".join(f'<path d="M {i % 20 * 5} {i // 20 * 5} l 2 0 l 0 2 z"/>' for i in range(400))
+    name = _write(tmp_path, "many.svg", SVG.format(tris + '<path id="part" d="M 0 0 L 100 0 L 100 100 L 0 100 Z"/>'))
+    err = _error(tmp_path, {"file": name}, **_fixed())
+    assert f"more than {spec.MAX_VERTICES} vertices read (reading stopped there)" in err.message
+    p = parse_problem({"problem": "semiclosure", "object": {"file": name, "id": "part"}}, str(tmp_path / "p.yaml"))
+    assert p.polygon.n == 4
+
+
 @pytest.mark.slow
 def test_the_stress_campaign_sizes_are_refused(tmp_path):
     """The sizes of the issue: a 100k GeoJSON ring, a 50k LWPOLYLINE DXF (seconds to write and read)."""

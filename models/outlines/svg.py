@@ -106,7 +106,7 @@ _SIZES = {"rect": ("width", "height", "rx", "ry"), "circle": ("r",), "ellipse": 
 def _check_sizes(root, path: Path) -> None:
     """Refuse a shape whose size is negative or not finite (SVG does not draw it; it is no outline)."""
     for k, el in enumerate(root.iter()):
-        tag = el.tag.rsplit("}", 1)[-1] if isinstance(el.tag, str) else ""
+        tag = _tag(el)
         for attr in _SIZES.get(tag, ()):
             m = _NUMBER.match(el.get(attr) or "0")
             value = float(m.group(1)) if m else None
@@ -115,9 +115,38 @@ def _check_sizes(root, path: Path) -> None:
                                  "allows sizes ≥ 0: fix the drawing", key=KEY)
 
 
-def _parse(path: Path):
-    """The document and its paths; anything svgpathtools cannot read exactly as drawn is an input error
-    that says what kind of thing is wrong, never the file's text."""
+#: The elements svgpathtools turns into paths.
+_SHAPES = ("path", "polygon", "polyline", "rect", "circle", "ellipse", "line")
+_NUMBERS = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+_COMMANDS = re.compile(r"[LHVCSQTAZlhvcsqtaz]")
+
+
+def _tag(el) -> str:
+    return el.tag.rsplit("}", 1)[-1] if isinstance(el.tag, str) else ""
+
+
+def _fewest_vertices(el) -> int:
+    """A lower bound on the vertices an element flattens to, from its text alone (C-speed regexes): each
+    path command but a move, and every 7 numbers (an arc's), start at least one segment; a polygon has a
+    vertex per number pair."""
+    tag = _tag(el)
+    if tag == "path":
+        d = el.get("d") or ""
+        return max(len(_COMMANDS.findall(d)), len(_NUMBERS.findall(d)) // 7)
+    if tag in ("polygon", "polyline"):
+        return max(0, len(_NUMBERS.findall(el.get("points") or "")) // 2 - 1)
+    return 1
+
+
+def _elements(root, element_id: str | None) -> list:
+    return [el for el in root.iter() if _tag(el) in _SHAPES and (element_id is None or el.get("id") == element_id)]
+
+
+def _parse(path: Path, element_id: str | None, limit: VertexLimit):
+    """The document and the paths of its shapes (only the one with ``element_id`` when given); anything
+    svgpathtools cannot read exactly as drawn is an input error that says what kind of thing is wrong,
+    never the file's text.  A drawing whose text alone shows more vertices than ``limit`` lets through is
+    refused before svgpathtools parses its paths (seconds per megabyte)."""
     import warnings
     from xml.etree.ElementTree import ParseError
 
@@ -128,8 +157,13 @@ def _parse(path: Path):
             warnings.simplefilter("error")  # a skipped piece would change the geometry drawn
             warnings.simplefilter("ignore", DeprecationWarning)
             doc = Document(str(path), strict_transform_parsing=True)
-            _check_sizes(doc.tree.getroot(), path)
-            return doc, doc.paths()
+            root = doc.tree.getroot()
+            _check_sizes(root, path)
+            if sum(_fewest_vertices(el) for el in _elements(root, element_id)) > limit.cap:
+                raise limit.error(limit.cap, KEY, stopped=True)
+            if element_id is None:
+                return doc, doc.paths()
+            return doc, doc.paths(path_filter=lambda el: el.get("id") == element_id)
     except InputError:
         raise
     except ParseError as exc:
@@ -152,12 +186,12 @@ def read_svg(path: Path, tolerance: float | None, relative_default: float, eleme
     largest side of the paths' bounding box); ``element_id`` reads only the element with that id;
     flattening stops once the loops hold more vertices than ``limit`` lets through.
     """
-    doc, paths = _parse(path)
+    doc, paths = _parse(path, element_id, limit)
     named = [(p, getattr(p, "element", None)) for p in paths if len(p)]
     if element_id is not None:
-        ids = sorted(str(el.get("id")) for _, el in named if el is not None and el.get("id"))
         named = [(p, el) for p, el in named if el is not None and el.get("id") == element_id]
         if not named:
+            ids = sorted(str(el.get("id")) for el in _elements(doc.tree.getroot(), None) if el.get("id"))
             raise InputError(f"no path with id {element_id!r} in {path}; ids here: {', '.join(ids) or 'none'}",
                              key="object.id")
     if not named:

@@ -142,6 +142,18 @@ def test_an_svg_of_many_shapes_is_refused_from_its_text(tmp_path):
     assert p.polygon.n == 4
 
 
+def test_a_dxf_of_many_entities_is_refused_from_its_text(tmp_path):
+    """1200 LINE entities (a closed 1200-gon) are refused before ezdxf reads them (seconds per megabyte)."""
+    ezdxf = pytest.importorskip("ezdxf")
+    pts = _ring(spec.MAX_VERTICES + 200)
+    doc = ezdxf.new()
+    for a, b in zip(pts, np.roll(pts, -1, axis=0)):
+        doc.modelspace().add_line(tuple(a), tuple(b))
+    doc.saveas(tmp_path / "lines.dxf")
+    err = _error(tmp_path, {"file": "lines.dxf"}, **_fixed())
+    assert f"more than {spec.MAX_VERTICES} vertices read (reading stopped there)" in err.message
+
+
 @pytest.mark.slow
 def test_the_stress_campaign_sizes_are_refused(tmp_path):
     """The sizes of the issue: a 100k GeoJSON ring, a 50k LWPOLYLINE DXF (seconds to write and read)."""

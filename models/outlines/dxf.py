@@ -23,6 +23,19 @@ def _label(e) -> str:
     return f"{e.dxftype()} #{e.dxf.handle} (layer {e.dxf.layer!r})"
 
 
+_ENTITIES = re.compile(rb"\n[ \t]*2\r?\nENTITIES\r?\n(.*?)\n[ \t]*0\r?\nENDSEC", re.S)
+_OUTLINE_ENTITY = re.compile(rb"\n[ \t]*0\r?\n(?:LINE|ARC|CIRCLE|ELLIPSE|SPLINE|LWPOLYLINE|POLYLINE)\r?\n")
+
+
+def _fewest_vertices(path: Path) -> int:
+    """A lower bound on the vertices an ASCII DXF's outline entities flatten to (one per entity), counted
+    in its ENTITIES section by a regex — ezdxf takes seconds per megabyte to read a file; 0 for a binary
+    DXF."""
+    raw = path.read_bytes()
+    section = _ENTITIES.search(raw)
+    return len(_OUTLINE_ENTITY.findall(b"\n" + section.group(1))) if section else 0
+
+
 class _Full(Exception):
     """Flattening made more points than the vertex limit lets through."""
 
@@ -76,6 +89,8 @@ def read_dxf(path: Path, tolerance: float | None, relative_default: float, layer
     """
     import ezdxf
 
+    if layer is None and _fewest_vertices(path) > limit.cap:
+        raise limit.error(limit.cap, KEY, stopped=True)
     try:
         doc = ezdxf.readfile(str(path))
         msp = doc.modelspace()

@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 from optigrip.formulations import Settings, solve_problem
 from optigrip.formulations.semiclosure import bounds, closed_form, primal, pruned
 from optigrip.models.closure import multisets
+from optigrip.models.errors import InputError
 from optigrip.models.polygon import Polygon
 from tests.conftest import make_problem
 
@@ -50,9 +51,14 @@ def test_margin_ruling_out_the_short_edges_is_infeasible_not_a_crash():
     assert r.check.details["admissible_edges"] == [0, 2]
 
 
-def test_margin_ruling_out_every_edge_is_infeasible():
-    r = solve_problem(make_problem("semiclosure", [[0, 0], [10, 0], [10, 1], [0, 1]], margin=5.5), FAST)
-    assert r.status == "infeasible" and r.check.agrees and r.search.candidates == 0
+def test_margin_ruling_out_every_edge_is_an_input_error():
+    """Issue 18: a margin that leaves no room on any edge is no search ("infeasible", exit 0) but an input
+    error saying the allowed range: here up to half the longest edge, 10 / 2."""
+    with pytest.raises(InputError) as info:
+        make_problem("semiclosure", [[0, 0], [10, 0], [10, 1], [0, 1]], margin=5.5)
+    assert info.value.key == "margin" and "≤ 5" in info.value.message
+    r = solve_problem(make_problem("semiclosure", [[0, 0], [10, 0], [10, 1], [0, 1]], margin=5.0), FAST)
+    assert r.check.agrees  # at the bound each long edge keeps one point: a real search
 
 
 def test_margin_ruling_out_some_edges_solves_on_the_others():

@@ -171,6 +171,7 @@ def test_bundled_polygons_valid_at_any_scale(data, how):
     else:
         v, g = v + 1e6, None if g is None else g + 1e6
     obj = {"vertices": v.tolist(), **({} if g is None else {"center_of_mass": g.tolist()})}
-    problem = parse_problem({**data, "object": obj})
+    lengths = {"margin": data["margin"] * f} if how.startswith("scale") and "margin" in data else {}  # a length too
+    problem = parse_problem({**data, **lengths, "object": obj})
     assert problem.polygon.n == len(v)
     assert np.allclose(problem.polygon.vertices, v, rtol=0, atol=0)

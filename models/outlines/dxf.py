@@ -72,7 +72,7 @@ def _polyline_vertices(e) -> int:
 
 
 def read_dxf(path: Path, tolerance: float | None, relative_default: float, layer: str | None,
-             limit: VertexLimit = VertexLimit()):
+             limit: VertexLimit | None = None):
     """Closed loops of ``path`` (candidates for the outline and its holes) and what was read.
 
     Parameters
@@ -89,6 +89,7 @@ def read_dxf(path: Path, tolerance: float | None, relative_default: float, layer
     """
     import ezdxf
 
+    limit = VertexLimit() if limit is None else limit
     if layer is None and _fewest_vertices(path) > limit.cap:
         raise limit.error(limit.cap, KEY, stopped=True)
     try:

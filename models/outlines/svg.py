@@ -179,13 +179,14 @@ def _parse(path: Path, element_id: str | None, limit: VertexLimit):
 
 
 def read_svg(path: Path, tolerance: float | None, relative_default: float, element_id: str | None,
-             limit: VertexLimit = VertexLimit()):
+             limit: VertexLimit | None = None):
     """Closed loops of ``path`` (candidates for the outline and its holes) and what was read.
 
     ``tolerance`` is the chordal tolerance in SVG user units (None: ``relative_default`` times the
     largest side of the paths' bounding box); ``element_id`` reads only the element with that id;
     flattening stops once the loops hold more vertices than ``limit`` lets through.
     """
+    limit = VertexLimit() if limit is None else limit
     doc, paths = _parse(path, element_id, limit)
     named = [(p, getattr(p, "element", None)) for p in paths if len(p)]
     if element_id is not None:

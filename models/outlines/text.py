@@ -23,7 +23,8 @@ def _where(file: str | None) -> str:
     return f" in {file}" if file else ""
 
 
-def _loops(geom, key: str, file: str | None, what: str, limit: VertexLimit) -> tuple[Loop, list[Loop]]:
+def _loops(geom, key: str, file: str | None, what: str, limit: VertexLimit | None) -> tuple[Loop, list[Loop]]:
+    limit = VertexLimit() if limit is None else limit
     if geom.geom_type == "MultiPolygon" and len(geom.geoms) == 1:
         geom = geom.geoms[0]
     if geom.geom_type != "Polygon":
@@ -120,7 +121,7 @@ def _at(text: str, offset: int, what: str) -> str:
 
 
 def read_wkt(text: str, key: str, file: str | None = None,
-             limit: VertexLimit = VertexLimit()) -> tuple[Loop, list[Loop]]:
+             limit: VertexLimit | None = None) -> tuple[Loop, list[Loop]]:
     """The exterior and hole loops of a WKT ``POLYGON``.  A parse error says where and what was expected,
     never the text itself (the file may be anything)."""
     try:
@@ -170,7 +171,7 @@ def _json(text: str, key: str, file: str | None):
 
 
 def read_geojson(value: str | Mapping, key: str, file: str | None = None,
-                 limit: VertexLimit = VertexLimit()) -> tuple[Loop, list[Loop]]:
+                 limit: VertexLimit | None = None) -> tuple[Loop, list[Loop]]:
     """The exterior and hole loops of a GeoJSON geometry, Feature or FeatureCollection (one polygon)."""
     if isinstance(value, str):
         value = _json(value, key, file)

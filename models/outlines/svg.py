@@ -57,8 +57,9 @@ def _arc(seg, tol: float, room: int) -> list[np.ndarray]:
     rx, ry = abs(seg.radius.real), abs(seg.radius.imag)
     r = max(rx * rx / max(ry, 1e-300), ry * ry / max(rx, 1e-300))
     sweep = math.radians(abs(seg.delta))
-    step = 2 * math.acos(max(-1.0, 1 - tol / r)) if r > tol else math.pi
-    n = max(1, math.ceil(sweep / step)) if step > 0 else room + 1
+    # 2 acos(1 - tol / r), written so that it stays accurate (and > 0) when tol / r is below round-off
+    step = 4 * math.asin(math.sqrt(tol / r / 2)) if r > tol else math.pi
+    n = max(1, math.ceil(sweep / step)) if step > 0 else 1  # step 0: flat to within 1e-300 of its radius
     if n > room:
         raise _Full
     return [np.array([seg.point(k / n).real, seg.point(k / n).imag]) for k in range(1, n + 1)]

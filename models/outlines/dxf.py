@@ -31,7 +31,10 @@ def _fewest_vertices(path: Path) -> int:
     """A lower bound on the vertices an ASCII DXF's outline entities flatten to (one per entity), counted
     in its ENTITIES section by a regex — ezdxf takes seconds per megabyte to read a file; 0 for a binary
     DXF."""
-    raw = path.read_bytes()
+    try:
+        raw = path.read_bytes()
+    except OSError:
+        return 0  # ezdxf reports it, with its own words
     section = _ENTITIES.search(raw)
     return len(_OUTLINE_ENTITY.findall(b"\n" + section.group(1))) if section else 0
 

@@ -170,6 +170,18 @@ def _json(text: str, key: str, file: str | None):
                          key=key) from None
 
 
+def _numbers_only(coordinates, key: str, file: str | None) -> None:
+    """GeoJSON coordinates are nested lists of numbers; shapely would cast strings ("0") silently."""
+    todo = [coordinates]
+    while todo:
+        item = todo.pop()
+        if isinstance(item, (list, tuple)):
+            todo.extend(item)
+        elif isinstance(item, bool) or not isinstance(item, (int, float)):
+            raise InputError(f"the GeoJSON coordinates{_where(file)} hold a {type(item).__name__}; expected numbers "
+                             "in nested lists, [[[x, y], ...], ...]", key=key)
+
+
 def read_geojson(value: str | Mapping, key: str, file: str | None = None,
                  limit: VertexLimit | None = None) -> tuple[Loop, list[Loop]]:
     """The exterior and hole loops of a GeoJSON geometry, Feature or FeatureCollection (one polygon)."""
@@ -194,6 +206,7 @@ def read_geojson(value: str | Mapping, key: str, file: str | None = None,
         value = value.get("geometry")
         if not isinstance(value, Mapping):
             raise InputError(f"the Feature{_where(file)} has no geometry; allowed: {_GEOJSON_KINDS}", key=key)
+    _numbers_only(value.get("coordinates"), key, file)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)  # NaN / overflow: refused in _loops, by name

@@ -86,7 +86,6 @@ class Problem:
     polygon: Polygon | None
     center: np.ndarray | None
     outline: dict | None = None  # what reading the object did (models/outlines), reported in results
-    outline: dict | None = None  # what reading the object did (models/outlines), reported in results
 
     @property
     def name(self) -> str:

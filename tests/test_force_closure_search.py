@@ -264,9 +264,10 @@ def test_audit_flags_a_wrong_bound(monkeypatch):
         b[hit] = 0.99 * runner_up  # below its own ε and under the runner-up: pruned by a wrong bound
         return b, cell
 
-    from optigrip.formulations import backend
+    from optigrip.formulations import search as driver
 
-    monkeypatch.setattr(backend, "STACK_K", 8)  # small batches, so the first one does not reach the winner
+    # small batches, so the first one does not reach the winner
+    monkeypatch.setattr(driver, "DEFAULT", replace(driver.DEFAULT, stack_k=8))
     monkeypatch.setattr(bounds, "candidate_quadruples", record)
     monkeypatch.setattr(bounds, "quadruple_bounds", halved)
     bad = solve_problem(make_problem("force-closure", v), Settings(progress=False, top=1))

@@ -14,6 +14,8 @@ from optigrip.formulations.backend import solve as nlp_solve
 from optigrip.formulations.force_closure import bounds, grip
 from optigrip.formulations.force_closure.nlp import epsilon_nlp
 from optigrip.formulations.progress import track
+from optigrip.formulations.search import Block, SearchContext, Solved, best_first
+from optigrip.formulations.search import SearchStats as DriverStats
 from optigrip.models.closure import FingerLine, closure_lp, directions_can_close, multisets
 
 #: How many of the best-bounded pruned multisets the check re-solves by the exhaustive route.
@@ -137,6 +139,7 @@ class BoundedOutcome(SearchOutcome):
     seconds: float = 0.0
     certified_no_closure: int = 0
     pruned_top: tuple[tuple[tuple[int, ...], float], ...] = ()  # the best-bounded pruned multisets
+    stats: DriverStats | None = None  # the driver's counts and proof (best discarded bound vs K-th value)
 
 
 def _fingers(ed: bounds.EdgeData, rows, edge_ids) -> grip.Fingers:
@@ -169,41 +172,29 @@ def _value(er, q, fingers, sol, s) -> float:
 
 
 def search_bounded(poly, center, margin: float, torque_weight: float, solver: str, options=None,
-                   top: int = 1, grid: int = 2, progress=None) -> BoundedOutcome:
-    """Best-first search over all 4-multisets of edges, pruned by the rigorous bounds of :mod:`.bounds`.
+                   ctx: SearchContext | None = None, grid: int = 2) -> BoundedOutcome:
+    """Best-first search over all 4-multisets of edges, pruned by the rigorous bounds of :mod:`.bounds`, on
+    the shared driver (:func:`optigrip.formulations.search.best_first`, ``sense="max"``).
 
     Candidates (multiset, orientation) are solved in decreasing order of their bound, in stacked Ipopt
-    batches (single solves for other plugins), each from its best cell's centre with ``t0 = ε(x0)``
-    (a feasible start of the epigraph NLP, no LP needed).  The search stops when the next bound is
-    ``≤`` the incumbent, the ``top``-th best value found: nothing left can enter the top ``top``.
-    A solve that fails, or ends outside closure although the bound allows closure, is retried from the
-    sign-test LP's witness; one that still fails is reported in ``failed_candidates``, never dropped.
-    ``progress(done, total, label)`` (optional) hears how many bounded candidates have been decided.
+    batches of ``ctx.stack_k`` (single solves for other plugins, batched alike), each from its best
+    cell's centre with ``t0 = ε(x0)`` (a feasible start of the epigraph NLP, no LP needed).  The driver
+    stops when the K-th best value found (per multiset, K = ``ctx.top``) beats the next bound.  A solve
+    that fails, or ends outside closure although the bound allows closure, is retried from the sign-test
+    LP's witness; one that still fails is reported in ``failed_candidates``, never dropped.
     """
+    ctx = ctx or SearchContext(top=1)
     t_start = time.perf_counter()
     ed = bounds.EdgeData.from_polygon(poly, center, margin, torque_weight)
     quads, ranked, total = bounds.candidate_quadruples(ed)
     er = ed.take(ranked)
     qb, qcell = bounds.quadruple_bounds(bounds.TripleTable(er, grid), quads)
     qi, si = np.nonzero(qb > 0)
-    order = np.argsort(-qb[qi, si], kind="stable")
-    qi, si, bnd = qi[order], si[order], qb[qi[order], si[order]]
     nlp = epsilon_nlp()
-    best_val: dict[int, float] = {}
-    results: dict[int, list] = {}
-    failed_names, fail_rows, no_closure, nlps = [], [], 0, 0
-    pos = 0
+    k_stack = ctx.stack_k or backend.STACK_K
 
-    def incumbent() -> float:
-        vals = sorted(best_val.values(), reverse=True)
-        return vals[top - 1] if len(vals) >= top else 0.0
-
-    while pos < len(bnd) and bnd[pos] > incumbent():
-        if callable(progress):
-            progress(int(pos), len(bnd), "force-closure search")
-        stop = pos + int(np.searchsorted(-bnd[pos:pos + backend.STACK_K], -incumbent(), side="left"))
-        ks = np.arange(pos, max(stop, pos + 1))
-        pos = ks[-1] + 1
+    def solve(picks):
+        ks = np.array([p.item for p in picks])
         q, sg = quads[qi[ks]], np.where(si[ks] == 0, 1, -1)
         at0 = bounds.cell_centre(er, q, qcell[qi[ks], si[ks]], grid)
         t0 = bounds.epsilon(er, q, at0, orientation=sg)
@@ -211,45 +202,55 @@ def search_bounded(poly, center, margin: float, torque_weight: float, solver: st
         fingers = [_fingers(er, row, ranked[row]) for row in q]
         insts = [replace(inst, x0=np.r_[inst.x0[:4], t]) for inst, t in
                  ((grip.instance(f, int(s), a), t) for f, s, a, t in zip(fingers, sg, at0, t0))]
-        sols = (backend.solve_stacked(nlp, insts, backend.STACK_K, options) if backend.stacks(solver)
+        sols = (backend.solve_stacked(nlp, insts, k_stack, options) if backend.stacks(solver)
                 else [nlp_solve(nlp, i, solver, options) for i in insts])
-        nlps += len(sols)
         xs = np.clip(np.array([sol.x[:4] for sol in sols]), er.lo[q], er.hi[q])
         vals = np.where([sol.ok for sol in sols], bounds.epsilon(er, q, xs, orientation=sg), -np.inf)
+        out = []
         for k, row, s, fg, sol, val in zip(ks, q, sg, fingers, sols, vals):
             s, solves, val = int(s), [sol], float(val)
             if val <= 0:
                 again, proven = _rescue(fg, s, solver, options)
                 if proven:
-                    no_closure += 1
+                    out.append(Solved(None, nlps=1, status="no-grip"))
                     continue
-                nlps += 1
                 solves.append(again)
                 sol, val = again, _value(er, row, fg, again, s)
             if val <= 0:
-                failed_names.append("+".join(str(e) for e in sorted(ranked[row])) + f" (s={s})")
-                fail_rows.append(_sorted_assignment(ed, ranked[row], None, s, None, "failed", sol, solves))
+                name = "+".join(str(e) for e in sorted(ranked[row])) + f" (s={s})"
+                out.append(Solved(None, nlps=len(solves), status="failed", payload=(name, _sorted_assignment(
+                    ed, ranked[row], None, s, None, "failed", sol, solves))))
                 continue
-            key = int(qi[k])
-            results.setdefault(key, []).append((val, s, np.clip(sol.x[:4], *fg.box()), sol, solves))
-            best_val[key] = max(best_val.get(key, 0.0), val)
+            out.append(Solved(val, key=int(qi[k]), nlps=len(solves),
+                              payload=(s, np.clip(sol.x[:4], *fg.box()), sol, solves)))
+        return out
+
+    found = best_first([Block(np.arange(len(qi)), qb[qi, si])], solve, ctx, sense="max", stack=k_stack)
+    results: dict[int, list] = {}
+    failed_names, fail_rows = [], []
+    for _pick, res in found.solved:
+        if res.status == "failed":
+            failed_names.append(res.payload[0])
+            fail_rows.append(res.payload[1])
+        elif res.status == "solved":
+            results.setdefault(res.key, []).append((res.value, *res.payload))
     ranked_out = []
     for key, rows in results.items():
         val, s, at, sol, _ = max(rows, key=lambda r: r[0])
         ranked_out.append(_sorted_assignment(ed, ranked[quads[key]], at, s, val, "optimal", sol,
                                              [x for r in rows for x in r[4]]))
     ranked_out.sort(key=lambda a: -a.value)
-    gap = float(bnd[pos] - incumbent()) if pos < len(bnd) else None
-    solved_quads = len(set(int(qi[k]) for k in range(pos)))
-    seen, pruned_top = set(int(qi[k]) for k in range(pos)), []
-    for k in range(pos, len(bnd)):
+    st = found.stats
+    seen, pruned_top = {int(qi[p.item]) for p, _ in found.solved}, []
+    for p in found.discarded("max"):
         if len(pruned_top) >= AUDIT:
             break
-        if int(qi[k]) not in seen:
-            seen.add(int(qi[k]))
-            pruned_top.append((tuple(sorted(int(e) for e in ranked[quads[qi[k]]])), float(bnd[k])))
-    return BoundedOutcome(tuple(ranked_out) + tuple(fail_rows), total, total - len(quads), no_closure,
-                          len(fail_rows), pruned_by_bound=total - solved_quads, bound_gap=gap,
-                          solved_nlps=nlps, failed_candidates=tuple(failed_names),
-                          seconds=time.perf_counter() - t_start, certified_no_closure=no_closure,
-                          pruned_top=tuple(pruned_top))
+        if int(qi[p.item]) not in seen:
+            seen.add(int(qi[p.item]))
+            pruned_top.append((tuple(sorted(int(e) for e in ranked[quads[qi[p.item]]])), float(p.bound)))
+    solved_quads = len({int(qi[p.item]) for p, _ in found.solved})
+    return BoundedOutcome(tuple(ranked_out) + tuple(fail_rows), total, total - len(quads), st.no_grip,
+                          len(fail_rows), pruned_by_bound=total - solved_quads, bound_gap=st.gap,
+                          solved_nlps=st.nlps, failed_candidates=tuple(failed_names),
+                          seconds=time.perf_counter() - t_start, certified_no_closure=st.no_grip,
+                          pruned_top=tuple(pruned_top), stats=st)

@@ -17,6 +17,7 @@ import numpy as np
 from optigrip.formulations.agreement import RTOL, above, agree, within
 from optigrip.formulations.backend import Instance
 from optigrip.formulations.epigraph import SymbolicNLP
+from optigrip.formulations.search import SearchContext
 from optigrip.formulations.force_closure import grip, search
 from optigrip.formulations.force_closure.certificate import certify
 from optigrip.formulations.force_closure.extras import (
@@ -192,7 +193,8 @@ def _run_search(problem: Problem, settings) -> tuple[search.SearchOutcome, dict,
         stats = SearchStats(out.candidates, 0, len(out.ranked), out.failed, seconds, None, True, failed)
         return out, summary, stats
     out = search.search_bounded(problem.polygon, problem.center, spec.margin, grip.torque_weight(problem),
-                                settings.solver, settings.options, top=max(settings.top, 1), progress=settings.progress)
+                                settings.solver, settings.options,
+                                SearchContext.from_settings(settings, label="force-closure search"))
     solved = sum(1 for a in out.ranked if a.status == "optimal")
     summary = {"candidates": out.candidates, "pruned_by_bound": out.pruned_by_bound,
                "of_which_by_directions": out.pruned_directions, "no_closure_by_lp": out.certified_no_closure,

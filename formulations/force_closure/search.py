@@ -212,7 +212,7 @@ def search_bounded(poly, center, margin: float, torque_weight: float, solver: st
             if val <= 0:
                 again, proven = _rescue(fg, s, solver, options)
                 if proven:
-                    out.append(Solved(None, nlps=1, status="no-grip"))
+                    out.append(Solved(None, nlps=1, status="proved"))
                     continue
                 solves.append(again)
                 sol, val = again, _value(er, row, fg, again, s)
@@ -249,8 +249,8 @@ def search_bounded(poly, center, margin: float, torque_weight: float, solver: st
             seen.add(int(qi[p.item]))
             pruned_top.append((tuple(sorted(int(e) for e in ranked[quads[qi[p.item]]])), float(p.bound)))
     solved_quads = len({int(qi[p.item]) for p, _ in found.solved})
-    return BoundedOutcome(tuple(ranked_out) + tuple(fail_rows), total, total - len(quads), st.no_grip,
+    return BoundedOutcome(tuple(ranked_out) + tuple(fail_rows), total, total - len(quads), st.proved,
                           len(fail_rows), pruned_by_bound=total - solved_quads, bound_gap=st.gap,
                           solved_nlps=st.nlps, failed_candidates=tuple(failed_names),
-                          seconds=time.perf_counter() - t_start, certified_no_closure=st.no_grip,
+                          seconds=time.perf_counter() - t_start, certified_no_closure=st.proved,
                           pruned_top=tuple(pruned_top), stats=st)

@@ -248,7 +248,7 @@ def _explicit_G(objective, k, angle, mirror, shift, scale, reverse, roll):
     v = BASE[k]
     # a translation is representable only relative to the part's size: up to 1e8 sizes for a unit part
     w, g = _transform(v, v.mean(0), angle, mirror, shift * min(scale, 1.0), scale, reverse, roll)
-    found = pruned.search_pruned(Polygon(w), g, objective, "ipopt", {}, progress=False)
+    found = pruned.search_pruned(Polygon(w), g, objective, "ipopt", {})
     assert not found.unproven
     assert found.ranked[0].grip.value == pytest.approx(_reference(k, objective), rel=1e-7)
 

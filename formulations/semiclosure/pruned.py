@@ -19,14 +19,15 @@ Nothing is compared with absolute tolerances: bounds are scale-free and ``RTOL``
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from itertools import chain, combinations
 
 import numpy as np
 
-from optigrip.formulations.progress import track
+from optigrip.formulations.search import Block, SearchContext, Solved, best_first
+from optigrip.formulations.search import SearchStats as DriverStats
 from optigrip.formulations.semiclosure import bounds, certificate
-from optigrip.formulations.semiclosure.search import Outcome, quadruple, solve_quadruple
+from optigrip.formulations.semiclosure.search import Outcome, flat_grip, quadruple, solve_quadruple
 from optigrip.models.closure import signed_dets_affine
 from optigrip.models.polygon import Polygon
 
@@ -94,6 +95,7 @@ class Pruned:
     flat_incumbent: float = np.inf
     notes: dict = field(default_factory=dict)
     no_closure: np.ndarray = field(default_factory=lambda: np.zeros((0, 4), dtype=int))  # polygon edge rows
+    stats: DriverStats | None = None  # the driver's counts and proof (best discarded bound vs K-th value)
 
     @property
     def ranked(self) -> list[Outcome]:
@@ -141,16 +143,19 @@ def _certified_lower(quad, objective: str) -> float:
     return min(certificate.certify(quad.directions, lo, hi, s, objective).lower for s in (1, -1))
 
 
-def _seed(E: Edges, Q, d, F0, objective: str, top: int = 400, k: int = 3):
-    """The quadruple with the best grid grip among the ``top`` smallest ``F0`` (an achieved value)."""
+def _seed(E: Edges, Q, d, F0, objective: str, top: int = 400, k: int = 3, rank: int = 1):
+    """``(index, value, kth)``: the quadruple with the best grid grip among the ``top`` smallest ``F0`` (an
+    achieved value), and the ``rank``-th best grid value of distinct quadruples among them (``inf``: fewer),
+    an upper bound of the true ``rank``-th best value."""
     cand = np.argsort(F0, kind="stable")[:top]
     cand = cand[np.isfinite(F0[cand])]
     if len(cand) == 0:
-        return None, np.inf
+        return None, np.inf, np.inf
     tau0, tau1, flo, fhi = (getattr(E, key)[Q[cand]] for key in ("tau0", "tau1", "flo", "fhi"))
     val, _ = bounds.grid_best(d[cand], tau0, tau1, flo, fhi, objective, k)
     j = int(np.argmin(val))
-    return (int(cand[j]), float(val[j])) if np.isfinite(val[j]) else (None, np.inf)
+    kth = float(np.sort(val)[rank - 1]) if len(val) >= rank else np.inf
+    return ((int(cand[j]), float(val[j])) if np.isfinite(val[j]) else (None, np.inf)) + (kth,)
 
 
 def prove_runners_up(outcomes, lower_bounds, answer: float, objective: str):
@@ -175,8 +180,16 @@ def prove_runners_up(outcomes, lower_bounds, answer: float, objective: str):
 
 
 def search_pruned(polygon: Polygon, center, objective: str, solver: str, options=None, margin: float = 0.0,
-                  progress: bool | None = None, cells: int = 2) -> Pruned:
-    """Best-first search with certified pruning (module docstring)."""
+                  ctx: SearchContext | None = None, cells: int = 2) -> Pruned:
+    """Certified best-first search for the true top ``ctx.top`` quadruples (module docstring).
+
+    The stages prune at ``T``, an upper bound of the K-th best value: the K-th best known value, or while
+    fewer than K are known, the K-th of the known and grid values (each achieved by a grip).  The rest is
+    the shared driver's (:func:`optigrip.formulations.search.best_first`, ``sense="min"``): survivors in
+    order of their cell bound, and quadruples with no strict closure whose flat grips may still enter the
+    top K, stopping when the K-th best value found beats the next bound."""
+    ctx = ctx or SearchContext(top=1, rtol=RTOL)
+    top = max(1, ctx.top)
     t_start = time.perf_counter()
     E = admissible_edges(polygon, center, margin)
     Q = quadruple_array(len(E.index))
@@ -186,20 +199,35 @@ def search_pruned(polygon: Polygon, center, objective: str, solver: str, options
     F0, w0 = bounds.f0(d, objective)
     flat = E.through_g[Q].all(axis=1) & np.isfinite(F0)
     flat_best = int(np.flatnonzero(flat)[np.argmin(F0[flat])]) if flat.any() else None
-    grid_best, _ = _seed(E, Q, d, F0, objective)
+    flat_value = float(F0[flat_best]) if flat_best is not None else np.inf
+    grid_best, _, grid_kth = _seed(E, Q, d, F0, objective, rank=top)
+
+    def quad(i):
+        return quadruple(polygon, center, E.index[Q[i]], margin)
 
     # the seeds: the best flat grip (value F0, exact) and the best grid grip, solved first
     outcomes, solved_bounds, seeds = [], [], [i for i in dict.fromkeys((flat_best, grid_best)) if i is not None]
-    incumbent = float(F0[flat_best]) if flat_best is not None else np.inf
+    known = [Solved(flat_value, key=flat_best)] if flat_best is not None else []
     for i in seeds:
-        o = solve_quadruple(quadruple(polygon, center, E.index[Q[i]], margin), objective, solver, options)
+        o = solve_quadruple(quad(i), objective, solver, options)
         outcomes.append(o)
         solved_bounds.append(float(F0[i]))
         if o.grip is not None:
-            incumbent = min(incumbent, o.grip.value)
+            known.append(Solved(o.grip.value, key=i, nlps=len(o.solutions)))
+
+    def kth_known() -> float:
+        best = {}
+        for s in known:
+            best[s.key] = min(best.get(s.key, np.inf), s.value)
+        vals = sorted(best.values())
+        return vals[top - 1] if len(vals) >= top else np.inf
+
+    T, level = kth_known(), 1 - RTOL
+    if not np.isfinite(T) and top > 1:  # fewer than K known: K grid grips of distinct quadruples bound it;
+        T, level = grid_kth, 1 + RTOL   # those grips have not been solved yet, so keep their ties
 
     def cut(v):
-        return v >= incumbent * (1 - RTOL) if np.isfinite(incumbent) else ~np.isfinite(v)
+        return v >= T * level if np.isfinite(T) else ~np.isfinite(v)
 
     stages = []
     alive = ~cut(F0)
@@ -214,53 +242,69 @@ def search_pruned(polygon: Polygon, center, objective: str, solver: str, options
     keep = ~cut(B)
     stages.append(Stage("box", E.index[Q[idx[~keep]]], wB[~keep]))
     # no strict closure in either orientation: every grip is flat or mixed, worth F0 of fingers through G
-    # (never below the flat incumbent); most survivors of the box bound on round polygons are such
+    # (never below the best flat grip, nor below B); most survivors of the box bound on round polygons are
+    # such.  Those whose flat grips might still enter the top K are solved (sign test + closed form, no NLP)
     shut = ~bounds.closure_possible(d[idx], np.minimum(a, b), np.maximum(a, b)).any(axis=1) & keep
-    no_closure = E.index[Q[idx[shut]]]
+    shut_lb = np.maximum(B[shut], flat_value)
+    shut_idx, shut_open = idx[shut], ~cut(shut_lb)
     keep &= ~shut
     idx, tau0, tau1, flo, fhi = idx[keep], tau0[keep], tau1[keep], flo[keep], fhi[keep]
     Bc, wC = bounds.cell_bound(d[idx], tau0, tau1, flo, fhi, objective, cells, (B[keep], wB[keep]))
     keep = ~cut(Bc)
     stages.append(Stage(f"cells{cells}", E.index[Q[idx[~keep]]], wC[~keep], cells ** 4))
-    order = np.argsort(Bc[keep], kind="stable")
-    idx, Bc, wC = idx[keep][order], Bc[keep][order], wC[keep][order]
+    idx, Bc, wC = idx[keep], Bc[keep], wC[keep]
 
     # a better incumbent before any SOCP: the best grid grip among the survivors, confirmed by its NLP
     if len(idx):
         gv, _ = bounds.grid_best(d[idx], *(getattr(E, k)[Q[idx]] for k in ("tau0", "tau1", "flo", "fhi")),
                                  objective, 3)
         j = int(np.argmin(gv))
-        if gv[j] < incumbent * (1 - RTOL):
-            o = solve_quadruple(quadruple(polygon, center, E.index[Q[idx[j]]], margin), objective, solver, options)
+        if gv[j] < kth_known() * (1 - RTOL):
+            o = solve_quadruple(quad(idx[j]), objective, solver, options)
             outcomes.append(o)
             solved_bounds.append(float(Bc[j]))
             if o.grip is not None:
-                incumbent = min(incumbent, o.grip.value)
+                known.append(Solved(o.grip.value, key=int(idx[j]), nlps=len(o.solutions)))
             idx, Bc, wC = np.delete(idx, j), np.delete(Bc, j), np.delete(wC, j, axis=0)
 
-    socp_pruned = []
-    stop = len(idx)
-    for pos in track(range(len(idx)), len(idx), "semiclosure: candidate quadruples", progress):
-        if np.isfinite(incumbent) and Bc[pos] >= incumbent * (1 - RTOL):
-            stop = pos
-            break
-        quad = quadruple(polygon, center, E.index[Q[idx[pos]]], margin)
-        if np.isfinite(incumbent) and _socp_proves(quad, objective, incumbent * (1 - RTOL)):
-            socp_pruned.append(quad.edges)
-            continue
-        o = solve_quadruple(quad, objective, solver, options)
+    socp_pruned, m = [], len(idx)
+    rows = np.r_[idx, shut_idx[shut_open]]
+
+    def solve(picks):
+        (p,) = picks
+        i, q = int(rows[p.item]), quad(int(rows[p.item]))
+        if p.item < m and p.kth is not None and _socp_proves(q, objective, p.kth * (1 - RTOL)):
+            grip = flat_grip(q, objective)  # no strict-closure grip below the K-th value: only flat ones can
+            if grip is None or grip.value >= p.kth * (1 - RTOL):
+                socp_pruned.append(q.edges)
+                return [Solved(None, status="proved")]
+            o = Outcome(q, (), (), grip)
+        else:
+            o = solve_quadruple(q, objective, solver, options)
         outcomes.append(o)
-        solved_bounds.append(float(Bc[pos]))
-        if o.grip is not None and o.grip.value < incumbent:
-            incumbent = o.grip.value
-    if stop < len(idx):  # pruned by the stop rule: their cell bounds are certificates too
-        stages.append(Stage(f"cells{cells}-stop", E.index[Q[idx[stop:]]], wC[stop:], cells ** 4))
+        solved_bounds.append(float(p.bound))
+        status = "solved" if o.grip is not None else "failed" if o.failed else "proved"
+        return [Solved(None if o.grip is None else o.grip.value, key=i, nlps=len(o.solutions), status=status)]
+
+    found = best_first([Block(np.arange(m), Bc), Block(np.arange(m, len(rows)), shut_lb[shut_open])], solve,
+                       replace(ctx, rtol=RTOL), sense="min", known=known)
+    left = np.array([int(pk.item) for lf in found.left for pk in lf.picks()], dtype=int)
+    stop_rows = np.sort(left[left < m])
+    if len(stop_rows):  # pruned by the stop rule: their cell bounds are certificates too
+        stages.append(Stage(f"cells{cells}-stop", E.index[Q[idx[stop_rows]]], wC[stop_rows], cells ** 4))
+    no_closure = E.index[Q[np.r_[shut_idx[~shut_open], rows[np.sort(left[left >= m])]]]]
 
     # runners-up solved by the NLP (a local method): prove they cannot beat the answer
     ranked = sorted((o for o in outcomes if o.grip is not None), key=lambda o: o.grip.value)
     answer = ranked[0].grip.value if ranked else np.inf
     proven, unproven = prove_runners_up(outcomes, solved_bounds, answer, objective)
-    gap = float(answer - Bc[stop]) if stop < len(idx) and np.isfinite(answer) else None  # at the stop rule
+    st = found.stats
+    gap = float(answer - st.best_discarded) if st.best_discarded is not None and np.isfinite(answer) else None
+    kth = ranked[top - 1].grip.value if len(ranked) >= top else None
+    notes = {"top": top, "stage_threshold": T, "kth": kth, "driver_certified": st.certified,
+             "ranking_certified": st.certified and (kth is None or not np.isfinite(T) or kth <= T * (1 + RTOL)),
+             "solved_flat_only": sum(1 for o in outcomes if o.grip is not None and o.grip.source == "through-G"
+                                     and not o.solutions)}
     return Pruned(E, len(Q), tuple(outcomes), tuple(stages), tuple(socp_pruned), tuple(proven), tuple(unproven),
-                  gap, time.perf_counter() - t_start, float(F0[flat_best]) if flat_best is not None else np.inf,
-                  no_closure=no_closure)
+                  gap, time.perf_counter() - t_start, flat_value, notes=notes, no_closure=no_closure,
+                  stats=st)

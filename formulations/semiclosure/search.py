@@ -136,6 +136,16 @@ def solve_quadruple(quad: Quadruple, objective: str, solver: str, options) -> Ou
     return Outcome(quad, tuple(tests), tuple(solutions), best)
 
 
+def flat_grip(quad: Quadruple, objective: str) -> Grip | None:
+    """The best flat grip of ``quad`` (three or four fingers at G's projections), if it has one."""
+    lo = np.array([ln.lo for ln in quad.lines])
+    hi = np.array([ln.hi for ln in quad.lines])
+    tau0 = np.array([ln.tau0 for ln in quad.lines])
+    tau1 = np.array([ln.tau1 for ln in quad.lines])
+    tau_a, tau_b = tau0 + lo * tau1, tau0 + hi * tau1
+    return _through_g(quad, objective, np.minimum(tau_a, tau_b), np.maximum(tau_a, tau_b), lo, hi)
+
+
 def _through_g(quad: Quadruple, objective: str, tau_lo, tau_hi, lo, hi) -> Grip | None:
     """The best flat grip, three or four fingers at G's projections (see :mod:`.through_g`), if any."""
     found = through_g.candidates(quad.directions, tau_lo, tau_hi, objective)

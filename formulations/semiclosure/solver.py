@@ -14,6 +14,7 @@ import numpy as np
 
 from optigrip.formulations.agreement import RTOL, agree, below
 from optigrip.formulations.backend import Instance
+from optigrip.formulations.search import SearchContext
 from optigrip.formulations.semiclosure import (
     bounds,
     certificate,
@@ -97,7 +98,7 @@ def _run_search(problem, settings):
     spec, poly, G, objective = problem.spec, problem.polygon, problem.center, problem.spec.objective
     if spec.edges is None and not settings.exhaustive:
         pr = pruned.search_pruned(poly, G, objective, settings.solver, settings.options, spec.margin,
-                                  settings.progress)
+                                  SearchContext.from_settings(settings, label="semiclosure: candidate quadruples"))
         return pr.outcomes, pr.ranked, pr, ()
     found = search(poly, G, objective, settings.solver, settings.options, spec.edges, spec.margin, settings.progress)
     return found.outcomes, found.ranked, None, found.skipped
@@ -124,7 +125,8 @@ def _search_proof(problem, settings, outcomes, ranked, pr, skipped, answer, t0) 
         proven, unproven = list(pr.proven_at_answer), list(pr.unproven)
         details.update({"candidates": pr.candidates, "pruned_by_stage": verified,
                         "pruned_by_socp": len(pr.socp_pruned), "least_pruned_bound": least,
-                        "bound_gap_at_stop": pr.bound_gap})
+                        "bound_gap_at_stop": pr.bound_gap, "ranking": {
+                            k: pr.notes.get(k) for k in ("top", "kth", "stage_threshold", "ranking_certified")}})
         candidates, n_pruned = pr.candidates, pr.pruned_by_bound
         gap = float(answer - least) if np.isfinite(least) and np.isfinite(answer) else None
     else:

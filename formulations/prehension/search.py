@@ -12,11 +12,9 @@ arcs in one closed half-plane, an empty region).  ``exhaustive`` solves every ca
 """
 from __future__ import annotations
 
-import bisect
-import heapq
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cmp_to_key
 from itertools import combinations, product
 
@@ -35,7 +33,8 @@ from optigrip.formulations.prehension.grips import (
     triple_instance,
 )
 from optigrip.formulations.prehension.options import IPOPT_DEFAULTS, SQP_DEFAULTS, nlp_options  # noqa: F401
-from optigrip.formulations.progress import MIN_TOTAL
+from optigrip.formulations.search import Block, SearchContext, best_first
+from optigrip.formulations.search import Solved as Found
 from optigrip.models.result import Check, SearchStats
 
 #: Relative tolerance for "same objective value" (ties); agreement is formulations/agreement.py.
@@ -236,25 +235,23 @@ def _edge_grip(cand: Candidate, H, method: str) -> Grip | None:
     return grip_at(cand, H=np.asarray(H, dtype=float), method=method, tol=1e-7)
 
 
-def search(edges, vertices, anti_parallel, ctx: Ctx, top: int, exhaustive: bool = False,
-           progress=None) -> SearchOutcome:
+def search(edges, vertices, anti_parallel, ctx: Ctx, sctx: SearchContext | None = None) -> SearchOutcome:
     """Best-first search over every edge triple, triple with reflex vertices, and anti-parallel pair.
 
     Exact values first (closed forms of edge triples whose ``H*`` lands, anti-parallel pairs); then the
     other candidates in order of a certified lower bound (:mod:`bounds`), stopping when the next bound
     cannot beat the ``top``-th best value: every remaining candidate is pruned by its bound.  With
     ``exhaustive`` every candidate is solved.  A candidate whose solves find no grip, and that no proof
-    rules out, is reported as failed.
+    rules out, is reported as failed.  ``sctx``: the driver's context (``top``, ``exhaustive``, progress).
     """
     t0 = time.perf_counter()
-    top = max(1, top)
+    sctx = replace(sctx or SearchContext(), rtol=TIE_TOL, label="prehension search")
+    top, exhaustive = max(1, sctx.top), sctx.exhaustive
     unit = ctx.weight / ctx.mu
     feats = list(edges) + list(vertices)
     counts = {"edge_triples": 0, "vertex_triples": 0, "pairs": 0, "no_grip_proof": 0, "closed_form": 0,
               "enumerated": 0, "vertex_solved": 0, "solved_no_grip": 0}
     known: list[Grip] = []
-    solved_v: dict[int, tuple[Solution, ...]] = {}
-    failed: list[tuple[str, float]] = []
     # edge triples, all at once
     E = bounds.EdgeArrays.of(edges)
     et = bounds.edge_triples(E, bounds.index_triples(len(edges)), sharpen=False)
@@ -264,8 +261,6 @@ def search(edges, vertices, anti_parallel, ctx: Ctx, top: int, exhaustive: bool 
     counts["edge_triples"] = len(et.idx)
     lb_e = et.lower_bound(ctx.objective)
     edge_solved = et.lands.copy()
-    vertex_done: set = set()
-    vertex_proved: set = set()
     land = np.flatnonzero(et.lands)
     counts["closed_form"] = len(land)
     if len(land):
@@ -305,55 +300,52 @@ def search(edges, vertices, anti_parallel, ctx: Ctx, top: int, exhaustive: bool 
         lb_v = np.full(len(vidx), floor)   # the theorem alone prunes them all: no cells needed
     else:
         lb_v = np.maximum(floor, arc_bounds.arc_lower_bounds(feats, vidx, ctx.objective, cells=REFINE[0]))
-    heap = [(float(lb_v[r]), int(r), 1) for r in range(len(vidx))]
-    heapq.heapify(heap)
-    values = sorted(ctx.value(g) for g in known)   # kept sorted: the top-th best is values[top - 1]
-    total_open, done, pe = len(e_rest) + len(heap), 0, 0
-    pruned, stop_bound = 0, None
-    while pe < len(e_rest) or heap:
-        take_edge = pe < len(e_rest) and (not heap or lb_e[e_rest[pe]] <= heap[0][0])
-        lb = float(lb_e[e_rest[pe]]) if take_edge else heap[0][0]
-        if callable(progress) and total_open >= MIN_TOTAL:
-            progress(done, total_open, "prehension search")
-        kth = (values[top - 1] if len(values) >= top else np.inf) / unit
-        if not exhaustive and lb >= kth * (1 - TIE_TOL):
-            pruned, stop_bound = len(e_rest) - pe + len(heap), lb
-            break
-        if not take_edge:
-            _, r, level = heapq.heappop(heap)
-            if not exhaustive and level < len(REFINE):
-                finer = float(arc_bounds.arc_lower_bounds(feats, vidx[r:r + 1], ctx.objective,
-                                                          cells=REFINE[level])[0])
-                heapq.heappush(heap, (max(lb, finer), r, level + 1))
-                continue
-        done += 1
-        if take_edge:
-            item = int(e_rest[pe])
-            pe += 1
+    # the rest, best first on their lower bounds (the shared driver, sense "min", in units of W/mu): edge
+    # triples (items >= 0), then triples with a vertex (items -1 - r), whose bounds are refined (finer
+    # cells, arc_bounds) when they reach the top of the queue
+    vertex_done: set = set()
+    vertex_proved: set = set()
+    failed: list[tuple[str, float]] = []
+
+    def refine(pick, level):
+        if pick.item >= 0 or level + 1 >= len(REFINE):
+            return None
+        r = -1 - int(pick.item)
+        return float(arc_bounds.arc_lower_bounds(feats, vidx[r:r + 1], ctx.objective, cells=REFINE[level + 1])[0])
+
+    def solve(picks):
+        (pick,) = picks
+        if pick.item >= 0:
+            item = int(pick.item)
             cand = Candidate("triple", tuple(edges[i] for i in et.idx[item]))
             counts["enumerated"] += 1
             edge_solved[item] = True
             g = reference_grip(cand, analytic.edge_triple(cand.features))
             if g is None:
                 counts["solved_no_grip"] += 1  # the enumeration is exact: an empty strip region
-        else:
-            item = tuple(feats[k] for k in vidx[r])
-            key_v = tuple((f.kind, f.index) for f in item)
-            if bounds.halfplane_proof(item) or bounds.region_proof(item, analytic.halfplanes):
-                counts["no_grip_proof"] += 1
-                vertex_proved.add(key_v)
-                continue
-            cand = Candidate("triple", item)
-            counts["vertex_solved"] += 1
-            g, sols, _how = _vertex_value(cand, ctx)
-            vertex_done.add(key_v)
-            if g is None:
-                failed.append((cand.label, lb))
-            else:
-                solved_v[id(g)] = sols
-        if g is not None:
-            known.append(g)
-            bisect.insort(values, ctx.value(g))
+                return [Found(None, status="proved")]
+            return [Found(ctx.value(g) / unit, payload=(g, ()))]
+        item = tuple(feats[k] for k in vidx[-1 - int(pick.item)])
+        key_v = tuple((f.kind, f.index) for f in item)
+        if bounds.halfplane_proof(item) or bounds.region_proof(item, analytic.halfplanes):
+            counts["no_grip_proof"] += 1
+            vertex_proved.add(key_v)
+            return [Found(None, status="proved")]
+        cand = Candidate("triple", item)
+        counts["vertex_solved"] += 1
+        g, sols, _how = _vertex_value(cand, ctx)
+        vertex_done.add(key_v)
+        if g is None:
+            failed.append((cand.label, pick.bound))
+            return [Found(None, nlps=len(sols), status="failed")]
+        return [Found(ctx.value(g) / unit, nlps=len(sols), payload=(g, sols))]
+
+    found = best_first([Block(e_rest, lb_e[e_rest]), Block(-1 - np.arange(len(vidx)), lb_v)], solve,
+                       sctx, sense="min", known=[Found(ctx.value(g) / unit, payload=(g, ())) for g in known],
+                       refine=refine)
+    known = [s.payload[0] for _, s in found.solved if s.payload is not None]
+    solved_v = {id(s.payload[0]): s.payload[1] for _, s in found.solved if s.payload is not None and s.payload[1]}
+    pruned, stop_bound = found.stats.pruned, found.stats.best_discarded
     known.sort(key=rank_key(ctx))
     ranking = []
     for g in known[:top]:

@@ -27,6 +27,7 @@ from optigrip.formulations.prehension.geometry import all_features, canonical, e
 from optigrip.formulations.prehension.grips import Candidate, pair_instance, pair_start, structure, triple_instance
 from optigrip.formulations.prehension.sampling import seeds
 from optigrip.formulations.prehension.search import Ctx, Solved, candidates, nlp_options, search, solve_candidate
+from optigrip.formulations.search import SearchContext
 from optigrip.models.errors import InputError
 from optigrip.models.result import Check, Finger, Objective, Result, SolverInfo, objective_for
 
@@ -137,8 +138,7 @@ def solve(problem, settings) -> Result:
         ranking = (solve_candidate(_from_contacts(problem, frame), ctx),)
     else:
         edges, vertices = all_features(poly, frame, spec.margin)
-        outcome = search(edges, vertices, anti_parallel(edges), ctx, settings.top,
-                         exhaustive=settings.exhaustive, progress=settings.progress)
+        outcome = search(edges, vertices, anti_parallel(edges), ctx, SearchContext.from_settings(settings))
         ranking, stats = outcome.ranking, outcome.stats
     sols = [sol for s in ranking for sol in s.solutions] + (list(outcome.other_solutions)
                                                            if spec.contacts is None else [])

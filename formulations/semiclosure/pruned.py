@@ -223,8 +223,10 @@ def search_pruned(polygon: Polygon, center, objective: str, solver: str, options
         return vals[top - 1] if len(vals) >= top else np.inf
 
     T, level = kth_known(), 1 - RTOL
-    if not np.isfinite(T) and top > 1:  # fewer than K known: K grid grips of distinct quadruples bound it;
-        T, level = grid_kth, 1 + RTOL   # those grips have not been solved yet, so keep their ties
+    if not np.isfinite(T) and top > 1:  # fewer than K known: K grid or flat grips (F0 of quadruples with
+        # every finger through G) of distinct quadruples bound it; they are not solved yet: keep their ties
+        flat_kth = float(np.partition(F0[flat], top - 1)[top - 1]) if flat.sum() >= top else np.inf
+        T, level = min(grid_kth, flat_kth), 1 + RTOL
 
     def cut(v):
         return v >= T * level if np.isfinite(T) else ~np.isfinite(v)

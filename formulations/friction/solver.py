@@ -25,7 +25,9 @@ from optigrip.formulations.friction import bnb
 from optigrip.formulations.friction.extras import Bracket, ContactCone, FrictionExtras, RankedTuple
 from optigrip.formulations.friction.geometry import Grip, contact, epsilon_qhull, make_grip, nguyen_closure
 from optigrip.formulations.friction.nlp import N_WIDTH, rows_nlp, support_choice, tetra_nlp
+from optigrip.formulations.friction.ranking import rank as ranked_tuples
 from optigrip.formulations.friction.spec import torque_weight
+from optigrip.formulations.search import SearchContext
 from optigrip.models.result import Check, Finger, Objective, Result, SearchStats, SolverInfo, objective_for
 from optigrip.models.spec import Problem
 
@@ -255,11 +257,12 @@ def solve(problem: Problem, settings) -> Result:
                 agrees = agrees and not above(cert["lower"], lower, BRACKET_RTOL, BISECTION_SCALE) and not above(
                     lower, cert["upper"], BRACKET_RTOL, BISECTION_SCALE)
             method += "+bisection"
+    rows, rstats, ranked_ok = ranked_tuples(state.best_lb, state.candidate_upper(),
+                                            SearchContext.from_settings(settings, label="friction ranking"))
+    ranking = tuple(RankedTuple(r + 1, tuple(st.edges[x.cid].tolist()), x.value, x.upper) for r, x in enumerate(rows))
+    details["ranking"] = {"top": max(settings.top, 1), "kth": rstats.kth, "best_discarded_bound": rstats.best_discarded,
+                          "certified": ranked_ok}
     check = Check(method, lower, bool(agrees), details)
-    cand_up, cand_lb = state.candidate_upper(), state.best_lb
-    order = np.argsort(-cand_lb)[:max(settings.top, 1)]
-    ranking = tuple(RankedTuple(r + 1, tuple(st.edges[c].tolist()), float(cand_lb[c]), float(cand_up[c]))
-                    for r, c in enumerate(order) if np.isfinite(cand_lb[c]))
     W = grip.wrenches(at)
     extra = replace(base_extra, edges=tuple(st.edges[cid].tolist()), wrenches=tuple(tuple(map(float, w)) for w in W),
                     bracket=Bracket(lower, upper, gap), ranking=ranking)

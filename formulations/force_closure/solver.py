@@ -194,7 +194,7 @@ def _run_search(problem: Problem, settings) -> tuple[search.SearchOutcome, dict,
         return out, summary, stats
     out = search.search_bounded(problem.polygon, problem.center, spec.margin, grip.torque_weight(problem),
                                 settings.solver, settings.options,
-                                SearchContext.from_settings(settings, label="force-closure search"))
+                                SearchContext.from_settings(settings, label="force-closure search", min_total=0))
     solved = sum(1 for a in out.ranked if a.status == "optimal")
     summary = {"candidates": out.candidates, "pruned_by_bound": out.pruned_by_bound,
                "of_which_by_directions": out.pruned_directions, "no_closure_by_lp": out.certified_no_closure,

@@ -1,30 +1,95 @@
-"""Solving many problem files: serially or over a process pool, with a progress bar on a terminal.
+"""The unit of work (:class:`Job` -> :class:`Outcome`) and a batch of them, serially or in processes.
 
-Each worker process compiles its own solvers (CasADi functions do not cross processes); results come
-back in the order of the files.  Plugin chatter on stdout is kept away (:mod:`reporting.quiet`).
+:func:`run_job` loads, solves and cross-checks one problem and never raises; its outcome carries the
+parsed :class:`~optigrip.models.spec.Problem`, so nothing reads the file again to draw the grip or to
+build a failed row.  A problem given on stdin is a job with ``text``; it travels with its outcome like
+any other.  Several jobs, or one with a timeout, run through the one guarded runner
+(:mod:`optigrip.runner`); results come back in the order of the jobs.  Plugin chatter on stdout is
+kept away (:mod:`reporting.quiet`).
 """
 from __future__ import annotations
 
 import io
-import multiprocessing as mp
+import os
 import sys
-from collections.abc import Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager, redirect_stdout
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
+from pathlib import Path
 
 from optigrip.models.errors import InputError
-from optigrip.models.result import Result
+from optigrip.models.result import RawExtras, Result
+from optigrip.models.spec import Problem
 from optigrip.reporting.quiet import solver_output
+from optigrip.runner import Stopped, run_all
+
+#: The name a problem read from stdin (``solve -``) is reported under.
+STDIN = "<stdin>"
+
+
+@dataclass(frozen=True)
+class Job:
+    """One problem to solve and how: the unit of work of every runner and executor.
+
+    ``path`` names the file (or :data:`STDIN` with the YAML ``text``); ``problem`` is an already parsed
+    problem (``compare`` parses once and runs it through every solver).  ``allow_outside`` lets the
+    problem read outline files outside its own folder.
+    """
+
+    path: str
+    solver: str | None = None
+    top: int = 5
+    exhaustive: bool = False
+    verbose: bool = False
+    progress: bool | None = False
+    allow_outside: bool = False
+    text: str | None = None
+    problem: Problem | None = field(default=None, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
 class Outcome:
-    """One file's outcome: a result, or the input error that stopped it."""
+    """What one job gave: a result, an input error (``error``), or a ``failure`` before the problem was
+    read (its worker died or timed out while reading it).  ``problem`` is the parsed problem, if any."""
 
     path: str
     result: Result | None = None
     error: str | None = None
+    problem: Problem | None = field(default=None, compare=False, repr=False)
+    failure: str | None = None
+
+    def to_json(self) -> dict:
+        """The JSON row: the result's, or ``status`` ``error`` (input error) / ``failed`` without one."""
+        if self.result is not None:
+            return self.result.to_json()
+        status, message = ("error", self.error) if self.error is not None else ("failed", self.failure)
+        return {"file": self.path, "name": Path(self.path).stem, "status": status, "error": message}
+
+    def portable(self) -> Outcome:
+        """This outcome with the result's extras as JSON data (for a result whose extras do not pickle)."""
+        import json
+
+        if self.result is None:
+            return self
+        extras = RawExtras(json.loads(json.dumps(self.result.extras.to_json(), default=str)))
+        return replace(self, result=replace(self.result, extras=extras))
+
+
+def failed_outcome(path: str, message: str, problem: Problem | None, solver: str | None = None) -> Outcome:
+    """The one builder of a ``failed`` row: a solve that raised, timed out, or whose worker died."""
+    if problem is None:
+        return Outcome(path, failure=message)
+    from optigrip.formulations import failed_result
+
+    return Outcome(path, result=failed_result(problem, message, solver or problem.spec.solver.name),
+                   problem=problem)
+
+
+def settle(job: Job, value: Outcome | Stopped) -> Outcome:
+    """The outcome of a job from what the runner gave back (a :class:`Stopped` becomes a failed row)."""
+    if isinstance(value, Stopped):
+        return failed_outcome(job.path, value.message, value.problem, job.solver)
+    return value
 
 
 #: Options that make a plugin print its iterations and status (``-v``); the file's own options win.
@@ -38,8 +103,6 @@ VERBOSE_OPTIONS = {
 
 
 def _verbose(settings):
-    from dataclasses import replace
-
     from optigrip.formulations import plugins
     from optigrip.formulations.plugins import merge_options
 
@@ -56,41 +119,70 @@ def _quiet(verbose: bool) -> Iterator[None]:
         yield
 
 
-def solve_one(path: str, solver: str | None = None, top: int = 5, progress: bool | None = None,
-              exhaustive: bool = False, verbose: bool = False) -> Outcome:
-    """Load, solve and cross-check one file; never raises for bad input or a crashing solve.
+def load_job(job: Job) -> Problem:
+    """The job's problem: given, parsed from its stdin text, or read from its file (raises InputError)."""
+    from optigrip.models.spec import load_problem, parse_problem
 
-    ``verbose``: the plugin prints its log, to stderr (stdout stays for results).
+    # the keyword is passed only when set, so a loader without it (before the safety-input change) still works
+    outside = {"allow_outside": True} if job.allow_outside else {}
+    if job.problem is not None:
+        return job.problem
+    if job.text is not None:
+        from optigrip.models.yamlio import load_yaml_text
+
+        data = load_yaml_text(job.text, STDIN)
+        if isinstance(data, dict):
+            data = {"name": "stdin", **data}
+        return parse_problem(data, STDIN, **outside)
+    return load_problem(job.path, **outside)
+
+
+#: What validation itself raising means: a bug, but this file's, never the batch's.
+_BROKEN = (RecursionError, MemoryError, ValueError, TypeError, KeyError, AttributeError)
+
+
+def _input_error(job: Job, err: InputError, problem: Problem | None = None) -> Outcome:
+    key = err.key if not (job.solver and err.key == "solver.name") else "--solver"
+    return Outcome(job.path, error=str(err.located(file=job.path, key=key)), problem=problem)
+
+
+def _broken(job: Job, exc: BaseException, problem: Problem | None = None) -> Outcome:
+    return Outcome(job.path, error=f"{job.path}: internal error while validating ({type(exc).__name__}: "
+                                   f"{str(exc)[:200]}); please report this file", problem=problem)
+
+
+def run_job(job: Job, on_problem: Callable[[Problem], None] | None = None) -> Outcome:
+    """Load, solve and cross-check one job; never raises for bad input or a crashing solve.
+
+    ``on_problem(problem)`` is called once the problem is parsed (the guarded runner sends it to the
+    parent, so a timeout's failed row has it).  ``job.verbose``: the plugin prints its log to stderr.
     """
-    from optigrip.formulations import Settings, failed_result, solve_problem
-    from optigrip.formulations.backend import check_options, check_solver
-    from optigrip.models.spec import load_problem
+    from optigrip.formulations import Settings, solve_problem
+    from optigrip.formulations.backend import check_options
+    from optigrip.reporting.progress import callback
 
+    problem = None
     try:
-        problem = load_problem(path)
-        from optigrip.reporting.progress import callback
-
-        settings = Settings.for_problem(problem, solver, top=top, progress=callback(progress),
-                                        exhaustive=exhaustive)
-        check_solver(settings.solver)
+        problem = load_job(job)
+        if on_problem is not None:
+            on_problem(problem)
+        settings = Settings.for_problem(problem, job.solver, top=job.top, progress=callback(job.progress),
+                                        exhaustive=job.exhaustive)
         with _quiet(False):
             check_options(settings.solver, settings.options)
-        if verbose:
+        if job.verbose:
             settings = _verbose(settings)
     except InputError as err:
-        key = err.key if not (solver and err.key == "solver.name") else "--solver"
-        return Outcome(path, error=str(err.located(file=path, key=key)))
-    except (RecursionError, MemoryError, ValueError, TypeError, KeyError, AttributeError) as exc:
-        # validation itself broke: a bug, but this file's, never the batch's (reported as its input error)
-        return Outcome(path, error=f"{path}: internal error while validating ({type(exc).__name__}: "
-                                   f"{str(exc)[:200]}); please report this file")
+        return _input_error(job, err, problem)
+    except _BROKEN as exc:
+        return _broken(job, exc, problem)
     try:
-        with _quiet(verbose):
-            return Outcome(path, result=solve_problem(problem, settings))
+        with _quiet(job.verbose):
+            return Outcome(job.path, result=solve_problem(problem, settings), problem=problem)
     except InputError as err:
-        return Outcome(path, error=str(err.located(file=path)))
+        return _input_error(job, err, problem)
     except Exception as exc:  # reported as a failed solve, never a traceback
-        return Outcome(path, result=failed_result(problem, f"{type(exc).__name__}: {exc}", settings.solver))
+        return failed_outcome(job.path, f"{type(exc).__name__}: {exc}", problem, settings.solver)
 
 
 def preload(kinds=None) -> None:
@@ -105,45 +197,57 @@ def preload(kinds=None) -> None:
                 pass
 
 
-def _pool_context():
-    # fork: workers start with the modules already imported (spawn would re-import casadi per worker)
-    return mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
+def cores() -> int:
+    """The processors this process may run on."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
+
+
+def pool_size(workers: int, work: int) -> int:
+    """Processes worth starting for ``work`` jobs: never more than the jobs nor than the machine's
+    processors (the solves are CPU-bound), never fewer than one."""
+    return max(1, min(workers, work, cores()))
+
+
+def check_solver_arg(solver: str | None) -> None:
+    """A solver named for a whole batch (``--solver``), checked once before any file is solved."""
+    if solver is None:
+        return
+    from optigrip.formulations.backend import check_solver
+
+    try:
+        check_solver(solver)
+    except InputError as err:
+        raise InputError(err.message, key="--solver") from None
 
 
 def _show_bar(n: int, progress: bool | None) -> bool:
     return sys.stderr.isatty() and n > 1 if progress is None else bool(progress) and n > 1
 
 
-def solve_many(paths: Sequence[str], solver: str | None = None, top: int = 5, workers: int = 1,
-               progress: bool | None = None, exhaustive: bool = False, verbose: bool = False) -> list[Outcome]:
-    """Outcomes of all ``paths`` in order; ``workers > 1`` solves them in a process pool.
+def solve_many(jobs: Sequence[Job], workers: int = 1, timeout: float | None = None,
+               progress: bool | None = None) -> list[Outcome]:
+    """Outcomes of all ``jobs`` in order (raises :class:`InputError` for a solver the jobs name that does not
+    load here, before any solve).  One worker and no timeout: in this process; otherwise each job
+    in its own guarded child process (:func:`optigrip.runner.run_all`), ``workers`` at a time.
 
-    A bar over the files is drawn on stderr when it is a terminal (``progress=None``); the searches
+    A bar over the jobs is drawn on stderr when it is a terminal (``progress=None``); the searches
     inside then run without their own bars (rich allows one live display at a time).
     """
     from optigrip.reporting.progress import track
 
-    bar = _show_bar(len(paths), progress)
-    inner = False if (bar or workers > 1) else progress
-    if workers <= 1 or len(paths) <= 1:
-        items = track(paths, len(paths), "solving", enabled=bar)
-        return [solve_one(p, solver, top, inner, exhaustive, verbose) for p in items]
+    for solver in {j.solver for j in jobs} - {None}:
+        check_solver_arg(solver)
+    bar = _show_bar(len(jobs), progress)
+    if (bar or workers > 1) and len(jobs) > 1:
+        jobs = [replace(j, progress=False) for j in jobs]
+    if workers <= 1 and timeout is None:
+        return [run_job(j) for j in track(jobs, len(jobs), "solving", enabled=bar)]
     preload()
-    with ProcessPoolExecutor(max_workers=workers, mp_context=_pool_context()) as pool:
-        futures = [pool.submit(solve_one, p, solver, top, inner, exhaustive, verbose) for p in paths]
-        for future in track(iter(futures), len(futures), f"solving ({workers} workers)", enabled=bar):
-            future.exception()  # wait in submission order so the bar advances as files finish
-        return [_collect(f, p, solver) for f, p in zip(futures, paths)]
-
-
-def _collect(future, path: str, solver: str | None) -> Outcome:
-    """A worker's outcome; a worker that died (crashing plugin) becomes a failed result."""
-    exc = future.exception()
-    if exc is None:
-        return future.result()
-    from optigrip.formulations import failed_result
-    from optigrip.models.spec import load_problem
-
-    problem = load_problem(path)
-    return Outcome(path, result=failed_result(problem, f"worker died: {type(exc).__name__}: {exc}",
-                                              solver or problem.spec.solver.name))
+    size = pool_size(workers, len(jobs))
+    label = f"solving ({size} workers)" if size > 1 else "solving"
+    got = {i: settle(jobs[i], v) for i, v in track(run_all(run_job, jobs, size, timeout), len(jobs), label,
+                                                     enabled=bar)}
+    return [got[i] for i in range(len(jobs))]

@@ -65,31 +65,15 @@ def write_json(data) -> None:
     sys.stdout.write(json.dumps(_plain(data), indent=2, allow_nan=False) + "\n")
 
 
-def error_entry(path: str, message: str) -> dict:
-    """The JSON object of a file that stopped at an input error."""
-    return {"file": path, "name": Path(path).stem, "status": "error", "error": message}
+def exit_code(outcomes, run=None) -> int:
+    """2 on any input error, else 1 if any problem is not solved-and-verified (``Result.ok``), else 0.
 
-
-def solve_files(paths: Sequence[str], solver: str | None = None, top: int = 5, progress: bool | None = None,
-                workers: int = 1, exhaustive: bool = False, verbose: bool = False):
-    """Load, solve and cross-check each file; returns (results, input errors as (file, message))."""
-    from optigrip.batch import solve_many
-
-    return _split(solve_many(paths, solver, top, workers=workers, progress=progress, exhaustive=exhaustive,
-                             verbose=verbose))
-
-
-def _split(outcomes):
-    """(results, input errors as (file, message)) from batch outcomes, in file order."""
-    return ([o.result for o in outcomes if o.result is not None],
-            [(o.path, o.error) for o in outcomes if o.error is not None])
-
-
-def exit_code(results, errors) -> int:
-    """2 on any input error, else 1 if any result is not solved-and-verified (``Result.ok``), else 0."""
-    if errors:
+    A resumed batch (``run``) counts the rows it kept from before too.
+    """
+    if any(o.error is not None for o in outcomes) or (run is not None and run.earlier_errors):
         return 2
-    return 0 if all(r.ok for r in results) else 1
+    bad = any(o.result is None or not o.result.ok for o in outcomes)
+    return 1 if bad or (run is not None and run.earlier_failures) else 0
 
 
 class _Console(Console):
@@ -105,11 +89,11 @@ def console(stderr: bool = False, width: int = 80) -> Console:
     return c if c.is_terminal else _Console(stderr=stderr, width=width)
 
 
-def _err(message: str) -> None:
+def _err(message: str, label: str = "input error") -> None:
     """One input error on stderr, on one line (control characters escaped; paths and keys stay whole)."""
     from optigrip.reporting.text import safe
 
-    Console(stderr=True, soft_wrap=True).print(f"[red]input error[/red]: {safe(message, 2000)}", highlight=False)
+    Console(stderr=True, soft_wrap=True).print(f"[red]{label}[/red]: {safe(message, 2000)}", highlight=False)
 
 
 def _files(args) -> list[str] | None:
@@ -125,19 +109,82 @@ def _progress(args) -> bool | None:
     return False if off else None
 
 
-def write_plots(pattern: str, results) -> list[Path]:
-    """One figure per result: ``pattern`` itself for one result, ``stem-NAME.suffix`` for several."""
-    from optigrip.models.spec import load_problem
+def _output(args, data, render, outcomes=(), tables_with_json: bool = False) -> None:
+    """The output of ``solve``, ``check`` and ``compare``: each input error (and each problem that failed
+    before it was read) on stderr, one line; then ``--json``: ``data`` as one JSON document on stdout
+    (``tables_with_json``: the tables drawn on stderr beside it); else ``render(console)`` on stdout."""
+    for o in outcomes:
+        if o.error is not None:
+            _err(o.error)
+        elif o.failure is not None:
+            _err(f"{o.path}: {o.failure}", label="failed")
+    if args.json:
+        if tables_with_json:
+            render(console(stderr=True))
+        write_json(data)
+    else:
+        render(console())
+
+
+def _errors(outcomes) -> list[tuple[str, str]]:
+    return [(o.path, o.error) for o in outcomes if o.error is not None]
+
+
+def write_plots(pattern: str, outcomes) -> list[Path]:
+    """One figure per result (drawn from its outcome's problem): ``pattern`` itself for one result,
+    ``stem-NAME.suffix`` for several."""
     from optigrip.reporting import plot
 
+    drawn = [o for o in outcomes if o.result is not None and o.problem is not None]
     written, seen = [], set()
-    for r in results:
-        path = plot.path_for(pattern, r.name, many=len(results) > 1)
+    for o in drawn:
+        path = plot.path_for(pattern, o.result.name, many=len(drawn) > 1)
         if path in seen:  # two files with one name: keep both figures
             path = path.with_name(f"{path.stem}-{len(seen)}{path.suffix}")
         seen.add(path)
-        written.append(plot.save(load_problem(r.source), r, path))
+        written.append(plot.save(o.problem, o.result, path))
     return written
+
+
+def _jobs(args, paths: Sequence[str]):
+    from optigrip.batch import STDIN, Job
+
+    common = {"solver": args.solver, "top": getattr(args, "top", 5), "exhaustive": args.exhaustive,
+              "verbose": args.verbose, "progress": _progress(args),
+              "allow_outside": getattr(args, "allow_outside", False)}
+    if paths == ["-"]:
+        return [Job(STDIN, text=sys.stdin.read(), **common)]
+    return [Job(p, **common) for p in paths]
+
+
+def _outcomes(args, paths):
+    """``(outcomes, batch run or None)`` of ``solve``/``check``, or None after an input error (printed).
+
+    ``-`` reads one problem from stdin; --executor/--out/--resume/--timeout go through
+    :func:`optigrip.executors.run_batch`; otherwise :func:`optigrip.batch.solve_many`.
+    """
+    if "-" in paths and paths != ["-"]:
+        _err("'-' (a problem on stdin) must be the only file given")
+        return None
+    batch = getattr(args, "executor", "local") != "local" or any(
+        getattr(args, k, None) for k in ("out", "resume", "retry_failed", "timeout", "scheduler"))
+    try:
+        if paths == ["-"] or not batch:
+            from optigrip.batch import solve_many
+
+            return solve_many(_jobs(args, paths), workers=args.workers, progress=_progress(args)), None
+        from optigrip.executors import run_batch
+
+        run = run_batch(paths, executor=args.executor, workers=args.workers, scheduler=args.scheduler,
+                        out=args.out, resume=args.resume, retry_failed=args.retry_failed, timeout=args.timeout,
+                        solver=args.solver, top=args.top, exhaustive=args.exhaustive,
+                        allow_outside=getattr(args, "allow_outside", False))
+    except InputError as err:
+        _err(str(err))
+        return None
+    if run.skipped:
+        print(f"optigrip: skipped {len(run.skipped)} file(s) already in {args.out}", file=sys.stderr)
+    return list(run.outcomes), run
 
 
 def cmd_solve(args) -> int:
@@ -151,140 +198,101 @@ def cmd_solve(args) -> int:
         except InputError as err:
             _err(str(err))
             return 2
-    outcomes = _solve_outcomes(args, paths)  # stdin, executors, --out/--resume/--timeout
-    if outcomes is None:
+    got = _outcomes(args, paths)
+    if got is None:
         return 2
-    results, errors = _split(outcomes)
-    for _, message in errors:
-        _err(message)
-    if args.json:
-        write_json([o.result.to_json() if o.result is not None else error_entry(o.path, o.error)
-                    for o in outcomes])
-    else:
+    outcomes, run = got
+    results = [o.result for o in outcomes if o.result is not None]
+
+    def render(out) -> None:
         from optigrip.reporting.text import print_detail, summary_table
-        out = console()
+
         if not args.quiet:
             for r in results:
                 print_detail(out, r)
         if len(outcomes) > 1 or args.quiet:
-            out.print(summary_table(results, errors))
-    if args.plot and results and paths == ["-"]:
-        _plot_stdin(args.plot, results[0])
-    elif args.plot and results:
-        written = write_plots(args.plot, results)
+            out.print(summary_table(results, _errors(outcomes)))
+
+    _output(args, [o.to_json() for o in outcomes], render, outcomes)
+    if args.plot and results:
+        written = write_plots(args.plot, outcomes)
         if not args.quiet:
             Console(stderr=True).print("plots: " + ", ".join(str(p) for p in written), highlight=False)
-    return exit_code(results, errors)
-
-
-# --- solve: stdin, executors, JSON-lines output (issue 11) ------------------------------------------
-_STDIN_PROBLEM = {}
-
-
-def _solve_outcomes(args, paths):
-    """Outcomes of ``solve``: ``-`` reads one problem from stdin; --executor/--out/--resume/--timeout go
-    through :mod:`optigrip.executors`; otherwise the plain batch.  None after an input error."""
-    if "-" in paths:
-        if paths != ["-"]:
-            _err("'-' (a problem on stdin) must be the only file given")
-            return None
-        from optigrip.executors import solve_text
-
-        outcome, problem = solve_text(sys.stdin.read(), args.solver, args.top, args.exhaustive)
-        _STDIN_PROBLEM["problem"] = problem
-        return [outcome]
-    if args.executor == "local" and not (args.out or args.resume or args.timeout or args.scheduler):
-        from optigrip.batch import solve_many
-
-        return solve_many(paths, args.solver, args.top, workers=args.workers, exhaustive=args.exhaustive,
-                          progress=_progress(args), verbose=args.verbose)
-    from optigrip.executors import run_batch
-
-    try:
-        run = run_batch(paths, executor=args.executor, workers=args.workers, scheduler=args.scheduler,
-                        out=args.out, resume=args.resume, timeout=args.timeout, solver=args.solver,
-                        top=args.top, exhaustive=args.exhaustive)
-    except InputError as err:
-        _err(str(err))
-        return None
-    if run.skipped:
-        print(f"optigrip: skipped {len(run.skipped)} file(s) already in {args.out}", file=sys.stderr)
-    return list(run.outcomes)
-
-
-def _plot_stdin(pattern: str, result) -> None:
-    from optigrip.reporting import plot
-
-    path = plot.save(_STDIN_PROBLEM["problem"], result, plot.path_for(pattern, result.name, many=False))
-    Console(stderr=True).print(f"plots: {path}", highlight=False)
-
-
-# --- end of issue 11 --------------------------------------------------------------------------------
+    return exit_code(outcomes, run)
 
 
 def cmd_check(args) -> int:
     paths = _files(args)
     if paths is None:
         return 2
-    from optigrip.batch import solve_many
-    from optigrip.reporting.text import check_table
+    got = _outcomes(args, paths)
+    if got is None:
+        return 2
+    outcomes, _ = got
+    results = [o.result for o in outcomes if o.result is not None]
 
-    outcomes = solve_many(paths, args.solver, workers=args.workers, exhaustive=args.exhaustive,
-                          progress=_progress(args), verbose=args.verbose)
-    results, errors = _split(outcomes)
-    for _, message in errors:
-        _err(message)
-    missing = sum(r.expect is None for r in results)
-    code = exit_code(results, errors)
-    if args.json:
-        write_json([o.result.to_json() if o.result is not None else error_entry(o.path, o.error)
-                    for o in outcomes])
-    else:
-        out = console()
+    def render(out) -> None:
+        from optigrip.reporting.text import check_table
+
+        errors = _errors(outcomes)
         if not args.quiet:
             out.print(check_table(results, errors, title=f"optigrip check: {len(paths)} file(s)"))
-        passed = sum(r.ok for r in results)
+        passed, missing = sum(r.ok for r in results), sum(r.expect is None for r in results)
         out.print(f"{passed} passed, {len(results) - passed} failed, {len(errors)} input error(s)"
-                      + (f"; {missing} without an expect block" if missing else ""))
-    return code
+                  + (f"; {missing} without an expect block" if missing else ""))
+
+    _output(args, [o.to_json() for o in outcomes], render, outcomes)
+    return exit_code(outcomes)
+
+
+def _compare_solvers(args) -> list[str]:
+    """The solvers of ``compare``, checked once: a plugin that does not load here is an "unavailable" row
+    of the report; a name that is no plugin at all (a typo) is an input error."""
+    from optigrip.formulations.backend import available_solvers
+    from optigrip.formulations.plugins import plugins as known_plugins
+
+    here = available_solvers()
+    solvers = [s.strip() for s in args.solvers.split(",") if s.strip()] if args.solvers else list(here)
+    unknown = [s for s in solvers if s not in here and s not in known_plugins()]
+    if unknown or not solvers:
+        what = f"unknown solver(s) {', '.join(map(repr, unknown))}" if unknown else "no solver given"
+        raise InputError(f"{what}; available here: {', '.join(here)}", key="--solvers")
+    return solvers
 
 
 def cmd_compare(args) -> int:
     paths = _files(args)
     if paths is None:
         return 2
+    from optigrip.batch import Job, load_job
     from optigrip.compare import compare
-    from optigrip.formulations.backend import available_solvers
-    from optigrip.formulations.plugins import plugins as known_plugins
-    from optigrip.models.spec import load_problem
-    from optigrip.reporting.report import rich_tables, write_reports
+    from optigrip.outputs import check_out_folder
+    from optigrip.reporting.report import flat_rows, rich_tables, write_reports
 
-    bad = []
-    for p in paths:  # input errors stop before any solve
+    problems, bad = [], []
+    for p in paths:  # input errors stop before any solve; each file is parsed once, here
         try:
-            load_problem(p)
+            problems.append(load_job(Job(p, allow_outside=getattr(args, "allow_outside", False))))
         except InputError as err:
             bad.append(str(err.located(file=p)))
+    try:
+        if args.out:
+            check_out_folder(Path(args.out))
+        solvers = _compare_solvers(args)
+    except InputError as err:
+        bad.append(str(err))
     for message in bad:
         _err(message)
     if bad:
         return 2
-    solvers = [s.strip() for s in args.solvers.split(",") if s.strip()] if args.solvers else list(available_solvers())
-    # a real plugin that does not load here is an "unavailable" row of the report; a name that is no
-    # plugin at all (a typo) is an input error
-    unknown = [s for s in solvers if s not in available_solvers() and s not in known_plugins()]
-    if unknown or not solvers:
-        what = f"unknown solver(s) {', '.join(map(repr, unknown))}" if unknown else "no solver given"
-        _err(f"--solvers: {what}; available here: {', '.join(available_solvers())}")
-        return 2
-    reports = compare(paths, solvers, repeat=args.repeat, timeout=args.timeout or None)
-    if not args.quiet:
-        out = console(stderr=args.json)
-        for table in rich_tables(reports):
-            out.print(table)
-    if args.json:
-        from optigrip.reporting.report import flat_rows
-        write_json(flat_rows(reports))
+    reports = compare(problems, solvers, repeat=args.repeat, timeout=args.timeout or None)
+
+    def render(out) -> None:
+        if not args.quiet:
+            for table in rich_tables(reports):
+                out.print(table)
+
+    _output(args, flat_rows(reports), render, tables_with_json=True)
     if args.out:
         written = write_reports(reports, args.out, args.repeat)
         Console(stderr=True).print("report: " + ", ".join(str(p) for p in written.values()), highlight=False)
@@ -292,18 +300,25 @@ def cmd_compare(args) -> int:
 
 
 def cmd_compile(args) -> int:
+    from optigrip.batch import Job, load_job
     from optigrip.formulations import family_module
-    from optigrip.models.spec import load_problem
     from optigrip.reporting.compile_view import emit, print_structure
 
     try:
-        problem = load_problem(args.file)
+        problem = load_job(Job(args.file, allow_outside=getattr(args, "allow_outside", False)))
     except InputError as err:
         _err(str(err.located(file=args.file)))
         return 2
     if args.emit and not args.out:
         _err("--emit needs --out DIR")
         return 2
+    if args.out:
+        from optigrip.outputs import check_out_folder
+        try:
+            check_out_folder(Path(args.out))
+        except InputError as err:
+            _err(str(err))
+            return 2
     nlps = family_module(problem.kind).nlps(problem)
     out = console()
     out.print(f"[bold]{problem.name}[/bold] ({problem.kind}): {len(nlps)} compiled structure(s)")
@@ -332,10 +347,13 @@ def cmd_schema(args) -> int:
 def cmd_demo(args) -> int:
     from optigrip.reporting.text import summary_table
 
-    paths = expand_paths([str(demo_dir())])
-    results, errors = solve_files(paths, progress=_progress(args), verbose=getattr(args, "verbose", False))
-    console().print(summary_table(results, errors, title="optigrip: the bundled demo problems"))
-    return exit_code(results, errors)
+    from optigrip.batch import Job, solve_many
+
+    jobs = [Job(p, verbose=args.verbose, progress=_progress(args)) for p in expand_paths([str(demo_dir())])]
+    outcomes = solve_many(jobs, progress=_progress(args))
+    results = [o.result for o in outcomes if o.result is not None]
+    console().print(summary_table(results, _errors(outcomes), title="optigrip: the bundled demo problems"))
+    return exit_code(outcomes)
 
 
 def _stdout_gone() -> int:

@@ -1,81 +1,58 @@
 """Solver comparison: every problem through every NLP plugin, against the analytic/certified reference.
 
-Each (problem, solver) cell runs in a forked worker process with a timeout, so a plugin that crashes
-(segfault), raises or hangs becomes a row saying so instead of ending the report.  Inside a cell the
-problem is solved ``repeat`` times through :func:`formulations.solve_problem`; the first solve compiles,
-the later ones reuse the compiled solver, and times are medians over the repeats.
+Each (problem, solver) cell runs through the guarded runner (:mod:`optigrip.runner`: a forked child
+of its own process group, stopped after the timeout), so a plugin that crashes (segfault), raises or
+hangs becomes a row saying so instead of ending the report.  Each problem is parsed once, by the
+caller; inside a cell it is solved ``repeat`` times through :func:`formulations.solve_problem`; the
+first solve compiles, the later ones reuse the compiled solver, and times are medians over the repeats.
 """
 from __future__ import annotations
 
 import json
-import multiprocessing as mp
 import pickle
 import statistics
 import time
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 from optigrip.formulations.agreement import COMPARE_RTOL, agree
 from optigrip.models.errors import InputError
 from optigrip.models.result import RawExtras, Result
+from optigrip.models.spec import Problem
+from optigrip.reporting.comparison import ProblemReport, Row
+from optigrip.runner import Stopped, can_isolate, run_guarded
+
+__all__ = ["ProblemReport", "Row", "compare", "compare_problem", "run_cell", "summary", "why"]
 
 
 @dataclass(frozen=True)
-class Row:
-    """One line of the comparison table."""
+class CellJob:
+    """One cell's work: a parsed problem, one solver, how many solves."""
 
-    problem: str
-    kind: str
+    problem: Problem
     solver: str
-    status: str
-    objective: float | None
-    reference: float | None
-    gap: float | None
-    iterations: int | None
-    time: float | None  # median seconds inside the NLP solves
-    wall: float | None  # median seconds of the whole solve_problem call (search + checks)
-    success: bool
-    raw_status: str = ""
-    note: str = ""
-
-    def to_json(self) -> dict:
-        return asdict(self)
-
-
-@dataclass(frozen=True)
-class ProblemReport:
-    """All rows of one problem, plus a representative result (for its figure)."""
-
-    name: str
-    kind: str
-    source: str
-    reference_method: str | None
-    reference: float | None
-    rows: tuple[Row, ...]
-    result: Result | None = field(default=None, compare=False)
+    repeat: int
 
 
 def _median(values: Sequence[float]) -> float | None:
     return statistics.median(values) if values else None
 
 
-def _cell(path: str, solver: str, repeat: int, quiet_stderr: bool = False) -> dict:
-    """Solve one file with one solver ``repeat`` times; plain data back (never raises)."""
+def _cell(job: CellJob, on_problem=None, quiet_stderr: bool = False) -> dict:
+    """Solve one problem with one solver ``repeat`` times; plain data back (never raises)."""
     from optigrip.formulations import Settings, solve_problem
-    from optigrip.models.spec import load_problem
     from optigrip.reporting.quiet import solver_output
 
     try:
-        problem = load_problem(path)
-        settings = Settings.for_problem(problem, solver, top=1, progress=False)
+        settings = Settings.for_problem(job.problem, job.solver, top=1, progress=False)
         runs = []
         with solver_output(stderr=quiet_stderr):
-            for _ in range(max(1, repeat)):
+            for _ in range(max(1, job.repeat)):
                 t0 = time.perf_counter()
-                result = solve_problem(problem, settings)
+                result = solve_problem(job.problem, settings)
                 runs.append((result, time.perf_counter() - t0))
-        return {"runs": runs, "counts_iterations": counts_iterations(solver)}
+        return {"runs": runs, "counts_iterations": counts_iterations(job.solver)}
     except InputError as exc:
         status = "unavailable" if exc.key == "solver.name" else "input error"
         return {"error": str(exc), "status": status}
@@ -94,35 +71,21 @@ def _portable(out: dict) -> dict:
         return {**out, "runs": runs}
 
 
-def _child(conn, path, solver, repeat):  # pragma: no cover - runs in the forked worker
-    conn.send(_portable(_cell(path, solver, repeat, quiet_stderr=True)))
-    conn.close()
+def _guarded_cell(job: CellJob, on_problem=None) -> dict:  # pragma: no cover - runs in the forked child
+    return _portable(_cell(job, quiet_stderr=True))
 
 
-def run_cell(path: str, solver: str, repeat: int, timeout: float | None) -> dict:
-    """:func:`_cell` in a forked process killed after ``timeout`` s; in-process when timeout is falsy."""
-    if not timeout or "fork" not in mp.get_all_start_methods():
-        return _cell(path, solver, repeat)
-    ctx = mp.get_context("fork")
-    parent, child = ctx.Pipe(duplex=False)
-    proc = ctx.Process(target=_child, args=(child, path, solver, repeat), daemon=True)
-    proc.start()
-    child.close()
-    try:
-        if parent.poll(timeout):
-            try:
-                return parent.recv()
-            except EOFError:
-                pass
-        else:
-            proc.kill()
-            proc.join()
+def run_cell(problem: Problem, solver: str, repeat: int, timeout: float | None) -> dict:
+    """:func:`_cell` in a guarded child stopped after ``timeout`` s; in-process when timeout is falsy."""
+    job = CellJob(problem, solver, repeat)
+    if not timeout or not can_isolate():
+        return _cell(job)
+    value = run_guarded(_guarded_cell, job, timeout)
+    if isinstance(value, Stopped):
+        if value.reason == "timeout":
             return {"error": f"timeout after {timeout:g} s", "status": "timeout"}
-    finally:
-        parent.close()
-    proc.join(5)
-    code = proc.exitcode
-    return {"error": f"worker crashed (exit code {code})", "status": "crashed"}
+        return {"error": value.message, "status": "crashed"}
+    return value
 
 
 def counts_iterations(solver: str) -> bool:
@@ -202,17 +165,15 @@ def _reference(cells: dict[str, dict]) -> tuple[str | None, float | None, str | 
     return fallback
 
 
-def compare_problem(path: str, solvers: Sequence[str], repeat: int = 3, timeout: float | None = 120.0,
+def compare_problem(problem: Problem, solvers: Sequence[str], repeat: int = 3, timeout: float | None = 120.0,
                     on_cell=None) -> ProblemReport:
-    """Rows for one problem file: the reference first, then one per solver (in the order given)."""
+    """Rows for one problem: the reference first, then one per solver (in the order given)."""
     from optigrip.batch import preload
-    from optigrip.models.spec import load_problem
 
-    problem = load_problem(path)
     preload([problem.kind])  # the forked cells inherit the family instead of importing it (and cvxpy) each
     cells = {}
     for solver in solvers:
-        cells[solver] = run_cell(path, solver, repeat, timeout)
+        cells[solver] = run_cell(problem, solver, repeat, timeout)
         if on_cell is not None:
             on_cell(solver)
     method, ref, ref_status, rep = _reference(cells)
@@ -221,18 +182,18 @@ def compare_problem(path: str, solvers: Sequence[str], repeat: int = 3, timeout:
                 note="the family's independent cross-check")]
     rows += [_row(problem.name, problem.kind, s, cells[s], ref) for s in solvers]
     best = next((r for s in solvers for r, _ in cells[s].get("runs", [])[:1] if r.ok), rep)
-    return ProblemReport(problem.name, problem.kind, path, method, ref, tuple(rows), best)
+    return ProblemReport(problem.name, problem.kind, problem.source, method, ref, tuple(rows), best, problem)
 
 
-def compare(paths: Sequence[str], solvers: Sequence[str], repeat: int = 3, timeout: float | None = 120.0,
+def compare(problems: Sequence[Problem], solvers: Sequence[str], repeat: int = 3, timeout: float | None = 120.0,
             progress: bool | None = None) -> list[ProblemReport]:
-    """Comparison reports for all files (a bar on stderr over the cells when it is a terminal)."""
+    """Comparison reports for all problems (a bar on stderr over the cells when it is a terminal)."""
     import sys
 
-    total = len(paths) * len(solvers)
+    total = len(problems) * len(solvers)
     show = (sys.stderr.isatty() if progress is None else progress) and total > 1
     if not show:
-        return [compare_problem(p, solvers, repeat, timeout) for p in paths]
+        return [compare_problem(p, solvers, repeat, timeout) for p in problems]
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
@@ -240,7 +201,7 @@ def compare(paths: Sequence[str], solvers: Sequence[str], repeat: int = 3, timeo
                    console=Console(stderr=True), transient=True)
     with bar:
         task = bar.add_task("comparing", total=total)
-        return [compare_problem(p, solvers, repeat, timeout, on_cell=lambda s: bar.advance(task)) for p in paths]
+        return [compare_problem(p, solvers, repeat, timeout, on_cell=lambda s: bar.advance(task)) for p in problems]
 
 
 def summary(reports: Sequence[ProblemReport]) -> list[dict[str, Any]]:

@@ -16,10 +16,14 @@ def _add_batch_options(p) -> None:
                    help="local: a process pool of --workers (default); dask: Dask distributed (--scheduler)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler, e.g. tcp://host:8786 (default: a "
                    "LocalCluster of --workers processes)")
-    p.add_argument("--out", metavar="FILE.jsonl", help="append one JSON row per problem as it finishes (flushed)")
+    p.add_argument("--out", metavar="FILE.jsonl", help="append one JSON row per problem as it finishes (synced); one batch "
+                   "writes a file at a time (it holds FILE.lock)")
     p.add_argument("--resume", action="store_true", help="skip the files that --out already has a row for")
+    p.add_argument("--retry-failed", action="store_true",
+                   help="with --resume: solve the files whose row is 'failed' again (their old rows are removed)")
     p.add_argument("--timeout", type=float, metavar="SECONDS",
-                   help="stop a problem after SECONDS; it becomes that problem's failed row")
+                   help="stop a problem (with all it started) after SECONDS; it becomes that problem's "
+                   "failed row")
 
 
 def _positive(text: str) -> int:
@@ -61,7 +65,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--top", type=_positive, default=5, help="runners-up to rank in a search (default 5)")
     p.add_argument("--plot", metavar="PATH", help="draw the grip to PATH (.png or .svg); with several files "
                    "each goes to PATH's stem + '-' + problem name + suffix, e.g. out-l-plate.png")
-    p.add_argument("--workers", type=_positive, default=1, help="solve files in N processes (default 1)")
+    p.add_argument("--workers", type=_positive, default=1,
+                   help="solve files in N processes (default 1; at most one per file and per processor)")
     p.add_argument("--exhaustive", action="store_true", help="searches: solve every candidate, no bound pruning")
     _add_batch_options(p)
 
@@ -77,7 +82,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("check", help="regression run: solve files and compare with their expect blocks")
     p.add_argument("files", nargs="+", metavar="DIR", help="directories (or files) of YAML problems")
     p.add_argument("--solver", help="NLP plugin (overrides the files' solver.name)")
-    p.add_argument("--workers", type=_positive, default=1, help="solve files in N processes (default 1)")
+    p.add_argument("--workers", type=_positive, default=1,
+                   help="solve files in N processes (default 1; at most one per file and per processor)")
     p.add_argument("--json", action="store_true", help="print the results as one JSON array")
     p.add_argument("--exhaustive", action="store_true", help="searches: solve every candidate, no bound pruning")
 

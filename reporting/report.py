@@ -32,7 +32,7 @@ import numpy as np
 from rich.markup import escape
 from rich.table import Table
 
-from optigrip.compare import ProblemReport, Row
+from optigrip.reporting.comparison import ProblemReport, Row
 
 COLUMNS = ("solver", "status", "objective", "gap", "iter", "time [s]", "wall [s]", "success", "note")
 
@@ -161,13 +161,12 @@ def _figures(rep: ProblemReport) -> list[tuple[str, bytes]]:
     """(caption, PNG bytes) for one problem: its grip and the solvers' times."""
     from matplotlib.figure import Figure
 
-    from optigrip.models.spec import load_problem
     from optigrip.reporting import plot
 
     out = []
-    if rep.result is not None:
+    if rep.result is not None and rep.problem is not None:
         try:
-            out.append((f"{rep.name}: grip", plot.to_bytes(plot.figure_for(load_problem(rep.source), rep.result))))
+            out.append((f"{rep.name}: grip", plot.to_bytes(plot.figure_for(rep.problem, rep.result))))
         except Exception as exc:  # a figure must never cost the report
             out.append((f"{rep.name}: grip not drawn ({type(exc).__name__}: {exc})", b""))
     timed = [r for r in rep.rows if r.time is not None]

@@ -10,21 +10,21 @@ import time
 
 import pytest
 
-from optigrip.batch import solve_one
+from optigrip.batch import Job, run_job
 from optigrip.executors import done_files, run_batch
 from tests.conftest import PROBLEMS_DIR, ROOT
 
 TRIANGLE = "name: {name}\nproblem: prehension\nobject: {{vertices: [[0, 0], [3, 0], [1, 2]]}}\nfriction: 1.0\n"
 
 
-def flaky_task(path, *args):
+def flaky_task(job, on_problem=None):
     """The unit of work, except that files named hang*/crash* hang or kill their process."""
-    name = os.path.basename(path)
+    name = os.path.basename(job.path)
     if name.startswith("hang"):
         time.sleep(60)
     if name.startswith("crash"):
         os._exit(3)
-    return solve_one(path, *args)
+    return run_job(job, on_problem)
 
 
 @pytest.fixture
@@ -49,7 +49,7 @@ def test_timeout_and_crash_are_rows_and_the_batch_goes_on(catalog, executor):
     assert set(rows) == {"a.yaml", "hang.yaml", "crash.yaml", "b.yaml", "bad.yaml"}
     assert rows["a.yaml"]["status"] == rows["b.yaml"]["status"] == "optimal"
     # the same answer as a plain serial solve of the same file
-    assert rows["a.yaml"]["objective"]["value"] == pytest.approx(solve_one(paths[0]).result.objective.value, rel=1e-9)
+    assert rows["a.yaml"]["objective"]["value"] == pytest.approx(run_job(Job(paths[0])).result.objective.value, rel=1e-9)
     assert rows["hang.yaml"]["status"] == "failed" and "timeout" in rows["hang.yaml"]["error"]
     assert rows["crash.yaml"]["status"] == "failed" and "exit code 3" in rows["crash.yaml"]["error"]
     assert rows["bad.yaml"]["status"] == "error" and "object.vertices" in rows["bad.yaml"]["error"]

@@ -96,9 +96,9 @@ def test_markdown_and_selfcontained_html(report):
 
 def test_crashing_and_hanging_cells_are_rows():
     if "scpgen" in available_solvers():  # scpgen refuses SX functions at init: a plugin that raises
-        cell = run_cell(str(CASE3), "scpgen", 1, timeout=60)
+        cell = run_cell(optigrip.load(CASE3), "scpgen", 1, timeout=60)
         assert "error" in cell and "scpgen" in cell["error"].lower()
-    cell = run_cell(str(CASE3), "ipopt", 1000, timeout=0.05)  # cannot finish: killed, not awaited
+    cell = run_cell(optigrip.load(CASE3), "ipopt", 1000, timeout=0.05)  # cannot finish: killed, not awaited
     assert cell["status"] == "timeout"
 
 

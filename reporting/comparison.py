@@ -1,0 +1,44 @@
+"""The records of a solver comparison: one :class:`Row` per (problem, solver), one :class:`ProblemReport`
+per problem.  ``optigrip compare`` fills them; :mod:`reporting.report` draws them."""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+from optigrip.models.result import Result
+from optigrip.models.spec import Problem
+
+
+@dataclass(frozen=True)
+class Row:
+    """One line of the comparison table."""
+
+    problem: str
+    kind: str
+    solver: str
+    status: str
+    objective: float | None
+    reference: float | None
+    gap: float | None
+    iterations: int | None
+    time: float | None  # median seconds inside the NLP solves
+    wall: float | None  # median seconds of the whole solve_problem call (search + checks)
+    success: bool
+    raw_status: str = ""
+    note: str = ""
+
+    def to_json(self) -> dict:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class ProblemReport:
+    """All rows of one problem, plus a representative result and the problem (for its figure)."""
+
+    name: str
+    kind: str
+    source: str
+    reference_method: str | None
+    reference: float | None
+    rows: tuple[Row, ...]
+    result: Result | None = field(default=None, compare=False)
+    problem: Problem | None = field(default=None, compare=False, repr=False)

@@ -27,7 +27,8 @@ def check_out_file(out: Path, key: str = "--out") -> None:
                          "results.jsonl", key=key)
     folder = out.parent
     if not folder.is_dir():
-        raise InputError(f"the folder {folder} does not exist; create it first or give another file", key=key)
+        raise InputError(f"cannot write {out}: the folder {folder} does not exist; create it first or give "
+                         "another file", key=key)
     if not os.access(folder, os.W_OK | os.X_OK) or (out.exists() and not os.access(out, os.W_OK)):
         raise InputError(f"{out} cannot be written (permission denied); give a file in a folder you can "
                          "write", key=key)

@@ -84,3 +84,36 @@ def test_cli_batch_options_and_stdin(tmp_path):
     err = subprocess.run(cmd + ["-"], input="problem: prehension\nobject: {file: nope.dxf}\n", capture_output=True,
                          text=True, timeout=120)
     assert err.returncode == 2 and "<stdin>: key 'object.file'" in err.stderr and "Traceback" not in err.stderr
+
+
+def worker_killing_task(job, on_problem=None):
+    """The unit of work, slowed down; the first run of a file named kill* kills the Dask worker holding it."""
+    name = os.path.basename(job.path)
+    if name.startswith("kill"):
+        marker = job.path + ".killed"
+        if not os.path.exists(marker):
+            open(marker, "w").close()
+            os.kill(os.getppid(), 9)  # the guarded child's parent is the worker process
+            time.sleep(60)
+    time.sleep(0.5)  # the batch outlasts the nanny's restart, so its replacement worker gets tasks too
+    return run_job(job, on_problem)
+
+
+@pytest.mark.slow
+def test_a_killed_dask_worker_costs_at_most_the_problems_it_held(tmp_path):
+    """Issue 18 §5: after a worker process is killed, its nanny's replacement is daemonic; tasks must still
+    run there (they fork their guarded child with os.fork), and the killed worker's tasks run again."""
+    pytest.importorskip("distributed")
+    names = ["kill"] + [f"p{i}" for i in range(9)]
+    paths = []
+    for name in names:
+        (tmp_path / f"{name}.yaml").write_text(TRIANGLE.format(name=name))
+        paths.append(str(tmp_path / f"{name}.yaml"))
+    out = tmp_path / "r.jsonl"
+    run = run_batch(paths, executor="dask", workers=2, out=out, timeout=60, task=worker_killing_task)
+    rows = {os.path.basename(r["file"]): r for r in _rows(out)}
+    assert os.path.exists(paths[0] + ".killed") and set(rows) == {f"{n}.yaml" for n in names}
+    failed = [n for n, r in rows.items() if r["status"] != "optimal"]
+    assert len(failed) <= 1, [rows[n]["error"] for n in failed]  # at most the one problem the worker held
+    assert all("daemonic" not in (r.get("error") or "") for r in rows.values())
+    assert [o.path for o in run.outcomes] == paths

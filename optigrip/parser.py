@@ -13,7 +13,7 @@ EXIT_CODES = """exit codes:
 
 def _add_batch_options(p) -> None:
     p.add_argument("--executor", choices=("local", "dask"), default="local",
-                   help="local: a process pool of --workers (default); dask: Dask distributed (--scheduler)")
+                   help="local: --workers processes of this machine (default); dask: Dask distributed (--scheduler)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler, e.g. tcp://host:8786 (default: a "
                    "LocalCluster of --workers processes)")
     p.add_argument("--out", metavar="FILE.jsonl", help="append one JSON row per problem as it finishes (synced); one batch "

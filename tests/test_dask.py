@@ -41,7 +41,7 @@ def _rows(path):
 
 @pytest.mark.parametrize("executor", ["dask", "local"])
 def test_timeout_and_crash_are_rows_and_the_batch_goes_on(catalog, executor):
-    pytest.importorskip("distributed" if executor == "dask" else "pebble")
+    pytest.importorskip("distributed" if executor == "dask" else "optigrip.runner")
     paths = [str(catalog / f"{n}.yaml") for n in ("a", "hang", "crash", "b", "bad")]
     out = catalog / f"{executor}.jsonl"
     run = run_batch(paths, executor=executor, workers=2, out=out, timeout=3.0, task=flaky_task, processes=False)

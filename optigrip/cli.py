@@ -167,16 +167,23 @@ def _outcomes(args, paths):
         _err("'-' (a problem on stdin) must be the only file given")
         return None
     batch = getattr(args, "executor", "local") != "local" or any(
-        getattr(args, k, None) for k in ("out", "resume", "retry_failed", "timeout", "scheduler"))
+        getattr(args, k, None) for k in ("out", "resume", "retry_failed", "scheduler"))
+    if batch and paths == ["-"]:
+        _err("'-' (a problem on stdin) is solved here and printed: drop --executor, --scheduler, --out and --resume")
+        return None
+    timeout = getattr(args, "timeout", None)
     try:
-        if paths == ["-"] or not batch:
+        if not batch:
             from optigrip.batch import solve_many
 
-            return solve_many(_jobs(args, paths), workers=args.workers, progress=_progress(args)), None
+            if timeout is not None and not timeout > 0:
+                raise InputError(f"must be a number of seconds > 0 (got {timeout:g})", key="--timeout")
+            return solve_many(_jobs(args, paths), workers=args.workers, timeout=timeout,
+                              progress=_progress(args)), None
         from optigrip.executors import run_batch
 
         run = run_batch(paths, executor=args.executor, workers=args.workers, scheduler=args.scheduler,
-                        out=args.out, resume=args.resume, retry_failed=args.retry_failed, timeout=args.timeout,
+                        out=args.out, resume=args.resume, retry_failed=args.retry_failed, timeout=timeout,
                         solver=args.solver, top=args.top, exhaustive=args.exhaustive,
                         allow_outside=getattr(args, "allow_outside", False))
     except InputError as err:

@@ -14,12 +14,13 @@ from __future__ import annotations
 import logging
 import os
 from collections.abc import Callable, Iterable, Sequence
+from contextlib import closing
 from dataclasses import dataclass
 from pathlib import Path
 
 from optigrip.batch import Job, Outcome, check_solver_arg, failed_outcome, pool_size, preload, run_job, settle
 from optigrip.models.errors import InputError
-from optigrip.outputs import Lock, Sink, check_out_file, read_rows, rewrite_rows, row_ok
+from optigrip.outputs import Lock, Sink, check_out_file, resume_rows, row_ok
 from optigrip.runner import run_all, run_guarded
 
 EXECUTORS = ("local", "dask")
@@ -50,21 +51,8 @@ def _key(path: str) -> str:
 
 
 def done_files(out: Path, retry_failed: bool = False) -> set[str]:
-    """Resolved paths of the files that ``out`` already has a row for (see :func:`resume_rows`)."""
+    """Resolved paths of the files that ``out`` already has a row for (see :func:`.outputs.resume_rows`)."""
     return {_key(r["file"]) for r in resume_rows(Path(out), retry_failed) if isinstance(r.get("file"), str)}
-
-
-def resume_rows(out: Path, retry_failed: bool = False) -> list[dict]:
-    """The rows of ``out`` a resumed batch keeps; the file is rewritten (atomically) to hold just them.
-
-    A last line cut off by an interrupted run is dropped (it would otherwise glue onto the next row);
-    with ``retry_failed`` the ``failed`` rows are dropped too, so their files are solved again.
-    """
-    rows, other = read_rows(out)
-    keep = [r for r in rows if not (retry_failed and r.get("status") == "failed")]
-    if other or len(keep) != len(rows):
-        rewrite_rows(out, keep)
-    return keep
 
 
 # --- executors -----------------------------------------------------------------------------------
@@ -171,9 +159,10 @@ def run_batch(paths: Sequence[str], *, executor: str = "local", workers: int = 1
                 size = pool_size(workers, len(jobs))
                 stream = (_local(jobs, size, timeout, task) if executor == "local"
                           else _dask(jobs, size, timeout, task, scheduler, processes))
-                for outcome in stream:
-                    sink.write(outcome.to_json())
-                    got[outcome.path] = outcome
+                with closing(stream):  # a failed write stops the children and the cluster now
+                    for outcome in stream:
+                        sink.write(outcome.to_json())
+                        got[outcome.path] = outcome
         finally:
             sink.close()
     finally:

@@ -81,6 +81,19 @@ def rewrite_rows(out: Path, rows: Iterable[dict]) -> None:
         raise
 
 
+def resume_rows(out: Path, retry_failed: bool = False) -> list[dict]:
+    """The rows of ``out`` a resumed batch keeps; the file is rewritten (atomically) to hold just them.
+
+    A last line cut off by an interrupted run is dropped (it would otherwise glue onto the next row);
+    with ``retry_failed`` the ``failed`` rows are dropped too, so their files are solved again.
+    """
+    rows, other = read_rows(out)
+    keep = [r for r in rows if not (retry_failed and r.get("status") == "failed")]
+    if other or len(keep) != len(rows):
+        rewrite_rows(out, keep)
+    return keep
+
+
 class Lock:
     """An exclusive lock on ``FILE.lock`` for the batch writing ``FILE``; a second batch is refused."""
 

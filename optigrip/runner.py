@@ -65,8 +65,11 @@ def _child(task: Task, job: Any, conn: Connection, parent: int) -> None:  # prag
         for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGPIPE):
             signal.signal(sig, signal.SIG_DFL)
         # fresh stream objects: a lock held by another thread of the parent at the fork stays held forever
-        sys.stdout = os.fdopen(1, "w", closefd=False)
-        sys.stderr = os.fdopen(2, "w", closefd=False)
+        for name, fd in (("stdout", 1), ("stderr", 2)):
+            try:
+                setattr(sys, name, os.fdopen(fd, "w", closefd=False))
+            except OSError:  # no such descriptor: keep the inherited object
+                pass
 
         def on_problem(problem) -> None:
             try:

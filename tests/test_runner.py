@@ -59,7 +59,7 @@ def grandchild_task(job, on_problem=None):
 
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="reads /proc")
 def test_a_timeout_ends_the_whole_process_group(files):
-    run = run_batch(files[:1], timeout=1.0, task=grandchild_task)
+    run = run_batch(files[:1], timeout=0.5, task=grandchild_task)
     (outcome,) = run.outcomes
     assert "timeout" in (outcome.failure or outcome.result.error)
     pid = int(Path(files[0]).with_suffix(".pid").read_text())
@@ -109,7 +109,7 @@ def vanishing_task(job, on_problem=None):
 def test_a_timed_out_row_is_built_from_the_parsed_problem_not_the_file(tmp_path):
     path = tmp_path / "gone.yaml"
     path.write_text(TRIANGLE.format(name="named-in-the-file"))
-    (outcome,) = run_batch([str(path)], timeout=1.0, task=vanishing_task).outcomes
+    (outcome,) = run_batch([str(path)], timeout=0.5, task=vanishing_task).outcomes
     assert outcome.error is None and outcome.problem is not None
     assert outcome.result.status == "failed" and outcome.result.name == "named-in-the-file"
     assert outcome.result.problem == "prehension" and "timeout" in outcome.result.error
@@ -198,14 +198,14 @@ KILL_AT_FIRST_WRITE = """
 import os, signal, sys
 from pathlib import Path
 sys.path.insert(0, {root!r})
-from optigrip.executors import done_files
+from optigrip.outputs import resume_rows
 
 def hook(frame, event, arg):
     if event == "c_call" and getattr(arg, "__name__", "") in ("write", "writelines"):
         os.kill(os.getpid(), signal.SIGKILL)
 
 sys.setprofile(hook)
-done_files(Path({out!r}))
+resume_rows(Path({out!r}))
 """
 
 

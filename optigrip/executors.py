@@ -1,10 +1,10 @@
 """Batches of problem files on local processes or on Dask distributed, streamed to a JSON-lines file.
 
 The unit of work is :func:`optigrip.batch.run_job` (it never raises), run by the one guarded runner
-(:mod:`optigrip.runner`): each problem in a forked child of its own process group, so a per-problem
+(:mod:`optigrip.runner`): forked workers, each the leader of its own process group, so a per-problem
 timeout really stops the solve and all it started, and a crash costs that problem's row only.  On Dask
-each task forks its child the same way, inside the worker, which also works in the daemonic worker a
-nanny starts after one was killed; the tasks a killed worker held are run again elsewhere.  Around
+each worker thread keeps one such forked worker, which also works in the daemonic worker a nanny starts
+after one was killed; the tasks a killed worker held are run again elsewhere.  Around
 that: rows written (flushed) to ``--out`` as problems finish, one writer per file, ``--resume`` (and
 ``--retry-failed``), and output checks before any solve (:mod:`optigrip.outputs`).  Dask is imported
 only when ``executor="dask"``.
@@ -74,7 +74,7 @@ def _dask(jobs: list[Job], size: int, timeout: float | None, task: Callable, sch
                                dashboard_address=None, silence_logs=logging.ERROR)
         client = Client(cluster)
     try:
-        futures = {client.submit(run_guarded, task, job, timeout, pure=False): job for job in jobs}
+        futures = {client.submit(run_guarded, task, job, timeout, keep=True, pure=False): job for job in jobs}
         for future in dask_completed(list(futures)):
             job = futures[future]
             try:

@@ -1,7 +1,7 @@
 """Where the commands write: output paths checked before any solve, and the JSON-lines file of a batch.
 
-A batch's ``--out`` file is written by one batch at a time (an ``fcntl`` lock on ``FILE.lock``, kept
-beside it), one flushed and synced row per finished problem.  A write that fails (disk full) stops
+A batch's ``--out`` file is written by one batch at a time (an ``fcntl.lockf`` lock on ``FILE.lock``,
+kept beside it), one flushed and synced row per finished problem.  A write that fails (disk full) stops
 the batch with a message saying how many rows are in the file; the row it cut is removed.  Resuming
 rewrites the file only through a temporary file renamed over it, so a kill at any moment leaves
 either the old rows or the new ones.
@@ -106,7 +106,8 @@ class Lock:
             return
         self.fh = open(self.path, "a")  # noqa: SIM115 - held until release()
         try:
-            fcntl.flock(self.fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+            # a POSIX record lock, not flock: forked workers do not inherit it, so it ends with this process
+            fcntl.lockf(self.fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
             self.fh.close()
             self.fh = None

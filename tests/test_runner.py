@@ -181,16 +181,30 @@ def test_disk_full_says_how_many_rows_and_stops_cleanly(files, tmp_path, monkeyp
 
 
 def test_a_second_writer_of_the_same_out_is_refused(files, tmp_path, capsys, no_solve):
-    import fcntl
+    from optigrip.outputs import Lock
 
     out = tmp_path / "r.jsonl"
-    with open(tmp_path / "r.jsonl.lock", "a") as held:  # another batch holds it
-        fcntl.flock(held.fileno(), fcntl.LOCK_EX)
+    ready_r, ready_w = os.pipe()
+    done_r, done_w = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # another batch: takes the lock, holds it until told
+        try:
+            held = Lock(out)  # noqa: F841 - held until this process ends
+            os.write(ready_w, b"x")
+            os.read(done_r, 1)
+        finally:
+            os._exit(0)
+    try:
+        assert os.read(ready_r, 1) == b"x"
         code, _, err = _main(["solve", *files, "--out", out], capsys)
         with pytest.raises(InputError, match="another optigrip batch"):
             run_batch(files, out=out)
+    finally:
+        os.write(done_w, b"x")
+        os.waitpid(pid, 0)
     assert code == 2 and len(err.strip().splitlines()) == 1 and "another optigrip batch is writing" in err
     assert not out.exists() or out.read_text() == ""
+    assert [o.result.status for o in run_batch(files, out=out).outcomes] == ["optimal", "optimal"]  # released
 
 
 # --- resume ---------------------------------------------------------------------------------------

@@ -69,6 +69,24 @@ def test_a_timeout_ends_the_whole_process_group(files):
     assert not _alive(pid), "the problem's helper process outlived the timeout"
 
 
+def leaving_task(job, on_problem=None):
+    """A unit of work that answers but leaves a helper running."""
+    helper = subprocess.Popen(["sleep", "1000"])
+    Path(job.path).with_suffix(".pid").write_text(str(helper.pid))
+    return run_job(job, on_problem)
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="reads /proc")
+def test_what_a_problem_leaves_behind_ends_with_it(files):
+    run = run_batch(files, workers=1, task=leaving_task)  # one worker: the second problem runs after it
+    assert [o.result.status for o in run.outcomes] == ["optimal", "optimal"]
+    pids = [int(Path(f).with_suffix(".pid").read_text()) for f in files]
+    deadline = time.monotonic() + 5
+    while any(map(_alive, pids)) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not any(map(_alive, pids))
+
+
 def _answer(job, on_problem=None):
     return ("answered", os.getpid(), os.getpgid(0))
 

@@ -16,8 +16,8 @@ def _add_batch_options(p) -> None:
                    help="local: --workers processes of this machine (default); dask: Dask distributed (--scheduler)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler, e.g. tcp://host:8786 (default: a "
                    "LocalCluster of --workers processes)")
-    p.add_argument("--out", metavar="FILE.jsonl", help="append one JSON row per problem as it finishes (synced); one batch "
-                   "writes a file at a time (it holds FILE.lock)")
+    p.add_argument("--out", metavar="FILE.jsonl", help="append one JSON row per problem as it finishes "
+                   "(synced); one batch writes a file at a time (it holds FILE.lock)")
     p.add_argument("--resume", action="store_true", help="skip the files that --out already has a row for")
     p.add_argument("--retry-failed", action="store_true",
                    help="with --resume: solve the files whose row is 'failed' again (their old rows are removed)")

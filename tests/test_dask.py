@@ -49,7 +49,8 @@ def test_timeout_and_crash_are_rows_and_the_batch_goes_on(catalog, executor):
     assert set(rows) == {"a.yaml", "hang.yaml", "crash.yaml", "b.yaml", "bad.yaml"}
     assert rows["a.yaml"]["status"] == rows["b.yaml"]["status"] == "optimal"
     # the same answer as a plain serial solve of the same file
-    assert rows["a.yaml"]["objective"]["value"] == pytest.approx(run_job(Job(paths[0])).result.objective.value, rel=1e-9)
+    assert rows["a.yaml"]["objective"]["value"] == pytest.approx(run_job(Job(paths[0])).result.objective.value,
+                                                                 rel=1e-9)
     assert rows["hang.yaml"]["status"] == "failed" and "timeout" in rows["hang.yaml"]["error"]
     assert rows["crash.yaml"]["status"] == "failed" and "exit code 3" in rows["crash.yaml"]["error"]
     assert rows["bad.yaml"]["status"] == "error" and "object.vertices" in rows["bad.yaml"]["error"]

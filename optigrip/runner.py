@@ -166,9 +166,13 @@ class _Worker:
         job's :class:`Stopped` (``("stopped", ...)``) when the worker died."""
         try:
             return self.conn.recv()
-        except (EOFError, OSError, pickle.UnpicklingError):
+        except EOFError:  # the worker ended: its exit status says how
             code = self.end(wait_exit=True)
-            return "stopped", Stopped("crashed", f"worker died (exit code {code})", self.problem, code)
+        except Exception as exc:  # an answer that cannot be read (it did not unpickle): end the worker
+            self.end()
+            return "stopped", Stopped("crashed", f"the worker's answer could not be read ({type(exc).__name__}: "
+                                                 f"{exc})", self.problem)
+        return "stopped", Stopped("crashed", f"worker died (exit code {code})", self.problem, code)
 
     def end(self, wait_exit: bool = False) -> int | None:
         """Kill the worker's process group (the worker, reaped, and all it started); its exit code.

@@ -304,3 +304,15 @@ def test_one_guarded_runner():
         text, names = path.read_text(), _imports(path)
         if path.name != "runner.py":
             assert "os.fork" not in text and not {"multiprocessing", "pebble", "concurrent.futures"} & names, path
+
+
+def test_allow_outside_reaches_the_loader_in_the_worker(files, monkeypatch):
+    """The unit of work carries ``allow_outside`` to ``load_problem`` in the worker process (batch and Dask)."""
+    def loader(path, **keys):
+        raise InputError(f"loader got {sorted(keys.items())}")
+
+    monkeypatch.setattr("optigrip.models.spec.load_problem", loader)
+    (outcome,) = run_batch(files[:1], allow_outside=True).outcomes
+    assert "loader got [('allow_outside', True)]" in outcome.error
+    (outcome,) = run_batch(files[:1]).outcomes
+    assert "loader got" in outcome.error and "('allow_outside', True)" not in outcome.error

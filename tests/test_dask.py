@@ -10,21 +10,21 @@ import time
 
 import pytest
 
-from optigrip.batch import solve_one
+from optigrip.batch import Job, run_job
 from optigrip.executors import done_files, run_batch
 from tests.conftest import PROBLEMS_DIR, ROOT
 
 TRIANGLE = "name: {name}\nproblem: prehension\nobject: {{vertices: [[0, 0], [3, 0], [1, 2]]}}\nfriction: 1.0\n"
 
 
-def flaky_task(path, *args):
+def flaky_task(job, on_problem=None):
     """The unit of work, except that files named hang*/crash* hang or kill their process."""
-    name = os.path.basename(path)
+    name = os.path.basename(job.path)
     if name.startswith("hang"):
         time.sleep(60)
     if name.startswith("crash"):
         os._exit(3)
-    return solve_one(path, *args)
+    return run_job(job, on_problem)
 
 
 @pytest.fixture
@@ -41,7 +41,7 @@ def _rows(path):
 
 @pytest.mark.parametrize("executor", ["dask", "local"])
 def test_timeout_and_crash_are_rows_and_the_batch_goes_on(catalog, executor):
-    pytest.importorskip("distributed" if executor == "dask" else "pebble")
+    pytest.importorskip("distributed" if executor == "dask" else "optigrip.runner")
     paths = [str(catalog / f"{n}.yaml") for n in ("a", "hang", "crash", "b", "bad")]
     out = catalog / f"{executor}.jsonl"
     run = run_batch(paths, executor=executor, workers=2, out=out, timeout=3.0, task=flaky_task, processes=False)
@@ -49,7 +49,8 @@ def test_timeout_and_crash_are_rows_and_the_batch_goes_on(catalog, executor):
     assert set(rows) == {"a.yaml", "hang.yaml", "crash.yaml", "b.yaml", "bad.yaml"}
     assert rows["a.yaml"]["status"] == rows["b.yaml"]["status"] == "optimal"
     # the same answer as a plain serial solve of the same file
-    assert rows["a.yaml"]["objective"]["value"] == pytest.approx(solve_one(paths[0]).result.objective.value, rel=1e-9)
+    assert rows["a.yaml"]["objective"]["value"] == pytest.approx(run_job(Job(paths[0])).result.objective.value,
+                                                                 rel=1e-9)
     assert rows["hang.yaml"]["status"] == "failed" and "timeout" in rows["hang.yaml"]["error"]
     assert rows["crash.yaml"]["status"] == "failed" and "exit code 3" in rows["crash.yaml"]["error"]
     assert rows["bad.yaml"]["status"] == "error" and "object.vertices" in rows["bad.yaml"]["error"]
@@ -84,3 +85,36 @@ def test_cli_batch_options_and_stdin(tmp_path):
     err = subprocess.run(cmd + ["-"], input="problem: prehension\nobject: {file: nope.dxf}\n", capture_output=True,
                          text=True, timeout=120)
     assert err.returncode == 2 and "<stdin>: key 'object.file'" in err.stderr and "Traceback" not in err.stderr
+
+
+def worker_killing_task(job, on_problem=None):
+    """The unit of work, slowed down; the first run of a file named kill* kills the Dask worker holding it."""
+    name = os.path.basename(job.path)
+    if name.startswith("kill"):
+        marker = job.path + ".killed"
+        if not os.path.exists(marker):
+            open(marker, "w").close()
+            os.kill(os.getppid(), 9)  # the guarded child's parent is the worker process
+            time.sleep(60)
+    time.sleep(0.5)  # the batch outlasts the nanny's restart, so its replacement worker gets tasks too
+    return run_job(job, on_problem)
+
+
+@pytest.mark.slow
+def test_a_killed_dask_worker_costs_at_most_the_problems_it_held(tmp_path):
+    """Issue 18 §5: after a worker process is killed, its nanny's replacement is daemonic; tasks must still
+    run there (they fork their guarded child with os.fork), and the killed worker's tasks run again."""
+    pytest.importorskip("distributed")
+    names = ["kill"] + [f"p{i}" for i in range(9)]
+    paths = []
+    for name in names:
+        (tmp_path / f"{name}.yaml").write_text(TRIANGLE.format(name=name))
+        paths.append(str(tmp_path / f"{name}.yaml"))
+    out = tmp_path / "r.jsonl"
+    run = run_batch(paths, executor="dask", workers=2, out=out, timeout=60, task=worker_killing_task)
+    rows = {os.path.basename(r["file"]): r for r in _rows(out)}
+    assert os.path.exists(paths[0] + ".killed") and set(rows) == {f"{n}.yaml" for n in names}
+    failed = [n for n, r in rows.items() if r["status"] != "optimal"]
+    assert len(failed) <= 1, [rows[n]["error"] for n in failed]  # at most the one problem the worker held
+    assert all("daemonic" not in (r.get("error") or "") for r in rows.values())
+    assert [o.path for o in run.outcomes] == paths

@@ -34,13 +34,14 @@ LAYERS = (
     ("reporting", ("optigrip.reporting",)),
     ("optigrip: API, CLI, runners", ("optigrip.api", "optigrip.backends", "optigrip.references", "optigrip.parser",
                                      "optigrip.cli", "optigrip.batch", "optigrip.executors", "optigrip.compare",
+                                     "optigrip.runner", "optigrip.outputs",
                                      "optigrip.problems")),  # the demos, and the script solving one to draw it
 )
 #: The root package (its ``__version__``, the lazy public names) is the namespace every layer lives in.
 ROOT_PACKAGE = "optigrip"
-#: Upward imports that another branch removes (issue 19 §3, the runner's part); each must still exist,
-#: so an allowance no longer needed fails here and is deleted.
-KNOWN_UPWARD = {("optigrip.reporting.report", "optigrip.compare")}
+#: Upward imports still allowed; each must still exist, so an allowance no longer needed fails here and is
+#: deleted (the report's import of the comparison went with reporting/comparison.py).
+KNOWN_UPWARD: set[tuple[str, str]] = set()
 
 
 def _module_name(path: Path) -> str:

@@ -63,17 +63,47 @@ def test_equilateral_three_midpoints_closed_form():
     assert r.objective.value == pytest.approx(0.5 * mu * 1.0, rel=REL)
 
 
+def frictionless_epsilon(vertices, fingers, torque_weight: float) -> float:
+    """ε of frictionless point contacts by qhull (independent of both families): each finger pushes along
+    its edge's inward normal, with torque λ·(p − G) × n about the centroid G; ε is the distance from the
+    origin to the nearest facet of the wrenches' hull, negative when the origin lies outside it."""
+    v = np.asarray(vertices, float)
+    x, y = v[:, 0], v[:, 1]
+    xn, yn = np.roll(x, -1), np.roll(y, -1)
+    cross = x * yn - xn * y
+    G = np.array([((x + xn) * cross).sum(), ((y + yn) * cross).sum()]) / (3 * cross.sum())
+    W = []
+    for f in fingers:
+        s, t = v[f["edge"]], v[(f["edge"] + 1) % len(v)]
+        d = (t - s) / np.linalg.norm(t - s)
+        n = np.array([-d[1], d[0]])  # counter-clockwise outline: the left normal points inside
+        p = s + f["at"] * (t - s) - G
+        W.append([n[0], n[1], torque_weight * (p[0] * n[1] - p[1] * n[0])])
+    return float(np.min(-ConvexHull(np.array(W)).equations[:, -1]))
+
+
 def test_mu_zero_four_contacts_is_force_closure():
-    """At μ = 0 the cone collapses to the normal: four contacts give today's force-closure ε."""
+    """At μ = 0 the cone collapses to the normal: four contacts give today's force-closure ε, searched
+    and at fixed points; a fixed grip that does not close is infeasible in both families."""
     fingers = [{"edge": 0}, {"edge": 1}, {"edge": 3}, {"edge": 4}]
     fr = solve_problem(friction(HEXAGON, contacts=4, friction=0.0, torque_weight=1.0, fingers=fingers))
     fc = solve_problem(make_problem("force-closure", HEXAGON, torque_weight=1.0, fingers=fingers))
     assert fc.status == fr.status == "optimal" and fc.check.agrees and fr.check.agrees
     assert fr.objective.value == pytest.approx(fc.objective.value, rel=1e-6)
-    fixed = [{"edge": 0, "at": 0.3}, {"edge": 1, "at": 0.6}, {"edge": 3, "at": 0.5}, {"edge": 4, "at": 0.2}]
-    fr = solve_problem(friction(HEXAGON, contacts=4, friction=0.0, torque_weight=1.0, fingers=fixed))
-    fc = solve_problem(make_problem("force-closure", HEXAGON, torque_weight=1.0, fingers=fixed))
-    assert fr.objective.value == pytest.approx(fc.objective.value, rel=1e-9)
+    closing = [{"edge": e, "at": 0.5} for e in (0, 1, 3, 4)]
+    want = frictionless_epsilon(HEXAGON, closing, 1.0)
+    assert want > 0.05  # the midpoint grip closes (qhull), so the comparison below compares numbers
+    fr = solve_problem(friction(HEXAGON, contacts=4, friction=0.0, torque_weight=1.0, fingers=closing))
+    fc = solve_problem(make_problem("force-closure", HEXAGON, torque_weight=1.0, fingers=closing))
+    assert fc.status == fr.status == "optimal" and fc.check.agrees and fr.check.agrees
+    assert fr.objective.value == pytest.approx(want, rel=1e-9)
+    assert fc.objective.value == pytest.approx(want, rel=1e-9)
+    open_grip = [{"edge": 0, "at": 0.3}, {"edge": 1, "at": 0.6}, {"edge": 3, "at": 0.5}, {"edge": 4, "at": 0.2}]
+    assert frictionless_epsilon(HEXAGON, open_grip, 1.0) < 0  # qhull: the origin is outside the hull
+    fr = solve_problem(friction(HEXAGON, contacts=4, friction=0.0, torque_weight=1.0, fingers=open_grip))
+    fc = solve_problem(make_problem("force-closure", HEXAGON, torque_weight=1.0, fingers=open_grip))
+    for r in (fr, fc):
+        assert r.status == "infeasible" and r.objective.value is None and r.check.agrees
 
 
 def test_mu_zero_two_contacts_is_infeasible():

@@ -40,24 +40,31 @@ def stacks(solver: str) -> bool:
 
 def _probe(solver: str, options: Mapping[str, Any]) -> None:
     x = ca.SX.sym("x")
-    opts = merge_options(plugins.plugin(solver).defaults, options)
-    fn = ca.nlpsol("optigrip_option_probe", solver, {"x": x, "f": (x - 1) ** 2, "g": x}, opts)
+    p = plugins.plugin(solver)
+    p.check_options(options)  # never a solver call with an option the allow-list has not accepted
+    fn = ca.nlpsol("optigrip_option_probe", solver, {"x": x, "f": (x - 1) ** 2, "g": x},
+                   merge_options(p.defaults, options))
     fn(x0=0, lbg=-10, ubg=10)
 
 
 def check_options(solver: str, options: Mapping[str, Any]) -> None:
-    """Raise :class:`InputError` (key ``solver.options``) if ``options`` are refused by the plugin.
+    """Raise :class:`InputError` (key ``solver.options...``) if ``options`` are not allowed or refused.
 
+    First the plugin's allow-list (:meth:`~.plugins.Plugin.check_options`: names, types, ranges; no
+    option that compiles code or names a file or library); only options it accepts go on to the probe.
     CasADi refuses unknown or mistyped options when the solver is built; Ipopt refuses its own only
     when it is first called.  Both show on a one-variable probe NLP, which is built and solved with
     and without the user's options: only an error that the options alone cause is theirs.  Plugins
     may print while probed; callers silence stdout.
     """
+    plugins.plugin(solver).check_options(options)
     if not options or not plugins.plugin(solver).casadi:
         return
     try:
         _probe(solver, options)
         return
+    except InputError:
+        raise
     except Exception as exc:  # any refusal, whatever its type, is checked against the defaults below
         error = exc
     try:
@@ -234,7 +241,9 @@ def build_stacked(nlp: SymbolicNLP, k: int, options: Mapping[str, Any], native: 
     one = ca.Function("block", [nlp.x, nlp.p], [ca.cse(nlp.f), ca.cse(nlp.g)])
     X, P = ca.SX.sym("X", nlp.nx, k), ca.SX.sym("P", nlp.np, k)
     f, g = one.map(k)(X, P)
-    capped = merge_options(plugins.plugin("ipopt").defaults, {"ipopt": {"max_iter": STACK_MAX_ITER, **STACK_IPOPT}})
+    ipopt = plugins.plugin("ipopt")
+    ipopt.check_options(options)  # the caller's options; the derivatives below are optigrip's own
+    capped = merge_options(ipopt.defaults, {"ipopt": {"max_iter": STACK_MAX_ITER, **STACK_IPOPT}})
     opts = merge_options(capped, options)
     opts.setdefault("expand", True)
     opts.setdefault("calc_lam_p", False)  # the multipliers of the parameters are never read: skip them

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any
 
+from optigrip.formulations import option_rules
 from optigrip.models.errors import InputError
 
 
@@ -63,6 +64,9 @@ class Plugin:
     stacks
         Whether many instances of one structure are best solved as one stacked problem (Ipopt: its
         per-call set-up dominates small NLPs; one barrier over a block-diagonal problem amortises it).
+    allowed
+        The options a problem file, the API or the CLI may set (name -> rule of
+        :mod:`.option_rules`); nothing else reaches the solver (:meth:`check_options`).
     """
 
     name: str
@@ -71,6 +75,12 @@ class Plugin:
     casadi: bool = True
     factory: Callable[..., Any] | None = None
     stacks: bool = False
+    allowed: Mapping[str, Any] = field(default_factory=lambda: dict(option_rules.COMMON))
+
+    def check_options(self, options: Mapping[str, Any], key: str = "solver.options") -> None:
+        """Raise :class:`InputError` naming the option's key unless every option is in :attr:`allowed`
+        with an allowed value; called before any solver sees the options."""
+        option_rules.check_group(self.name, self.allowed, options, key)
 
     def available(self) -> bool:
         """Whether the plugin loads on this machine."""
@@ -84,7 +94,9 @@ class Plugin:
             return False
 
     def build(self, nlp, options: Mapping[str, Any] | None = None):
-        """A compiled solver for ``nlp``'s structure (the caller caches it)."""
+        """A compiled solver for ``nlp``'s structure (the caller caches it); ``options`` (the user's and a
+        family's tuned ones, over :attr:`defaults`) pass :meth:`check_options` first."""
+        self.check_options(options or {})
         opts = merge_options(self.defaults, options or {})
         if not self.casadi:
             return self.factory(nlp, opts)
@@ -154,27 +166,30 @@ def _slsqp_factory(nlp, options):
     return SlsqpFunction(nlp, options)
 
 
+_ALLOW = option_rules.PLUGIN_OPTIONS
 for _p in (
-    Plugin("ipopt", {"print_time": False, "ipopt": {"print_level": 0, "sb": "yes"}}, _IPOPT_STATUS, stacks=True),
-    Plugin("sqpmethod", _SQP_DEFAULTS, _SQP_STATUS),
-    Plugin("feasiblesqpmethod", _SQP_DEFAULTS, _SQP_STATUS),
+    Plugin("ipopt", {"print_time": False, "ipopt": {"print_level": 0, "sb": "yes"}}, _IPOPT_STATUS, stacks=True,
+           allowed=_ALLOW["ipopt"]),
+    Plugin("sqpmethod", _SQP_DEFAULTS, _SQP_STATUS, allowed=_ALLOW["sqpmethod"]),
+    Plugin("feasiblesqpmethod", _SQP_DEFAULTS, _SQP_STATUS, allowed=_ALLOW["feasiblesqpmethod"]),
     Plugin("blocksqp", {"print_time": False, "print_header": False, "print_iteration": False, "qpsol": "qpoases",
-                        "error_on_fail": False}),
+                        "error_on_fail": False}, allowed=_ALLOW["blocksqp"]),
     Plugin("sleqp", {"print_time": False}),
-    Plugin("uno", {"print_time": False, "uno": {"logger": "SILENT"}}),
+    Plugin("uno", {"print_time": False, "uno": {"logger": "SILENT"}}, allowed=_ALLOW["uno"]),
     # "auto" structure detection needs a per-problem 'equality' option and fails to build without it
-    Plugin("fatrop", {"print_time": False, "structure_detection": "none", "fatrop": {"print_level": 0}}),
+    Plugin("fatrop", {"print_time": False, "structure_detection": "none", "fatrop": {"print_level": 0}},
+           allowed=_ALLOW["fatrop"]),
     Plugin("bonmin", {"print_time": False, "bonmin": {"print_level": 0, "bb_log_level": 0, "nlp_log_level": 0,
-                                                      "sb": "yes"}}),
+                                                      "sb": "yes"}}, allowed=_ALLOW["bonmin"]),
     Plugin("alpaqa", {"print_time": False}),
     Plugin("knitro", {"print_time": False}),
     Plugin("snopt", {"print_time": False}),
     Plugin("worhp", {"print_time": False}),
     Plugin("madnlp", {"print_time": False}),
-    Plugin("scpgen", {"print_time": False, "print_header": False, "qpsol": "qrqp"}),
+    Plugin("scpgen", {"print_time": False, "print_header": False, "qpsol": "qrqp"}, allowed=_ALLOW["scpgen"]),
     Plugin("slsqp", {"maxiter": 200, "ftol": 1e-10},
            {"solve_succeeded": _T.OPTIMAL, "infeasible_problem_detected": _T.LOCALLY_INFEASIBLE},
-           casadi=False, factory=_slsqp_factory),
+           casadi=False, factory=_slsqp_factory, allowed=_ALLOW["slsqp"]),
 ):
     register_plugin(_p)
 

@@ -79,14 +79,14 @@ HOSTILE = {
     "search-too-large": ("problem: semiclosure\n" + _regular(SEMICLOSURE_SEARCH_LIMIT + 1),
                          "simplify"),
     "unknown-ipopt-option": (RAW + "solver: {name: ipopt, options: {ipopt: {no_such_option: 1}}}\n",
-                             "key 'solver.options'"),
-    "bad-ipopt-value": (RAW + "solver: {name: ipopt, options: {ipopt: {tol: -1}}}\n", "key 'solver.options'"),
+                             "key 'solver.options."),
+    "bad-ipopt-value": (RAW + "solver: {name: ipopt, options: {ipopt: {tol: -1}}}\n", "key 'solver.options."),
     "ipopt-type-mismatch": (RAW + "solver: {name: ipopt, options: {ipopt: {print_level: loud}}}\n",
-                            "key 'solver.options'"),
+                            "key 'solver.options."),
     "unknown-casadi-option": (RAW + "solver: {name: ipopt, options: {no_such_option: 1}}\n",
-                              "key 'solver.options'"),
+                              "key 'solver.options."),
     "unknown-sqp-option": (RAW + "solver: {name: sqpmethod, options: {max_iter: many}}\n",
-                           "key 'solver.options'"),
+                           "key 'solver.options."),
 }
 
 

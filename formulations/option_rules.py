@@ -141,10 +141,13 @@ class LinearSolver:
     """Ipopt's ``linear_solver``: one of :func:`ipopt_linear_solvers` (decided on this machine)."""
 
     def problem(self, value: Any) -> str | None:
-        return Choice(ipopt_linear_solvers()).problem(value)
+        allowed = ipopt_linear_solvers()
+        return None if isinstance(value, str) and value in allowed else (
+            f"must be one of {', '.join(allowed)} here (the HSL solvers ma27, ma57, ma77, ma86, ma97 only where "
+            "an HSL library is installed system-wide)")
 
     def describe(self) -> str:
-        return Choice(ipopt_linear_solvers()).describe()
+        return "mumps; ma27, ma57, ma77, ma86, ma97 where an HSL library is installed system-wide"
 
 
 POS = Real(0.0, lo_open=True)
@@ -166,15 +169,16 @@ IPOPT = {
                            "kappa_d")},
     "bound_frac": Real(0.0, 0.5, lo_open=True), "warm_start_bound_frac": Real(0.0, 0.5, lo_open=True),
     "warm_start_slack_bound_frac": Real(0.0, 0.5, lo_open=True),
-    "mu_superlinear_decrease_power": Real(1.0, 2.0, lo_open=True),
+    "mu_superlinear_decrease_power": Real(1.0, 2.0, lo_open=True, hi_open=True),
     "required_infeasibility_reduction": Real(0.0, 1.0, hi_open=True),
     "mu_linear_decrease_factor": Real(0.0, 1.0, lo_open=True, hi_open=True),
     "obj_scaling_factor": Real(-1e20, 1e20), "nlp_lower_bound_inf": Real(-1e300, 0.0),
     "nlp_upper_bound_inf": Real(0.0, 1e300),
     "mumps_pivtol": UNIT, "mumps_pivtolmax": UNIT,
     **{k: ITER for k in ("max_iter", "acceptable_iter", "min_refinement_steps", "max_refinement_steps",
-                         "max_soc", "watchdog_shortened_iter_trigger", "watchdog_trial_iter_max",
-                         "limited_memory_max_history", "limited_memory_max_skipping", "max_resto_iter")},
+                         "max_soc", "watchdog_shortened_iter_trigger", "limited_memory_max_history",
+                         "max_resto_iter")},
+    "watchdog_trial_iter_max": Integer(1, 10 ** 7), "limited_memory_max_skipping": Integer(1, 10 ** 7),
     "mumps_mem_percent": Integer(0, 10 ** 5), "mumps_permuting_scaling": Integer(0, 7),
     "mumps_pivot_order": Integer(0, 7), "mumps_scaling": Integer(-2, 77),
     "print_level": Integer(0, 12), "print_frequency_iter": Integer(1, 10 ** 7),
@@ -244,7 +248,7 @@ PLUGIN_OPTIONS: dict[str, Mapping[str, Any]] = {
     "fatrop": {**COMMON, "structure_detection": Choice(("none",)),  # "auto" needs per-problem data
                "fatrop": Group({"print_level": Integer(0, 12), "max_iter": ITER, "tol": POS})},
     "bonmin": {**COMMON, "bonmin": Group({"print_level": Integer(0, 12), "bb_log_level": Integer(0, 5),
-                                          "nlp_log_level": Integer(0, 5), "sb": YESNO, "max_iter": ITER,
+                                          "nlp_log_level": Integer(0, 2), "sb": YESNO, "max_iter": ITER,
                                           "tol": POS})},
     "slsqp": {"maxiter": Integer(1, 10 ** 7), "ftol": POS, "eps": POS, "disp": Flag()},
 }

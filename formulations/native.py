@@ -15,6 +15,13 @@ IEEE semantics (no ``-ffast-math``, no contraction into fused multiply-adds), so
 no compiler, an unwritable cache or ``OPTIGRIP_NATIVE=0`` the stacked solver uses the virtual machine as
 before; :func:`available` says which.  Environment: ``OPTIGRIP_CC`` (else ``CC``, else ``cc``/``gcc``/
 ``clang`` on the path), ``OPTIGRIP_CACHE`` (else ``$XDG_CACHE_HOME/optigrip``, else ``~/.cache/optigrip``).
+
+A library in the cache is code every later optigrip process runs, so the cache is kept like ``~/.ssh``
+(:mod:`.cache_guard`): the folder is created with mode 0700, and a folder, library or manifest that is a
+symlink, not owned by this user, or writable by group or others is refused (one warning; the virtual
+machine serves).  Each library this user's optigrip builds is recorded with its sha256 in the folder's
+manifest, and a library is loaded only when its bytes hash to the manifest's entry: a file planted under
+the (predictable) name, a truncated or corrupted one is never loaded, it is rebuilt.
 """
 from __future__ import annotations
 
@@ -31,6 +38,7 @@ from pathlib import Path
 
 import casadi as ca
 
+from optigrip.formulations import cache_guard
 from optigrip.formulations.epigraph import SymbolicNLP
 
 #: Compiler flags: optimised, position-independent, strict IEEE arithmetic.
@@ -75,23 +83,27 @@ class Block:
     library: Path
 
 
-def compile_library(source: str, target: Path, cc: str) -> None:
+def compile_library(source: str, target: Path, cc: str) -> str:
     """Compile ``source`` to ``target`` through a temporary file in the same folder, then rename it into
-    place, so that concurrent processes never load a half-written library."""
-    target.parent.mkdir(parents=True, exist_ok=True)
+    place, so that concurrent processes never load a half-written library; returns the library's sha256
+    (hashed before the rename, so it is the compiler's output)."""
     with tempfile.TemporaryDirectory(dir=target.parent) as tmp:
         c_file, so_file = Path(tmp) / "block.c", Path(tmp) / "block.so"
         c_file.write_text(source, encoding="utf-8")
         subprocess.run([cc, *FLAGS, "-o", str(so_file), str(c_file), "-lm"], check=True,
                        capture_output=True, timeout=120)
+        digest = cache_guard.sha256_file(so_file)
         os.replace(so_file, target)
+    return digest
 
 
-@cache
-def _load(nlp: SymbolicNLP) -> Block | None:
-    cc = compiler()
-    if cc is None:
-        return None
+def _external(fns, target: Path) -> Block:
+    return Block(*(ca.external(fn.name(), str(target)) for fn in fns), library=target)
+
+
+def _parts(nlp: SymbolicNLP, cc: str) -> tuple[tuple[ca.Function, ...], str, str]:
+    """The block functions, their C source and the library's file name (keyed by the source's hash,
+    the compiler, its flags, CasADi's version and the platform)."""
     tag = "og_" + hashlib.sha1(nlp.key.encode()).hexdigest()[:10]
     fns = block_functions(nlp, tag)
     gen = ca.CodeGenerator(f"{tag}.c")
@@ -99,24 +111,44 @@ def _load(nlp: SymbolicNLP) -> Block | None:
         gen.add(fn)
     source = gen.dump()
     stamp = (source, cc, *FLAGS, ca.__version__, platform.machine(), sys.platform)
-    target = cache_dir() / f"{tag}_{hashlib.sha256(chr(0).join(stamp).encode()).hexdigest()[:20]}.so"
-    for attempt in range(2):
-        try:
-            if not target.exists():
-                compile_library(source, target, cc)
-            return Block(*(ca.external(fn.name(), str(target)) for fn in fns), library=target)
-        except RuntimeError:       # a cached library that does not load (truncated, foreign): rebuild once
-            if attempt == 0:
-                target.unlink(missing_ok=True)
-        except (OSError, subprocess.SubprocessError):
-            break
-    return None  # no usable compiler or cache: the virtual machine serves, as without one
+    return fns, source, f"{tag}_{hashlib.sha256(chr(0).join(stamp).encode()).hexdigest()[:20]}.so"
+
+
+def library_file(nlp: SymbolicNLP) -> Path | None:
+    """Where the compiled block of ``nlp``'s structure is kept (built or not); None without a compiler."""
+    cc = compiler()
+    return None if cc is None else cache_dir() / _parts(nlp, cc)[2]
+
+
+@cache
+def _load(nlp: SymbolicNLP) -> Block | None:
+    cc = compiler()
+    if cc is None:
+        return None
+    folder = cache_guard.private_folder(cache_dir())
+    if folder is None:
+        return None  # refused (warned once): the virtual machine serves
+    fns, source, name = _parts(nlp, cc)
+    target = folder / name
+    try:
+        if cache_guard.verified(folder, target):  # built here by this user, bytes unchanged since
+            try:
+                return _external(fns, target)
+            except RuntimeError:  # recorded but not loadable here (another machine's build): rebuild
+                pass
+        digest = compile_library(source, target, cc)
+        if not cache_guard.record(folder, target, digest) or not cache_guard.verified(folder, target):
+            return None
+        return _external(fns, target)
+    except (OSError, RuntimeError, subprocess.SubprocessError):
+        return None  # no usable compiler or cache: the virtual machine serves, as without one
 
 
 def reset() -> None:
     """Forget the blocks loaded in this process (after changing ``OPTIGRIP_NATIVE``, ``OPTIGRIP_CC`` or
-    ``OPTIGRIP_CACHE``); the disk cache stays."""
+    ``OPTIGRIP_CACHE``) and the cache warnings given; the disk cache stays."""
     _load.cache_clear()
+    cache_guard.reset_warnings()
 
 
 def block(nlp: SymbolicNLP) -> Block | None:

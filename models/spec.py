@@ -53,6 +53,11 @@ class ExpectSpec(SpecModel):
 
 
 class SolverSpec(SpecModel):
+    """The NLP plugin and its options.  The options are data: before any solver sees them they are checked
+    against the plugin's declared allow-list (:mod:`optigrip.formulations.option_rules`, the table in
+    ``docs/solver-options.md``): names, types, finite ranges, enumerations; nothing that compiles code or
+    names a file or a library."""
+
     name: str = "ipopt"
     options: dict[str, Any] = Field(default_factory=dict)
 

@@ -2,7 +2,7 @@
 
 ``python benchmarks/bench_startup.py [--repeat N]`` prints a Markdown table. Each figure is the median
 wall time of N fresh interpreters (this machine is shared: the two paths run interleaved in one run).
-The eager row imports everything a solve could need (every family's solver module, cvxpy, matplotlib)
+The eager row imports everything a solve could need (every family's solver module, Clarabel, matplotlib)
 before solving, which is what a start-up without lazy imports costs.
 """
 from __future__ import annotations
@@ -17,11 +17,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 CASE3 = ROOT / "problems" / "fourth-finger-case3.yaml"
 
-EAGER_IMPORTS = ("import optigrip, cvxpy, matplotlib.pyplot; "
+EAGER_IMPORTS = ("import optigrip, clarabel, matplotlib.pyplot; "
                  "[f.solver_module() for f in optigrip.families().values()]")
 CASES = {
     "import optigrip": ([sys.executable, "-c", "import optigrip"], "≤ 0.5 s"),
-    "import optigrip + every solver module, cvxpy, matplotlib (eager)": ([sys.executable, "-c", EAGER_IMPORTS],
+    "import optigrip + every solver module, Clarabel, matplotlib (eager)": ([sys.executable, "-c", EAGER_IMPORTS],
                                                                           "(baseline)"),
     "optigrip solve fourth-finger-case3.yaml": ([sys.executable, "-m", "optigrip.cli", "solve", str(CASE3)],
                                                 "≤ 1.0 s"),

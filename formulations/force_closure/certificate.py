@@ -2,19 +2,19 @@
 
 Every face normal ``n_m`` and signed determinant ``D_m`` is affine in the fractions, so for a trial
 ``t`` the set ``{at in box : t·‖n_m(at)‖ ≤ s·D_m(at), m = 0..3}`` is convex (second-order cones).  Its
-emptiness is monotone in ``t``: bisection on ``t`` over conic feasibility problems (cvxpy + Clarabel)
-brackets the global maximum of ε.  The affine maps are taken numerically (numpy ``cross``/``det`` at
+emptiness is monotone in ``t``: bisection on ``t`` over conic feasibility problems (Clarabel, its cone
+data built here with numpy) brackets the global maximum of ε.  The affine maps are taken numerically (numpy ``cross``/``det`` at
 the box origin and the unit fractions), independently of the NLP's symbolic faces.
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from optigrip.formulations.bisection import Probe, bisect
 from optigrip.formulations.force_closure.verify import epsilon_qhull
-from optigrip.formulations.lazy import cvxpy as cp
 
 
 @dataclass(frozen=True)
@@ -59,25 +59,63 @@ def affine_faces(dirs, tau0, tau1, lam):
     return N0, N1, D0, D1
 
 
-def face_level_test(N0, N1, D0, D1, lo, hi, s: int, extra=None):
+@dataclass(frozen=True)
+class Cone:
+    """A convex constraint on the fractions ``at``: ``‖b[1:] − A[1:] @ at‖ ≤ b[0] − A[0] @ at`` (a
+    second-order cone in Clarabel's ``b − A x ∈ K`` form), e.g. a jaw's opening."""
+
+    b: np.ndarray
+    A: np.ndarray
+
+
+#: Clarabel's statuses that count as solved (cvxpy's ``optimal`` and ``optimal_inaccurate``).
+_SOLVED = ("Solved", "AlmostSolved")
+
+
+def face_level_test(N0, N1, D0, D1, lo, hi, s: int, extra: Sequence[Cone] = ()):
     """``feasible(t)``: a point ``at`` of the box with ``t·‖n_m(at)‖ < s·D_m(at)`` on every face (the grip
-    closes with quality ≥ t in orientation ``s``), or None. One conic program (cvxpy + Clarabel), built
-    once and re-solved per level; ``extra(at)`` may add convex constraints (a jaw's opening)."""
-    at, delta, t = cp.Variable(len(lo)), cp.Variable(), cp.Parameter(nonneg=True)
-    cons = [at >= lo, at <= hi, delta <= 1.0]
-    cons += [t * cp.norm(N0[m] + N1[m] @ at) + delta <= s * (D0[m] + D1[m] @ at) for m in range(len(N0))]
-    cons += list(extra(at)) if extra is not None else []
-    prob = cp.Problem(cp.Maximize(delta), cons)
+    closes with quality ≥ t in orientation ``s``), or None.
+
+    One conic program over ``z = (at, δ)``: maximise ``δ ≤ 1`` subject to the box and, per face, the cone
+    ``(s·D_m(at) − δ, t·n_m(at))``; ``extra`` adds further cones (:class:`Cone`).  Its data are built once;
+    per level only the rows of ``t·n_m`` are scaled, and Clarabel solves it with its default settings."""
+    import clarabel
+    from scipy import sparse
+
+    n = len(lo)
+    eye = np.eye(n)
+    rows = [np.c_[-eye, np.zeros(n)], np.c_[eye, np.zeros(n)], np.r_[np.zeros(n), 1.0][None, :]]
+    b = [-np.asarray(lo, float), np.asarray(hi, float), np.ones(1)]
+    t_rows = []
+    start = 2 * n + 1
+    for m in range(len(N0)):  # (s D_m(at) − δ, t n_m(at)) in the second-order cone of dimension 4
+        rows.append(np.r_[-s * D1[m], 1.0][None, :])
+        b.append(np.array([s * D0[m]]))
+        rows.append(np.c_[-N1[m], np.zeros(3)])
+        b.append(np.asarray(N0[m], float))
+        t_rows.extend(range(start + 1, start + 4))
+        start += 4
+    for cone in extra:
+        rows.append(np.c_[cone.A, np.zeros(len(cone.b))])
+        b.append(np.asarray(cone.b, float))
+    A, b = np.vstack(rows), np.concatenate(b)
+    cones = [clarabel.NonnegativeConeT(2 * n + 1), *(clarabel.SecondOrderConeT(4) for _ in N0),
+             *(clarabel.SecondOrderConeT(len(c.b)) for c in extra)]
+    P, q = sparse.csc_matrix((n + 1, n + 1)), np.r_[np.zeros(n), -1.0]
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
 
     def feasible(value: float):
-        t.value = value
+        At, bt = A.copy(), b.copy()
+        At[t_rows] *= value
+        bt[t_rows] *= value
         try:
-            prob.solve(solver=cp.CLARABEL)
-        except cp.error.SolverError:
+            sol = clarabel.DefaultSolver(P, q, sparse.csc_matrix(At), bt, cones, settings).solve()
+        except Exception:  # Clarabel refused the data (cvxpy's SolverError): no proof either way
             return None
-        if prob.status in ("optimal", "optimal_inaccurate") and delta.value is not None \
-                and delta.value >= (1e-9 if value == 0.0 else 0.0):
-            return np.clip(np.asarray(at.value, dtype=float), lo, hi)
+        z = np.asarray(sol.x, dtype=float)
+        if str(sol.status) in _SOLVED and np.all(np.isfinite(z)) and z[n] >= (1e-9 if value == 0.0 else 0.0):
+            return np.clip(z[:n], lo, hi)
         return None
 
     return feasible

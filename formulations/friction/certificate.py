@@ -4,15 +4,14 @@ The four primitive wrenches form a tetrahedron whose face normals and signed det
 the torques (:func:`optigrip.formulations.force_closure.certificate.affine_faces`), hence affine in the
 two fractions (each contact's two wrenches share one fraction).  ``{a : t·‖n_m(a)‖ ≤ s·D_m(a)}`` is convex
 (second-order cones) and so is the jaw limit ``‖p_1(a_1) − p_2(a_2)‖ ≤ W``, so bisection on t over conic
-feasibility problems (cvxpy + Clarabel) brackets the global maximum of ε for the edge pair.
+feasibility problems (Clarabel) brackets the global maximum of ε for the edge pair.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from optigrip.formulations.force_closure.certificate import affine_faces, bisect_level, face_level_test
+from optigrip.formulations.force_closure.certificate import Cone, affine_faces, bisect_level, face_level_test
 from optigrip.formulations.friction.geometry import Grip
-from optigrip.formulations.lazy import cvxpy as cp
 
 
 def certify_pair(grip: Grip, max_width: float | None = None, tol: float = 1e-9,
@@ -25,10 +24,10 @@ def certify_pair(grip: Grip, max_width: float | None = None, tol: float = 1e-9,
     t_max = float(np.linalg.norm(grip.D, axis=1).max()) if t_max is None else t_max  # ε ≤ the force radius
     c0, c1 = grip.contacts
     best = {"lower": None, "upper": None, "orientation": None, "witness": None, "steps": 0}
-    def jaw(a):
-        if max_width is None:
-            return []
-        return [cp.norm(c0.start + a[0] * c0.vector - c1.start - a[1] * c1.vector) <= max_width]
+    # the jaw's opening: ‖(c0.start − c1.start) + a_0·c0.vector − a_1·c1.vector‖ ≤ max_width
+    V = np.column_stack([c0.vector, -np.asarray(c1.vector, float)])
+    jaw = () if max_width is None else (
+        Cone(np.r_[max_width, np.asarray(c0.start, float) - c1.start], np.vstack([np.zeros(2), -V])),)
 
     for s in (1, -1):
         # the bisection's tolerance is relative to the level, as before: tol · max(1, t)

@@ -14,8 +14,6 @@ root = Path(sys.argv[1]).resolve()
 sys.path.insert(0, str(root))
 import numpy as np
 import optigrip
-from optigrip.formulations.settings import Settings
-from optigrip.pipeline import solve_problem
 
 def reg(n, s=1.0):
     a = 0.1 + 2 * np.pi * np.arange(n) / n
@@ -29,7 +27,7 @@ def rnd(n, seed):
 
 def row(name, prob, top=5, exhaustive=False):
     t = time.perf_counter()
-    r = solve_problem(prob, Settings.for_problem(prob, top=top, exhaustive=exhaustive, progress=None))
+    r = optigrip.solve(prob, top=top, exhaustive=exhaustive)
     rk = getattr(r.extras, "ranking", None) or ()
     vals = []
     for x in rk:

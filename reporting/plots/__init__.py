@@ -65,6 +65,9 @@ def figure_for(problem: Problem, result: Result) -> Figure:
         main.append("hull")
     if "curve" in wanted:
         main.append("curve")
+    hook = registry.plot_hook(result.problem)
+    own = [name for name in wanted if name not in ("hull", "curve") and hasattr(hook, "draw_panel")]
+    main += own  # a family's own panels, drawn by its hook's ``draw_panel(name, ax, problem, result)``
     if not main:
         return _empty(result)
     ranked = problem.polygon is not None and search.wanted(result)
@@ -84,8 +87,11 @@ def figure_for(problem: Problem, result: Result) -> Figure:
         elif kind == "hull":
             notes += wrench.draw_hull(fig.add_subplot(top[0, i], projection="3d"), problem, result)
             legends.append(wrench.hull_handles())
-        else:
+        elif kind == "curve":
             legends.append(wrench.draw_curve(fig.add_subplot(top[0, i]), problem, result))
+        else:
+            proj = getattr(hook, "projection", lambda name: None)(kind)
+            legends.append(hook.draw_panel(kind, fig.add_subplot(top[0, i], projection=proj), problem, result))
     # the strip under the panels: one legend per panel, then the notes, each in its own axes (covers nothing)
     n_lines, chars = _note_lines(notes, width, len(legends))
     rows = max(max((len(h) for h in legends), default=0) * 0.2 + 0.2, n_lines * 0.15 + 0.2)

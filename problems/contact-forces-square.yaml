@@ -2,7 +2,7 @@
 # edges, μ = 0.5) and a third finger on top, against its weight (1 N down at G); and the grasp's
 # resistance polar at a normal-force limit of 1 N.  Only friction can carry the weight: each side finger
 # carries 0.5 N tangentially, so it presses 0.5/μ = 1 N and sits on its cone's edge; the top finger
-# would only add load and stays idle.  Total normal force 2 N, certified by the LP dual u = (0, −2, 0)
+# would only add load and stays idle.  Total normal force 2 N, certified by the LP dual u = (0, 2, 0)
 # (every cone edge has ω·u ≤ 1, and −w·u = 2).
 name: contact-forces-square
 problem: contact-forces

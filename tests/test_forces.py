@@ -300,3 +300,25 @@ def test_forces_input_errors(keys, key):
     with pytest.raises(InputError) as err:
         forces_problem(**keys)
     assert err.value.key == key
+
+
+# --- beside the other families (issue 23 §3) ------------------------------------------------------------------
+def test_friction_grasp_result_carries_the_grips_friction_requirement():
+    fingers = [{"edge": 0, "at": 0.3}, {"edge": 3, "at": 0.6}]
+    r = solve_problem(make_problem("friction-grasp", HEX, contacts=2, friction=0.5, fingers=fingers))
+    f1, f2 = r.fingers
+    ref = nguyen_reference(f1.point, f1.direction, f2.point, f2.direction)
+    assert r.extras.friction_required == pytest.approx(ref, rel=1e-8) and ref < 0.5
+    assert r.to_json()["friction_required"] == pytest.approx(ref, rel=1e-8)
+
+
+def test_prehension_fingers_carry_their_cone_slack():
+    from tests.conftest import L_PLATE
+
+    r = solve_problem(make_problem("prehension", L_PLATE, friction=0.5, weight=2.0))
+    slack = [f.extras.cone_slack for f in r.fingers]
+    for f, s in zip(r.fingers, slack):  # μF − |w| from the finger's own numbers, 0 when its share is 1
+        assert s == pytest.approx(0.5 * f.force - abs(f.extras.vertical_load), abs=1e-12)
+        assert s >= -1e-9 * 2.0
+    limiting = [s for f, s in zip(r.fingers, slack) if f.extras.friction_share == pytest.approx(1.0)]
+    assert limiting and all(abs(s) <= 1e-8 * 2.0 for s in limiting)

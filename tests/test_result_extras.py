@@ -52,7 +52,7 @@ SPEC_KEYS = {
     "force-closure-hexagon": ["edges", "ranking", "torque_weight", "torque_weight_mode", "torque_weight_units",
                               "rho", "orientation", "wrenches"],
     "friction-l-bracket-jaw": ["friction", "torque_weight", "quality", "contacts", "max_width", "edges",
-                               "wrenches", "bracket", "ranking"],
+                               "wrenches", "bracket", "ranking", "friction_required"],
 }
 COMMON = {"warnings", "outline", "search"}
 

@@ -99,7 +99,7 @@ def _fingers(contacts: Contacts, sol) -> tuple[Finger, ...]:
     return tuple(out)
 
 
-def _polar(problem, contacts, lam, W, owner, point):
+def _polar(problem, settings, contacts, lam, W, owner, point):
     spec = problem.spec.polar
     ang = 2 * np.pi * np.arange(spec.directions) / spec.directions
     k = contacts.k
@@ -112,7 +112,10 @@ def _polar(problem, contacts, lam, W, owner, point):
         insts.append(Instance(params(contacts, lam, wu), np.r_[np.full(k, 0.5 * spec.force_limit), np.zeros(k), 0.0],
                               np.r_[np.zeros(k), np.full(k, -np.inf), 0.0],
                               np.r_[np.full(k, spec.force_limit), np.full(k, np.inf), np.inf]))
-    sols = solve_stacked(polar_nlp(k), insts, fallback="ipopt")
+    if settings.solver == "ipopt":
+        sols = solve_stacked(polar_nlp(k), insts)
+    else:
+        sols = [nlp_solve(polar_nlp(k), i, settings.solver, settings.options) for i in insts]
     vals = [float(s.x[-1]) if s.ok else float("nan") for s in sols]
     ok = all(rf is not None and agree(v, rf, RTOL, spec.force_limit) for v, rf in zip(vals, refs))
     return Polar(tuple(map(float, point)), float(spec.force_limit), tuple(map(float, ang)), tuple(vals),
@@ -140,7 +143,7 @@ def solve_forces(problem, settings) -> Result:
     polar, polar_ok, psols = None, True, []
     if spec.polar is not None:
         point = loads[0].at if loads[0].force is not None and loads[0].at is not None else contacts.center
-        polar, polar_ok, psols = _polar(problem, contacts, lam, W, owner, point)
+        polar, polar_ok, psols = _polar(problem, settings, contacts, lam, W, owner, point)
     ex = ForcesExtras(spec.objective, float(spec.friction), tuple(recs), worst, polar)
     if infeasible:
         status = "infeasible" if all(oks[i] for i in infeasible) else "failed"

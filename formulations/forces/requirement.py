@@ -34,6 +34,8 @@ CERT_STEP = 1e-6
 BISECT_RTOL = 1e-10
 #: A certificate's residuals count as zero up to this (unit wrenches, weights summing to ≤ 1).
 CERT_TOL = 1e-9
+#: Bisection stops below this μ (a grasp that closes for every μ > 0, up to round-off, reports μ* ≤ this).
+MU_FLOOR = 1e-12
 #: μ beyond this is treated as the limit (tan 89.99999°); a grasp that needs more is reported as needing it.
 MU_CAP = 1e7
 
@@ -116,7 +118,7 @@ def bisect(contacts: Contacts, rtol: float = BISECT_RTOL) -> tuple[float, float,
         lo, hi, steps = hi, 2 * hi, steps + 1
         if hi > MU_CAP:
             return lo, float("inf"), steps
-    while hi - lo > rtol * hi:
+    while hi - lo > rtol * hi and hi > MU_FLOOR:
         mid = 0.5 * (lo + hi)
         steps += 1
         if closes(contacts, mid).closes:

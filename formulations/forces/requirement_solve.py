@@ -147,7 +147,7 @@ def solve_search(problem, settings) -> Result:
             tp = tps[pk.item]
             mu, at, steps = _solve_tuple(problem, tp, k, spec.max_width, scale, lam, pk.bound)
             if not np.isfinite(mu):
-                out.append(Solved(None, status="no-grip", payload=(tp, None, steps)))
+                out.append(Solved(None, status="proved", payload=(tp, None, steps)))
             elif at is None:
                 out.append(Solved(None, status="failed", payload=(tp, None, steps)))
             else:

@@ -54,13 +54,14 @@ class FrictionExtras(Extras):
     wrenches: tuple[tuple[float, float, float], ...] | None = None  # the primitive wrenches at the grip
     bracket: Bracket | None = None
     ranking: tuple[RankedTuple, ...] | None = None
+    friction_required: float | None = None  # μ* of the grip: the least μ at which it still closes
 
     def to_json(self) -> dict:
         out: dict[str, Any] = {"friction": self.friction, "torque_weight": self.torque_weight,
                                "quality": self.quality, "contacts": self.contacts, "max_width": self.max_width}
         if self.edges is not None:
             out.update({"edges": self.edges, "wrenches": self.wrenches, "bracket": self.bracket.to_json(),
-                        "ranking": [r.to_json() for r in self.ranking]})
+                        "ranking": [r.to_json() for r in self.ranking], "friction_required": self.friction_required})
         return jsonable(out)
 
 

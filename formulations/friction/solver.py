@@ -21,6 +21,7 @@ from optigrip.formulations.backend import Instance, Solution
 from optigrip.formulations.backend import solve as nlp_solve
 from optigrip.formulations.epigraph import SymbolicNLP
 from optigrip.formulations.force_closure.certificate import tetra_faces
+from optigrip.formulations.forces.beside import friction_required
 from optigrip.formulations.friction import bnb
 from optigrip.formulations.friction.extras import Bracket, ContactCone, FrictionExtras, RankedTuple
 from optigrip.formulations.friction.geometry import Grip, contact, epsilon_qhull, make_grip, nguyen_closure
@@ -269,8 +270,10 @@ def solve(problem: Problem, settings) -> Result:
     stats = SearchStats(candidates=len(st.edges), pruned_by_bound=len(st.edges) - len(tried), solved=len(tried),
                         failed=sum(not v[5] for v in tried.values()), bound_gap=upper - lower)
     status = "optimal" if ok else "failed"
+    fingers = _fingers(problem, grip, at, st.fixed)
+    extra = replace(extra, friction_required=friction_required(fingers, problem.center) if ok else None)
     return Result(problem.name, problem.kind, status, Objective(name, sense, lower if ok else None),
-                  _fingers(problem, grip, at, st.fixed), check, info, extra, search=stats)
+                  fingers, check, info, extra, search=stats)
 
 
 def nlps(problem: Problem) -> list[tuple[SymbolicNLP, Instance]]:

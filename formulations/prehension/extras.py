@@ -16,14 +16,17 @@ from optigrip.models.result import Extras, jsonable
 class FingerLoad(Extras):
     """One finger's share of the weight: ``vertical_load = W λ_i`` carried by friction, and
     ``friction_share = |w_i| / (μ F_i)`` of its friction capacity (1 for the finger that limits the grip).
-    A vertex finger says on which ``side`` of its normal cone H lies (``ahead`` or ``behind``)."""
+    A vertex finger says on which ``side`` of its normal cone H lies (``ahead`` or ``behind``);
+    ``cone_slack = μ F_i − |w_i|`` is how far its force is from slipping (0 on the cone's edge)."""
 
     vertical_load: float
     friction_share: float | None
     side: str | None = None
+    cone_slack: float | None = None
 
     def to_json(self) -> dict:
-        out = {"vertical_load": self.vertical_load, "friction_share": self.friction_share}
+        out = {"vertical_load": self.vertical_load, "friction_share": self.friction_share,
+               "cone_slack": self.cone_slack}
         if self.side is not None:
             out["side"] = self.side
         return jsonable(out)

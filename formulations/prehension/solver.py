@@ -20,6 +20,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from optigrip.formulations.forces.beside import cone_slack
 from optigrip.formulations.prehension import certify
 from optigrip.formulations.prehension.bounds import anti_parallel
 from optigrip.formulations.prehension.extras import FingerLoad, GripSummary, PrehensionExtras, RankedGrip
@@ -68,7 +69,8 @@ def _fingers(s: Solved, ctx: Ctx, frame, center) -> tuple[Finger, ...]:
         force = total * float(g.sigma[k])
         load = ctx.weight * float(g.lam[k])
         extras = FingerLoad(load, abs(load) / (ctx.mu * force) if force > 0 else None,
-                            ("ahead" if g.sides[k] > 0 else "behind") if f.kind == "V" else None)
+                            ("ahead" if g.sides[k] > 0 else "behind") if f.kind == "V" else None,
+                            cone_slack(ctx.mu, force, load))
         out[s.candidate.order[k]] = Finger(edge=f.index if f.kind == "E" else None,
                                            vertex=f.index if f.kind == "V" else None, at=g.fractions[k],
                                            point=tuple(map(float, point)), direction=tuple(map(float, d)),

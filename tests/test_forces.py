@@ -303,6 +303,20 @@ def test_forces_input_errors(keys, key):
 
 
 # --- beside the other families (issue 23 §3) ------------------------------------------------------------------
+def test_friction_required_of_a_grip_matches_nguyen():
+    from optigrip.formulations.forces.beside import friction_required
+    from optigrip.models.result import Finger
+
+    rng = np.random.default_rng(11)
+    for _ in range(4):
+        y1, y2 = rng.uniform(-1, 1, 2)
+        fingers = (Finger(0, None, 0.5, (-1.0, y1), (1.0, 0.0), 0.0, None),
+                   Finger(2, None, 0.5, (1.0, y2), (-1.0, 0.0), 0.0, None))
+        ref = nguyen_reference((-1.0, y1), (1, 0), (1.0, y2), (-1, 0))
+        assert friction_required(fingers, (0.0, 0.3)) == pytest.approx(ref, rel=1e-8)
+
+
+@pytest.mark.slow
 def test_friction_grasp_result_carries_the_grips_friction_requirement():
     fingers = [{"edge": 0, "at": 0.3}, {"edge": 3, "at": 0.6}]
     r = solve_problem(make_problem("friction-grasp", HEX, contacts=2, friction=0.5, fingers=fingers))
@@ -313,12 +327,35 @@ def test_friction_grasp_result_carries_the_grips_friction_requirement():
 
 
 def test_prehension_fingers_carry_their_cone_slack():
-    from tests.conftest import L_PLATE
+    from tests.conftest import TRIANGLE
 
-    r = solve_problem(make_problem("prehension", L_PLATE, friction=0.5, weight=2.0))
+    r = solve_problem(make_problem("prehension", TRIANGLE, friction=0.5, weight=2.0,
+                                   contacts=[{"edge": 0}, {"edge": 1}, {"edge": 2}]))
+    assert r.status == "optimal" and len(r.fingers) == 3
     slack = [f.extras.cone_slack for f in r.fingers]
     for f, s in zip(r.fingers, slack):  # μF − |w| from the finger's own numbers, 0 when its share is 1
         assert s == pytest.approx(0.5 * f.force - abs(f.extras.vertical_load), abs=1e-12)
         assert s >= -1e-9 * 2.0
-    limiting = [s for f, s in zip(r.fingers, slack) if f.extras.friction_share == pytest.approx(1.0)]
-    assert limiting and all(abs(s) <= 1e-8 * 2.0 for s in limiting)
+        assert s == pytest.approx(0.5 * f.force * (1 - f.extras.friction_share), abs=1e-9)  # share = |w|/(μF)
+    assert min(slack) <= 1e-6 * 2.0  # the optimal grip uses some finger's friction fully
+
+
+def kept_aside_cases():
+    """Twelve random 3- and 4-contact grasps whose μ* was computed once by bisection over qhull's closure
+    test (``tests/data/make_forces_reference.py``, no forces code) and kept in ``forces_reference.json``."""
+    import json
+    from pathlib import Path
+
+    return json.loads((Path(__file__).parent / "data" / "forces_reference.json").read_text())["cases"]
+
+
+@pytest.mark.parametrize("which", [slice(0, 12, 6), pytest.param(slice(None), marks=pytest.mark.slow)],
+                         ids=["two", "all"])
+def test_random_fixed_grasps_kept_aside_by_qhull_bisection(which):
+    from optigrip.formulations.forces.contacts import from_fingers
+
+    for case in kept_aside_cases()[which]:
+        p = make_problem("friction-requirement", case["vertices"], fingers=case["fingers"],
+                         object={"center_of_mass": case["center_of_mass"]})
+        got = requirement(from_fingers(p.polygon, p.center, p.spec.fingers)).mu
+        assert got == pytest.approx(case["mu_star"], rel=1e-7, abs=1e-9), case

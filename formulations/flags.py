@@ -16,11 +16,15 @@ def refuse_absurd(result: Result) -> Result:
     """An ``optimal`` result whose value is non-finite or not positive becomes ``failed``.
 
     Every objective here is positive at an optimum (ε > 0 in force closure, finger forces > 0 to hold
-    a load); anything else is a numerical breakdown, reported with a disagreeing check, never hidden.
+    a load), or zero where the independent check certifies exactly zero (the least friction of contacts
+    that close without any); anything else is a numerical breakdown, reported with a disagreeing check,
+    never hidden.
     """
     v = result.objective.value
     if result.status != "optimal" or (v is not None and math.isfinite(v) and v > 0):
         return result
+    if v == 0 and result.check.agrees and result.check.value == 0:
+        return result  # a zero the independent check itself certifies (e.g. no friction needed) is an answer
     check = replace(result.check, agrees=False,
                     details={**result.check.details, "refused": f"objective value {v!r} is not a finite "
                                                                "positive number"})

@@ -359,3 +359,12 @@ def test_random_fixed_grasps_kept_aside_by_qhull_bisection(which):
                          object={"center_of_mass": case["center_of_mass"]})
         got = requirement(from_fingers(p.polygon, p.center, p.spec.fingers)).mu
         assert got == pytest.approx(case["mu_star"], rel=1e-7, abs=1e-9), case
+
+
+def test_contacts_closing_without_friction_need_none():
+    # the pinwheel: four frictionless fingers on a square's edges at a quarter close (every μ ≥ 0 does)
+    fingers = [{"edge": e, "at": 0.25} for e in range(4)]
+    r = solve_problem(make_problem("friction-requirement", SQUARE, fingers=fingers))
+    assert r.status == "optimal" and r.check.agrees and r.objective.value == 0.0
+    W = primitive([f.point for f in r.fingers], [f.direction for f in r.fingers], [0.0] * 4, np.zeros(2))
+    assert qhull_closes(W)

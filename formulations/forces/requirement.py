@@ -16,8 +16,8 @@ the other contact (∞ when either angle reaches π/2, or a contact at its own �
 contact is frictionless: three wrenches cannot close).
 
 **Certificate.**  Closure at μ*(1 + 1e-6) (the LP's positive weights, checked by a residual) and a
-separating direction at μ*(1 − 1e-6) (checked: ``u·ω ≥ 0`` for every unit wrench); at μ* = 0 there is
-nothing below to separate.
+separating direction at μ*(1 − 1e-6) (checked: ``u·ω ≥ 0`` for every unit wrench); at μ* ≤ 1e-7 (zero up
+to round-off) there is nothing below to separate.
 """
 from __future__ import annotations
 
@@ -36,6 +36,9 @@ BISECT_RTOL = 1e-10
 CERT_TOL = 1e-9
 #: Bisection stops below this μ (a grasp that closes for every μ > 0, up to round-off, reports μ* ≤ this).
 MU_FLOOR = 1e-12
+#: Below this μ* the separation at μ*(1 − 1e-6) is not certified: the cone edges then differ by less than
+#: the round-off of the wrenches' dot products (μ* is zero up to round-off of the placement).
+MU_ROUNDOFF = 1e-7
 #: μ beyond this is treated as the limit (tan 89.99999°); a grasp that needs more is reported as needing it.
 MU_CAP = 1e7
 
@@ -152,7 +155,7 @@ def certificate(contacts: Contacts, mu: float) -> dict:
     above_ok = bool(c.closes and c.rank == 3 and c.alpha.min() > 0 and resid <= CERT_TOL)
     out["above"] = {"mu": up, "closes": c.closes, "margin": c.margin, "min_weight": float(c.alpha.min()),
                     "residual": resid, "rank": c.rank, "holds": above_ok}
-    if mu > 0:
+    if mu > MU_ROUNDOFF:
         dn = mu * (1 - CERT_STEP)
         W, _ = contacts.primitive(dn, lam)
         s = closure(W)
@@ -163,6 +166,7 @@ def certificate(contacts: Contacts, mu: float) -> dict:
                         "meaning": "u·ω ≥ 0 for every primitive wrench: the grasp cannot resist a wrench along −u"}
     else:
         out["below"] = None
+        out["below_omitted"] = f"μ* ≤ {MU_ROUNDOFF:g}: zero up to round-off, nothing below it to separate"
     out["holds"] = bool(above_ok and (out["below"] is None or out["below"]["holds"]))
     return out
 

@@ -362,8 +362,9 @@ def test_random_fixed_grasps_kept_aside_by_qhull_bisection(which):
 
 
 def test_contacts_closing_without_friction_need_none():
-    # the pinwheel: four frictionless fingers on a square's edges at a quarter close (every μ ≥ 0 does)
-    fingers = [{"edge": e, "at": 0.25} for e in range(4)]
+    # four frictionless fingers whose opposite pairs turn the square opposite ways close (every μ ≥ 0 does):
+    # bottom and top torques −0.25 each, right and left +0.25 each
+    fingers = [{"edge": e, "at": a} for e, a in enumerate([0.25, 0.75, 0.25, 0.75])]
     r = solve_problem(make_problem("friction-requirement", SQUARE, fingers=fingers))
     assert r.status == "optimal" and r.check.agrees and r.objective.value == 0.0
     W = primitive([f.point for f in r.fingers], [f.direction for f in r.fingers], [0.0] * 4, np.zeros(2))

@@ -13,8 +13,10 @@ from optigrip.formulations.forces.lp import closure, unit_rows
 from optigrip.formulations.forces.nlp import REQ_PER, requirement_nlp
 from optigrip.formulations.forces.requirement import Requirement, lam_of, requirement
 
-#: μ is dimensionless with values of order 0.1–1: agreement bands are ``rtol·(|μ| + MU_SCALE)``.
-MU_SCALE = 1e-3
+#: μ is dimensionless with values of order 0.1–1: agreement bands are ``rtol·(|μ| + MU_SCALE)``, so two μ
+#: agree to 1e-8 (BRACKET_RTOL) or 1e-7 (RTOL) near zero — the closure LP's own resolution there (its
+#: margin δ of unit wrenches is decided at 1e-12; two cone edges 1e-9 apart blur into one).
+MU_SCALE = 1e-2
 #: Points of the ε(μ) curve.
 CURVE_POINTS = 25
 
@@ -91,8 +93,8 @@ def check_of(req: Requirement, nlp_mu: float | None, sol_ok: bool) -> tuple[bool
     ok = bool(req.certificate["holds"])
     if req.closed_form is not None:
         method += "+nguyen"
-        both_inf = not np.isfinite(req.closed_form) and not np.isfinite(req.mu)
-        ok = ok and (both_inf or agree(req.closed_form, req.mu, BRACKET_RTOL, MU_SCALE))
+        both_inf = not np.isfinite(req.closed_form) and not np.isfinite(req.upper)
+        ok = ok and (both_inf or agree(req.closed_form, req.upper, BRACKET_RTOL, MU_SCALE))
     if np.isfinite(req.mu):
         method += "+nlp"
         ok = ok and sol_ok and agree(nlp_mu, req.mu, RTOL, MU_SCALE)

@@ -172,8 +172,9 @@ def certificate(contacts: Contacts, mu: float) -> dict:
 
 
 def requirement(contacts: Contacts) -> Requirement:
-    """μ* of fixed contacts: bisection, closed form (two contacts), certificate."""
+    """μ* of fixed contacts: bisection, closed form (two contacts: the value), certificate at μ*."""
     lo, hi, steps = bisect(contacts)
-    mu = hi if np.isfinite(hi) else float("inf")
     closed = nguyen(contacts) if contacts.k == 2 else None
+    # two contacts: the closed form is exact (the bisection, beside it, resolves μ only to ~1e-9 near 0)
+    mu = closed if closed is not None and np.isfinite(closed) and np.isfinite(hi) else hi
     return Requirement(mu, lo, hi, closed, steps, certificate(contacts, mu))

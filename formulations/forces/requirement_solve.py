@@ -170,8 +170,8 @@ def solve_search(problem, settings) -> Result:
     tp, at, _ = best.payload
     sol, at_nlp = polish_box(problem, tp, at, float(best.value), settings)
     # the reported grip: the NLP's if it needs no more friction than the exact tuple minimum, else the LP's
-    grip_at = at
-    if at_nlp is not None:
+    grip_at = at  # pairs: the closed form's own placement (exact); tuples: the NLP's when it is no worse
+    if at_nlp is not None and k > 2:
         c_nlp = on_edges(poly, problem.center, tp.edges, at_nlp)
         if requirement(c_nlp).mu <= float(best.value) * (1 + RTOL) + RTOL * MU_SCALE:
             grip_at = at_nlp

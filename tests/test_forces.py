@@ -92,13 +92,17 @@ def test_cs237b_through_the_api():
 
 
 def nguyen_reference(p1, n1, p2, n2) -> float:
-    """Nguyen's μ* from the points alone: tan of the larger angle between the segment and the normals."""
+    """Nguyen's μ* from the points alone: tan of the larger angle between the line p1p2 and the normals."""
     v = np.asarray(p2, float) - np.asarray(p1, float)
     if np.linalg.norm(v) == 0:
         return float("inf")
-    a1 = np.arccos(np.dot(v, n1) / np.linalg.norm(v))
-    a2 = np.arccos(np.dot(-v, n2) / np.linalg.norm(v))
-    return float(np.tan(max(a1, a2))) if max(a1, a2) < np.pi / 2 else float("inf")
+    best = float("inf")
+    for s in (1, -1):  # the line inside both double cones, squeezing or pushing apart
+        a1 = np.arccos(np.clip(np.dot(s * v, n1) / np.linalg.norm(v), -1, 1))
+        a2 = np.arccos(np.clip(np.dot(-s * v, n2) / np.linalg.norm(v), -1, 1))
+        if max(a1, a2) < np.pi / 2:
+            best = min(best, float(np.tan(max(a1, a2))))
+    return best
 
 
 def test_two_contacts_bisection_matches_nguyen_and_qhull():
@@ -369,3 +373,19 @@ def test_contacts_closing_without_friction_need_none():
     assert r.status == "optimal" and r.check.agrees and r.objective.value == 0.0
     W = primitive([f.point for f in r.fingers], [f.direction for f in r.fingers], [0.0] * 4, np.zeros(2))
     assert qhull_closes(W)
+
+
+def test_fingers_pushing_apart_across_a_notch():
+    # a U-shaped part: fingers on the inner faces of the slot push outwards, away from each other
+    U = [[0, 0], [3, 0], [3, 2], [2, 2], [2, 0.5], [1, 0.5], [1, 2], [0, 2]]
+    fingers = [{"edge": 3, "at": 0.3}, {"edge": 5, "at": 0.6}]  # the slot's two walls
+    p = make_problem("friction-requirement", U, fingers=fingers)
+    from optigrip.formulations.forces.contacts import from_fingers
+
+    c = from_fingers(p.polygon, p.center, p.spec.fingers)
+    assert np.dot(c.points[1] - c.points[0], c.normals[0]) < 0  # the line leaves finger 1's side of the part
+    ref = nguyen_reference(c.points[0], c.normals[0], c.points[1], c.normals[1])
+    req = requirement(c)
+    assert np.isfinite(ref) and req.closed_form == pytest.approx(ref, rel=1e-12) and req.upper == pytest.approx(ref, rel=1e-7)
+    assert qhull_closes(primitive(c.points, c.normals, [ref * 1.001] * 2, c.center))
+    assert not qhull_closes(primitive(c.points, c.normals, [ref * 0.999] * 2, c.center))

@@ -6,7 +6,8 @@ on the direction of ``d = p2 − p1``.  The reachable ``d`` form the convex set 
 ``S2 − S1`` of the two edge segments (cut by the disk ``|d| ≤ max_width`` for a jaw), so their directions
 are one arc, whose ends are among ``K``'s corners and the edges' crossings with the circle.
 ``max(|ψ − ψ_n1|, |ψ − ψ_−n2|)`` is convex in the direction angle ψ and least at the bisector of ``n1`` and
-``−n2``: clamped to the arc, that is the pair's exact minimum (the bound *and* the value).
+``−n2``: clamped to the arc, that is the pair's exact minimum (the bound *and* the value); the same with
+``−n1, n2`` covers fingers pushing apart across a notch of a concave part.
 
 **Three or four contacts.**  Writing ``g_i = a_i fn_i``, the torques of the contact forces are linear in
 ``(fn, ft, g)`` with ``lo_i fn_i ≤ g_i ≤ hi_i fn_i`` (exact for ``fn_i > 0``), so "some placement of this
@@ -113,15 +114,17 @@ def pair_minimum(tp: Tuple, max_width: float | None, scale: float) -> tuple[floa
     ref = np.arctan2(ref_v[1], ref_v[0])
     psi = _wrap(np.arctan2(pts[:, 1], pts[:, 0]) - ref)
     lo, hi = psi.min(), psi.max()
-    pa = float(_wrap(np.arctan2(tp.N[0, 1], tp.N[0, 0]) - ref))
-    pb = float(_wrap(np.arctan2(-tp.N[1, 1], -tp.N[1, 0]) - ref))
-    if abs(pa - pb) >= np.pi:
-        return float("inf"), None
-    best = float(np.clip(0.5 * (pa + pb), lo, hi))
-    theta = max(abs(best - pa), abs(best - pb))
-    if theta >= np.pi / 2:
-        return float("inf"), None
-    return float(np.tan(theta)), np.array([np.cos(best + ref), np.sin(best + ref)])
+    found = (float("inf"), None)
+    for sense in (1.0, -1.0):  # squeeze along d, or push apart across a notch (d inside the cones of −n)
+        pa = float(_wrap(np.arctan2(sense * tp.N[0, 1], sense * tp.N[0, 0]) - ref))
+        pb = float(_wrap(np.arctan2(-sense * tp.N[1, 1], -sense * tp.N[1, 0]) - ref))
+        if abs(pa - pb) >= np.pi:
+            continue
+        best = float(np.clip(0.5 * (pa + pb), lo, hi))
+        theta = max(abs(best - pa), abs(best - pb))
+        if theta < np.pi / 2 and np.tan(theta) < found[0]:
+            found = (float(np.tan(theta)), np.array([np.cos(best + ref), np.sin(best + ref)]))
+    return found
 
 
 def realise_pair(tp: Tuple, u: np.ndarray, max_width: float | None, scale: float) -> np.ndarray | None:

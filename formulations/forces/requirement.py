@@ -10,10 +10,10 @@ they do not, the closure LP's dual gives a wrench direction no finite μ can res
 :func:`optigrip.formulations.forces.lp.closure` brackets μ*; its upper end starts from the internal
 force the limit generators' LP returns (``μ = max |f_t| / f_n`` over the loaded contacts closes).
 
-**Two contacts** (Nguyen 1988): closure iff the segment ``p1p2`` lies strictly inside both cones, so
-``μ* = tan max(θ1, θ2)``, ``θ_i`` the angle between the inward normal at ``p_i`` and the segment towards
-the other contact (∞ when either angle reaches π/2, or a contact at its own μ does not contain it, or a
-contact is frictionless: three wrenches cannot close).
+**Two contacts** (Nguyen 1988): closure iff the line ``p1p2`` lies strictly inside both double cones with
+one sense (squeezing, or pushing apart across a notch), so ``μ* = tan max(θ1, θ2)``, ``θ_i`` the angle
+between the inward normal at ``p_i`` and the line (∞ when either angle reaches π/2, or a contact at its
+own μ does not contain it, or a contact is frictionless: three wrenches cannot close).
 
 **Certificate.**  Closure at μ*(1 + 1e-6) (the LP's positive weights, checked by a residual) and a
 separating direction at μ*(1 − 1e-6) (checked: ``u·ω ≥ 0`` for every unit wrench); at μ* ≤ 1e-7 (zero up
@@ -55,25 +55,34 @@ def closes(contacts: Contacts, mu: float):
 
 
 def nguyen(contacts: Contacts) -> float:
-    """Two contacts: μ* in closed form (``inf`` when no μ closes them)."""
+    """Two contacts: μ* in closed form (``inf`` when no μ closes them).
+
+    The line p1p2 must lie inside both double cones with one sense: the fingers squeeze along it
+    (``p2 − p1`` inside the cone at ``p1``) or, across a notch of a concave part, push apart
+    (``p1 − p2`` inside it); either way the two forces along the line cancel."""
     if contacts.k != 2:
         raise ValueError("Nguyen's closed form is for two contacts")
     v = contacts.points[1] - contacts.points[0]
     if np.linalg.norm(v) <= 1e-12 * contacts.scale():
         return float("inf")
-    need = []
-    for c, d in ((0, v), (1, -v)):
-        n, t = contacts.normals[c], contacts.tangents[c]
-        dn, dt = float(np.dot(d, n)), abs(float(np.dot(d, t)))
-        if dn <= 0:
-            return float("inf")
-        tan = dt / dn
-        own = contacts.friction[c]
-        if own is None:
-            need.append(tan)
-        elif not tan < own:
-            return float("inf")
-    return max(need) if need else 0.0
+    best = float("inf")
+    for sense in (1.0, -1.0):
+        need, ok = [], True
+        for c, d in ((0, sense * v), (1, -sense * v)):
+            n, t = contacts.normals[c], contacts.tangents[c]
+            dn, dt = float(np.dot(d, n)), abs(float(np.dot(d, t)))
+            if dn <= 0:
+                ok = False
+                break
+            tan, own = dt / dn, contacts.friction[c]
+            if own is None:
+                need.append(tan)
+            elif not tan < own:
+                ok = False
+                break
+        if ok:
+            best = min(best, max(need) if need else 0.0)
+    return best
 
 
 @dataclass(frozen=True)

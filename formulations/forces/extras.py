@@ -26,10 +26,11 @@ class ContactCone(Extras):
 
 @dataclass(frozen=True)
 class ContactForce(Extras):
-    """A contact's optimal force ``f = normal·n + tangential·t`` (``force`` in x, y), its coefficient,
-    its cone's edges, and ``on_edge``: ``|tangential| = μ·normal`` with ``normal > 0`` (about to slip)."""
+    """A contact's optimal force ``f = normal·n + tangential·t`` (``force_vector`` in x, y; the finger's
+    ``force`` is its normal part), its coefficient, its cone's edges, and ``on_edge``:
+    ``|tangential| = μ·normal`` with ``normal > 0`` (about to slip)."""
 
-    force: Vec2
+    force_vector: Vec2
     normal: float
     tangential: float
     friction: float

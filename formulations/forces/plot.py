@@ -43,12 +43,12 @@ def draw(ax, problem, result, panel) -> None:
         return
     colour = panel.colours["force"]
     for f in result.fingers:
-        fx = getattr(f.extras, "force", None)
+        fx = getattr(f.extras, "force_vector", None)
         if f.point is None or fx is None or not np.all(np.isfinite(fx)):
             continue
         p = np.asarray(f.point, float)
         v = np.asarray(fx, float)
-        top = max((np.hypot(*g.extras.force) for g in result.fingers if np.all(np.isfinite(g.extras.force))),
+        top = max((np.hypot(*g.extras.force_vector) for g in result.fingers if np.all(np.isfinite(g.extras.force_vector))),
                   default=1.0) or 1.0
         tail = p - v / top * panel.arrow_length * panel.size
         panel.arrow(tail, p, panel.colours["push"] if f.extras.on_edge else colour, lw=1.4, gid="contact-force")

@@ -77,8 +77,8 @@ def forces_rows(reps: int, quick: bool) -> list[dict]:
         def lp():
             return linprog(np.ones(len(W)), A_eq=W.T, b_eq=-w, bounds=[(0, None)] * len(W), method="highs")
         ref = lp()
-        out.append({"case": f"contact-forces, {k} contacts, 1 load", "optigrip_s": median_time(lambda: optigrip.solve(prob), reps),
-                    "linprog_s": median_time(lp, reps), "value": res.objective.value,
+        out.append({"case": f"contact-forces, {k} contacts, 1 load",
+                    "optigrip_s": median_time(lambda: optigrip.solve(prob), reps), "linprog_s": median_time(lp, reps), "value": res.objective.value,
                     "linprog_value": ref.fun if ref.status == 0 else None, "agrees": res.check.agrees})
     rng = np.random.default_rng(1)
     loads = [{"wrench": [float(a), float(b), float(c)]} for a, b, c in rng.normal(size=(100, 3))]
@@ -125,7 +125,8 @@ def forces_rows(reps: int, quick: bool) -> list[dict]:
 
 
 def growth_rows(quick: bool) -> list[dict]:
-    cases = [(2, n) for n in ((12, 24) if quick else (12, 24, 48, 64))] + [(3, n) for n in ((6,) if quick else (6, 8, 12))]
+    pairs, triples = ((12, 24), (6,)) if quick else ((12, 24, 48, 64), (6, 8, 12))
+    cases = [(2, n) for n in pairs] + [(3, n) for n in triples]
     out = []
     for k, n in cases:
         prob = optigrip.from_dict({"problem": "friction-requirement", "name": f"search-{k}-{n}",

@@ -386,6 +386,7 @@ def test_fingers_pushing_apart_across_a_notch():
     assert np.dot(c.points[1] - c.points[0], c.normals[0]) < 0  # the line leaves finger 1's side of the part
     ref = nguyen_reference(c.points[0], c.normals[0], c.points[1], c.normals[1])
     req = requirement(c)
-    assert np.isfinite(ref) and req.closed_form == pytest.approx(ref, rel=1e-12) and req.upper == pytest.approx(ref, rel=1e-7)
+    assert np.isfinite(ref) and req.closed_form == pytest.approx(ref, rel=1e-12)
+    assert req.upper == pytest.approx(ref, rel=1e-7)
     assert qhull_closes(primitive(c.points, c.normals, [ref * 1.001] * 2, c.center))
     assert not qhull_closes(primitive(c.points, c.normals, [ref * 0.999] * 2, c.center))

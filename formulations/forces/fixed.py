@@ -9,9 +9,9 @@ from optigrip.formulations.agreement import BRACKET_RTOL, RTOL, agree
 from optigrip.formulations.backend import Instance, Solution
 from optigrip.formulations.backend import solve as nlp_solve
 from optigrip.formulations.forces.contacts import Contacts, cross2
-from optigrip.formulations.forces.lp import closure, unit_rows
+from optigrip.formulations.forces.lp import closure
 from optigrip.formulations.forces.nlp import REQ_PER, requirement_nlp
-from optigrip.formulations.forces.requirement import Requirement, lam_of, requirement
+from optigrip.formulations.forces.requirement import Requirement, lam_of
 
 #: μ is dimensionless with values of order 0.1–1: agreement bands are ``rtol·(|μ| + MU_SCALE)``, so two μ
 #: agree to 1e-8 (BRACKET_RTOL) or 1e-7 (RTOL) near zero — the closure LP's own resolution there (its
@@ -99,17 +99,3 @@ def check_of(req: Requirement, nlp_mu: float | None, sol_ok: bool) -> tuple[bool
         method += "+nlp"
         ok = ok and sol_ok and agree(nlp_mu, req.mu, RTOL, MU_SCALE)
     return ok, details, method
-
-
-def separating(req: Requirement):
-    below = req.certificate.get("below") or {}
-    return below.get("direction")
-
-
-def unit_w(contacts: Contacts, mu: float) -> np.ndarray:
-    W, _ = contacts.primitive(mu, lam_of(contacts))
-    return unit_rows(W)
-
-
-__all__ = ["MU_SCALE", "check_of", "epsilon_curve", "internal_force", "polish_fixed", "req_instance", "req_params",
-           "requirement"]

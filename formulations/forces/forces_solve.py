@@ -10,7 +10,7 @@ from optigrip.formulations.backend import Instance, solve_stacked
 from optigrip.formulations.backend import solve as nlp_solve
 from optigrip.formulations.forces.contacts import Contacts, cross2, from_fingers
 from optigrip.formulations.forces.extras import ContactForce, ForcesExtras, LoadAnswer, Polar
-from optigrip.formulations.forces.loads import DUAL_TOL, force_lp, normal_tangential, polar_lp
+from optigrip.formulations.forces.loads import DUAL_TOL, force_lp, polar_lp
 from optigrip.formulations.forces.nlp import force_nlp, polar_nlp
 from optigrip.models.result import Check, Finger, Objective, Result, SolverInfo, objective_for
 

@@ -77,15 +77,6 @@ def force_lp(W: np.ndarray, owner: np.ndarray, w: np.ndarray, objective: str) ->
     return ForceLP("optimal", res.x[:m], float(res.x[m]), u, beta, float(-w @ u), viol)
 
 
-def normal_tangential(alpha: np.ndarray, W: np.ndarray, owner: np.ndarray, normals, tangents, k: int):
-    """Per contact ``(fn, ft)`` of cone-edge weights ``alpha``."""
-    fn, ft = np.zeros(k), np.zeros(k)
-    for j, c in enumerate(owner):
-        fn[c] += alpha[j] * float(W[j, :2] @ normals[c])
-        ft[c] += alpha[j] * float(W[j, :2] @ tangents[c])
-    return fn, ft
-
-
 def polar_lp(W: np.ndarray, owner: np.ndarray, wu: np.ndarray, limit: float) -> float | None:
     """The largest ``s`` with ``s·wu`` held and every normal force ``≤ limit`` (None if the LP fails)."""
     m, k = len(W), int(owner.max()) + 1

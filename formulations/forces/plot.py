@@ -42,14 +42,15 @@ def draw(ax, problem, result, panel) -> None:
         panel.notes.append(text)
         return
     colour = panel.colours["force"]
+    vectors = [np.asarray(g.extras.force_vector, float) for g in result.fingers
+               if getattr(g.extras, "force_vector", None) is not None]
+    top = max((float(np.hypot(*v)) for v in vectors if np.all(np.isfinite(v))), default=1.0) or 1.0
     for f in result.fingers:
         fx = getattr(f.extras, "force_vector", None)
         if f.point is None or fx is None or not np.all(np.isfinite(fx)):
             continue
         p = np.asarray(f.point, float)
         v = np.asarray(fx, float)
-        top = max((np.hypot(*g.extras.force_vector) for g in result.fingers if np.all(np.isfinite(g.extras.force_vector))),
-                  default=1.0) or 1.0
         tail = p - v / top * panel.arrow_length * panel.size
         panel.arrow(tail, p, panel.colours["push"] if f.extras.on_edge else colour, lw=1.4, gid="contact-force")
         panel.keep_in_view(tail)

@@ -9,18 +9,19 @@ import numpy as np
 from optigrip.formulations.agreement import BRACKET_RTOL, RTOL, agree
 from optigrip.formulations.backend import solve as nlp_solve
 from optigrip.formulations.forces import placement as pl
-from optigrip.formulations.forces.contacts import Contacts, from_fingers, on_edges
+from optigrip.formulations.forces.contacts import Contacts, cross2, from_fingers, on_edges
 from optigrip.formulations.forces.extras import ContactCone, RankedPlacement, RequirementExtras
 from optigrip.formulations.forces.fixed import (
     MU_SCALE,
     check_of,
     epsilon_curve,
+    internal_force,
     polish_fixed,
     req_instance,
     req_params,
 )
 from optigrip.formulations.forces.nlp import requirement_nlp
-from optigrip.formulations.forces.requirement import lam_of, requirement
+from optigrip.formulations.forces.requirement import requirement
 from optigrip.formulations.search import Block, SearchContext, Solved, best_first
 from optigrip.models.result import Check, Finger, Objective, Result, SearchStats, SolverInfo, objective_for
 
@@ -45,13 +46,9 @@ def fingers_of(contacts: Contacts, mu: float | None) -> tuple[Finger, ...]:
         coef = own if own is not None else (mu if mu is not None and np.isfinite(mu) else None)
         cone = None if cones is None else tuple(tuple(map(float, e)) for e in cones[i])
         out.append(Finger(contacts.edges[i], None, contacts.at[i], tuple(map(float, p)), tuple(map(float, n)),
-                          float(cross2_(p - contacts.center, n)), None,
+                          float(cross2(p - contacts.center, n)), None,
                           extras=ContactCone(coef, own is not None, cone)))
     return tuple(out)
-
-
-def cross2_(a, b) -> float:
-    return float(a[0] * b[1] - a[1] * b[0])
 
 
 def _result(problem, contacts, req, sol, extras_kw, method_extra="", search=None, extra_ok=True,
@@ -117,8 +114,6 @@ def polish_box(problem, tp, at, mu0, settings):
     """Ipopt on the requirement NLP over the tuple's whole fraction box, from the realised grip."""
     k = len(tp.edges)
     contacts = on_edges(problem.polygon, problem.center, tp.edges, at)
-    from optigrip.formulations.forces.fixed import internal_force
-
     f0 = internal_force(contacts, max(mu0 * 1.5, 0.05))
     p = req_params(contacts, starts=tp.S, vectors=tp.V, lo=tp.lo, hi=tp.hi)
     inst = req_instance(contacts, p, f0[:k], f0[k:], np.asarray(at) * f0[:k], max(mu0 * 1.5, 0.05))

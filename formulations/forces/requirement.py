@@ -156,7 +156,8 @@ def certificate(contacts: Contacts, mu: float) -> dict:
         out["above"] = None
         out["holds"] = out["below"]["holds"]
         return out
-    up = mu * (1 + CERT_STEP) if mu > 0 else 0.0
+    # at μ* ≤ MU_ROUNDOFF the cone edges are too close to tell apart: certify closure at MU_ROUNDOFF instead
+    up = mu * (1 + CERT_STEP) if mu > MU_ROUNDOFF else (MU_ROUNDOFF if mu > 0 else 0.0)
     W, _ = contacts.primitive(up, lam)
     c = closure(W)
     U = unit_rows(W)

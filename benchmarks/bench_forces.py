@@ -6,7 +6,7 @@ NLP and the ε curve) beside SciPy ``linprog`` (HiGHS behind SciPy's interface) 
 contact-force LP in cone-edge weights, or the same closure-LP bisection — built here from the problem's
 geometry.  ``loads: 100`` is one stacked Ipopt solve beside 100 ``linprog`` calls.
 
-Table 2, search growth: friction-requirement searches (2 contacts on 13- to 65-gons, 3 contacts on 7- to
+Table 2, search growth: friction-requirement searches (2 contacts on 13- to 97-gons, 3 contacts on 7- to
 13-gons; vertices on an ellipse 1.3 × 1, odd counts so that no two edges are parallel and μ* > 0):
 candidates, solved, pruned, seconds, μ*, check.
 
@@ -126,7 +126,7 @@ def forces_rows(reps: int, quick: bool) -> list[dict]:
 
 
 def growth_rows(quick: bool) -> list[dict]:
-    pairs, triples = ((13, 25), (7,)) if quick else ((13, 25, 49, 65), (7, 9, 13))  # odd: no parallel edges
+    pairs, triples = ((13, 25), (7,)) if quick else ((13, 25, 49, 97), (7, 9, 13))  # odd: no parallel edges
     cases = [(2, n) for n in pairs] + [(3, n) for n in triples]
     out = []
     for k, n in cases:

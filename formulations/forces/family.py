@@ -13,8 +13,9 @@ from optigrip.formulations.forces.spec import (
 )
 from optigrip.models.registry import Family, register
 
-#: Most vertices of a whole-polygon friction-requirement search (edge tuples ranked by bounds).
-SEARCH_LIMIT = 64
+#: Most vertices of a whole-polygon friction-requirement search, by contact count (edge pairs are exact by a
+#: closed form each; triples and quadruples are LP bisections ranked by a bound: O(n³), O(n⁴) candidates).
+SEARCH_LIMIT = {2: 256, 3: 48, 4: 24}
 
 
 def check_meaning(spec, data: dict, geometry):
@@ -28,7 +29,10 @@ def search_limit(data: dict) -> int | None:
         return None
     fingers = data.get("fingers")
     fixed = isinstance(fingers, list) and all(isinstance(f, dict) and f.get("at") is not None for f in fingers)
-    return None if fixed else SEARCH_LIMIT
+    if fixed:
+        return None
+    k = data.get("contacts", len(fingers) if isinstance(fingers, list) else 2)
+    return SEARCH_LIMIT.get(k, min(SEARCH_LIMIT.values())) if isinstance(k, int) else min(SEARCH_LIMIT.values())
 
 
 FAMILY = register(Family(

@@ -174,6 +174,7 @@ def test_weight_carried_by_friction_closed_form():
     assert not top.extras.on_edge and abs(top.extras.normal) < 1e-6
     u = np.asarray(r.extras.loads[0].direction)
     assert r.extras.loads[0].dual_value == pytest.approx(2.0, rel=1e-9)
+    assert r.objective.bound == pytest.approx(2.0, rel=1e-9)  # weak duality: a lower bound on the optimum
     assert u[1] == pytest.approx(2.0, rel=1e-9)  # −w·u = u_y = 2 with w = (0, −1, 0)
 
 

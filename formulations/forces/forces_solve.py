@@ -162,5 +162,7 @@ def solve_forces(problem, settings) -> Result:
     info = SolverInfo(s0.solver, s0.raw_status, sum(s.iterations for s in sols), sum(s.seconds for s in all_sols),
                       len(all_sols))
     value = recs[worst].value if status == "optimal" else None
+    # the dual's value bounds every balancing force system from below (weak duality): the objective's bound
+    bound = recs[worst].dual_value if status == "optimal" else None
     fingers = _fingers(contacts, sols[worst]) if status == "optimal" else ()
-    return Result(problem.name, problem.kind, status, Objective(name, sense, value), fingers, check, info, ex)
+    return Result(problem.name, problem.kind, status, Objective(name, sense, value, bound), fingers, check, info, ex)

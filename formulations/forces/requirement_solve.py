@@ -52,7 +52,7 @@ def fingers_of(contacts: Contacts, mu: float | None) -> tuple[Finger, ...]:
 
 
 def _result(problem, contacts, req, sol, extras_kw, method_extra="", search=None, extra_ok=True,
-            extra_details=None) -> Result:
+            extra_details=None, bound=None) -> Result:
     nlp_mu = float(sol.x[-1]) if sol is not None and sol.ok else None
     ok, details, method = check_of(req, nlp_mu, sol is not None and sol.ok)
     details.update(extra_details or {})
@@ -67,7 +67,7 @@ def _result(problem, contacts, req, sol, extras_kw, method_extra="", search=None
         status, value = ("optimal" if nlp_mu is not None else "failed"), req.mu
     else:
         status, value = ("infeasible" if req.certificate["holds"] else "failed"), None
-    bound = req.lower if finite else None
+    bound = (req.lower if bound is None else bound) if finite else None
     check = Check(method + method_extra, req.mu if finite else None, bool(ok and extra_ok), details)
     info = SolverInfo("ipopt" if sol is None else sol.solver, "not solved" if sol is None else sol.raw_status,
                       0 if sol is None else sol.iterations, 0.0 if sol is None else sol.seconds, int(sol is not None))
@@ -179,8 +179,10 @@ def solve_search(problem, settings) -> Result:
     details = {"tuple_minimum": tuple_mu, "grip_matches_tuple_minimum": grip_ok, "jaw_width_ok": width_ok,
                "search_certified": st.certified, "best_discarded_bound": st.best_discarded,
                "kth_value": st.kth, "method_tuple": "nguyen-over-pair" if k == 2 else "lp-bisection-over-box"}
+    # a lower bound on every placement's μ*: the best tuple's own minimum, or a discarded tuple's bound
+    lower = min(tuple_mu, st.best_discarded) if st.best_discarded is not None else tuple_mu
     return _result(problem, contacts, req, sol, {**base, "edges": tp.edges}, "+search", stats,
-                   extra_ok=grip_ok and width_ok and st.certified, extra_details=details)
+                   extra_ok=grip_ok and width_ok and st.certified, extra_details=details, bound=lower)
 
 
 def _no_placement(problem, tps, bounds, stats, base) -> Result:

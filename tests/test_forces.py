@@ -391,3 +391,26 @@ def test_fingers_pushing_apart_across_a_notch():
     assert req.upper == pytest.approx(ref, rel=1e-7)
     assert qhull_closes(primitive(c.points, c.normals, [ref * 1.001] * 2, c.center))
     assert not qhull_closes(primitive(c.points, c.normals, [ref * 0.999] * 2, c.center))
+
+
+@pytest.mark.slow
+def test_figures_draw_the_familys_own_panels():
+    from optigrip.reporting.plots import figure_for
+
+    p = forces_problem(polar={"directions": 8, "force_limit": 1.0})
+    fig = figure_for(p, solve_problem(p))
+    polar = [ax for ax in fig.axes if ax.name == "polar"]
+    assert len(polar) == 1 and len(polar[0].lines[0].get_xdata()) == 9  # closed curve over 8 directions
+    assert any(a.get_gid() == "contact-force" for ax in fig.axes for a in ax.patches)
+
+
+@pytest.mark.slow
+def test_requirement_figure_has_the_epsilon_curve():
+    from optigrip.reporting.plots import figure_for
+
+    p = make_problem("friction-requirement", SQUARE, object={"center_of_mass": [0, 0]}, friction=0.8,
+                     fingers=[{"edge": 0, "at": 0.5}, {"edge": 1, "at": 0.5, "friction": 0},
+                              {"edge": 2, "at": 0.25, "friction": 0}])
+    fig = figure_for(p, solve_problem(p))
+    curve = [ax for ax in fig.axes if ax.get_xlabel() == "friction coefficient μ"]
+    assert len(curve) == 1 and curve[0].lines[0].get_xdata()[0] == pytest.approx(0.5, rel=1e-8)

@@ -98,3 +98,35 @@ def test_random_contact_forces_against_linprog(objective):
             assert r.status == "infeasible"
         else:
             assert r.status == "optimal" and r.objective.value == pytest.approx(ref.fun, rel=1e-5)
+
+
+def test_random_grasps_with_their_own_friction_against_qhull_bisection():
+    """Contacts keeping their own μ (one frictionless, for four contacts one more at a random μ)."""
+    rng = np.random.default_rng(5)
+    checked = 0
+    while checked < 15:
+        V = random_convex_polygon(rng, int(rng.integers(5, 8)))
+        k = int(rng.integers(3, 5))
+        edges = rng.choice(len(V), size=k, replace=False).tolist()
+        own = [0.0] + ([float(rng.uniform(0, 0.5))] if k == 4 else []) + [None] * (k - (2 if k == 4 else 1))
+        fingers = [{"edge": int(e), "at": float(a), **({} if f is None else {"friction": f})}
+                   for e, a, f in zip(edges, rng.uniform(0.05, 0.95, k), own)]
+        p = make_problem("friction-requirement", V, fingers=fingers)
+        c = from_fingers(p.polygon, p.center, p.spec.fingers)
+
+        def closes(mu):
+            mus = [mu if f is None else f for f in own]
+            return qhull_closes(primitive(c.points, c.normals, mus, c.center))
+        hi = 1e-3
+        while not closes(hi) and hi < 1e4:
+            hi *= 2
+        r = solve_problem(p)
+        if not closes(hi):
+            assert r.status == "infeasible" and r.check.agrees
+            continue
+        lo = 0.0
+        while hi - lo > 1e-9 * hi:
+            mid = 0.5 * (lo + hi)
+            lo, hi = (lo, mid) if closes(mid) else (mid, hi)
+        assert r.check.agrees and r.objective.value == pytest.approx(hi, rel=1e-6, abs=1e-9)
+        checked += 1

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from optigrip.formulations.forces.contacts import Contacts
-from optigrip.formulations.forces.requirement import requirement
+from optigrip.formulations.forces.requirement import nguyen, requirement
 
 
 def friction_required(fingers, center) -> float | None:
@@ -24,7 +24,8 @@ def friction_required(fingers, center) -> float | None:
     N = np.array([f.direction for f in fingers], dtype=float)
     N = N / np.linalg.norm(N, axis=1, keepdims=True)
     T = np.c_[-N[:, 1], N[:, 0]]
-    return float(requirement(Contacts(P, N, T, (None,) * len(P), np.asarray(center, float))).mu)
+    contacts = Contacts(P, N, T, (None,) * len(P), np.asarray(center, float))
+    return float(nguyen(contacts)) if len(P) == 2 else float(requirement(contacts).mu)  # a jaw: closed form
 
 
 def cone_slack(friction: float, normal_force: float | None, tangential_load: float | None) -> float | None:

@@ -29,6 +29,7 @@ LAYERS = (
                                    "optigrip.formulations.tetrahedron")),
     ("backend", ("optigrip.formulations.backend",)),
     ("formulations: families", ("optigrip.formulations.force_closure", "optigrip.formulations.friction",
+                                "optigrip.formulations.forces",
                                 "optigrip.formulations.prehension", "optigrip.formulations.semiclosure")),
     ("result: the solve pipeline", ("optigrip.pipeline", "optigrip.flags")),
     ("reporting", ("optigrip.reporting",)),

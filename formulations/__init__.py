@@ -58,10 +58,19 @@ def solve_problem(problem: Problem, settings: Settings | None = None) -> Result:
     check_solver(settings.solver)
     result = family_module(problem.kind).solve(problem, settings)
     result = flag_near_vertices(problem, refuse_absurd(replace(result, source=problem.source)))
-    result = with_bound(result)
+    result = with_bound(with_robustness(problem, result))
     if problem.outline is not None:  # how the outline was read (vertex counts, units, tolerances)
         result = replace(result, outline=problem.outline)
     return result.with_expect(problem.spec.expect)
+
+
+def with_robustness(problem: Problem, result: Result) -> Result:
+    """The worst case under placement error (SPEC §5), for families declaring ``placement``."""
+    if registry.family_for(problem.kind).placement is None:
+        return result
+    from optigrip.formulations.robust.attach import with_robustness as attach
+
+    return attach(problem, result)
 
 
 def with_bound(result: Result) -> Result:

@@ -63,6 +63,10 @@ class Family:
     search_limit
         Optional ``search_limit(data) -> n or None``: the most vertices a raw document may have when it
         asks for a whole-polygon search (None: the document fixes its features, no search limit).
+    placement
+        Optional ``placement(problem) -> Placement or None``
+        (:class:`optigrip.formulations.robust.model.Placement`): how a placement error moves this kind's
+        fingers and scores their grip; the pipeline then gives every solved result its ``robustness``.
     """
 
     name: str
@@ -75,6 +79,7 @@ class Family:
     plot: str | None = None
     bench: str | None = None
     search_limit: Callable[[dict], int | None] | None = None
+    placement: Callable[[Any], Any] | None = None
 
     def solver_module(self):
         """The family's solving module (imports CasADi and friends on first call)."""

@@ -15,9 +15,12 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from optigrip.models.robustness import Robustness
 
 
 def objective_for(kind: str, objective: str | None = None) -> tuple[str, str]:
@@ -221,6 +224,7 @@ class Result:
     error: str | None = None  # why a solve raised (the result is then ``failed``)
     warnings: tuple[str, ...] = ()  #: e.g. a finger on a corner, with the margin that avoids it
     outline: Mapping[str, Any] | None = None  #: how the part's outline was read (format, unit, counts)
+    robustness: Robustness | None = None  #: the worst case under placement error (models/robustness.py)
 
     @property
     def extra(self) -> dict:
@@ -267,6 +271,8 @@ class Result:
             out["warnings"] = list(self.warnings)
         if self.outline is not None:
             out["outline"] = jsonable(dict(self.outline))
+        if self.robustness is not None:
+            out["robustness"] = self.robustness.to_json()
         if self.search is not None:
             out["search"] = self.search.to_json()
         if self.expect is not None:

@@ -1,7 +1,7 @@
 """JSON Schema of optigrip's result format (``optigrip schema --result``), format version 2.
 
 Core fields are strict; families add their own documented extras at the top level (``H``, ``R_fc``,
-``ranking``, ``worst_direction``, ...), and fingers and checks carry family-specific details, so those
+``ranking``, ``worst_direction``, ...; ``robustness`` is typed below), and fingers and checks carry family-specific details, so those
 objects allow further properties.
 """
 from __future__ import annotations
@@ -49,6 +49,23 @@ _EXPECT = {
     "additionalProperties": False,
 }
 
+_ROBUSTNESS = {  # SPEC §5: the worst case under placement error (models/robustness.py)
+    "type": "object",
+    "required": ["tolerance", "worst_case", "worst_corner", "relative_loss"],
+    "properties": {"tolerance": {"type": "number", "minimum": 0}, "quality": {"type": "string"},
+                   "sense": {"enum": ["min", "max"]}, "nominal": _NUM, "worst_case": _NUM,
+                   "worst_corner": {"type": "object", "required": ["side", "at", "points"],
+                                    "properties": {"side": {"enum": ["low", "high"]},
+                                                   "at": {"type": "array", "items": {"type": "number"}},
+                                                   "points": {"type": "array", "items": _PAIR}}},
+                   "other_corner": _NUM, "relative_loss": {"type": "number", "minimum": 0, "maximum": 1},
+                   "intervals": {"type": "array", "items": {
+                       "type": "object", "required": ["edge", "from", "to"],
+                       "properties": {"edge": {"type": "integer"}, "from": {"type": "number"},
+                                      "to": {"type": "number"}, "points": {"type": "array", "items": _PAIR}}}},
+                   "check": _CHECK},
+}
+
 _RESULT = {
     "type": "object",
     "required": ["optigrip_version", "format_version", "name", "problem", "status", "objective", "fingers",
@@ -67,6 +84,7 @@ _RESULT = {
         "check": _CHECK,
         "solver": _SOLVER,
         "search": _SEARCH,
+        "robustness": _ROBUSTNESS,
         "expect": _EXPECT,
         "file": {"type": "string"},
         "error": {"type": "string"},

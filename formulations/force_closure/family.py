@@ -7,9 +7,11 @@ from typing import Annotated, Literal
 from pydantic import Field
 
 from optigrip.formulations.force_closure import extras
+from optigrip.formulations.robust.model import Placement, Tolerance
 from optigrip.models.errors import InputError
 from optigrip.models.polygon import Polygon
 from optigrip.models.registry import Family, register
+from optigrip.models.wrench import resolve_torque_weight
 from optigrip.models.spec import (
     BaseProblemSpec,
     Geometry,
@@ -46,6 +48,7 @@ class ForceClosureSpec(BaseProblemSpec):
     torque_weight: Num | Literal["auto"] = "auto"
     fingers: tuple[FingerSpec, ...] | None = None
     margin: Num = 0.0
+    placement_tolerance: Tolerance = "auto"
 
 
 class FourthFingerSpec(BaseProblemSpec):
@@ -56,6 +59,7 @@ class FourthFingerSpec(BaseProblemSpec):
     torque_weight: Num | Literal["auto"] = "auto"
     fingers: tuple[FingerSpec, ...] | None = None
     margin: Num = 0.0
+    placement_tolerance: Tolerance = "auto"
     wrenches: tuple[WrenchSpec, ...] | None = None
     free: FreeSpec | None = None
 
@@ -80,9 +84,10 @@ def check_fingers(spec, poly: Polygon) -> None:
 
 
 def _check_raw(spec: FourthFingerSpec, data: dict) -> None:
-    for key in ("object", "fingers", "margin"):
+    for key in ("object", "fingers", "margin", "placement_tolerance"):
         if key in data:
-            raise InputError("the raw wrench form (wrenches + free) takes no object, fingers or margin; "
+            raise InputError("the raw wrench form (wrenches + free) takes no object, fingers, margin or "
+                             "placement_tolerance (it has no lengths); "
                              "give either object + fingers or wrenches + free", key=key)
     if spec.wrenches is None or spec.free is None:
         missing = "wrenches" if spec.wrenches is None else "free"
@@ -124,6 +129,16 @@ def search_limit(data: dict) -> int | None:
     return None if fixed else SEARCH_LIMIT
 
 
+def placement(problem) -> Placement | None:
+    """Placement error (SPEC §5): ε of four frictionless fingers; fourth-finger moves only its free finger."""
+    spec = problem.spec
+    if problem.raw_form:
+        return None
+    movable = tuple(f.at is None for f in spec.fingers) if spec.problem == "fourth-finger" else None
+    lam = resolve_torque_weight(spec.torque_weight, problem.polygon, problem.center)
+    return Placement("l1", 0.0, lam, spec.placement_tolerance, movable)
+
+
 FAMILY = register(Family(
     name="force_closure",
     kinds={"force-closure": ForceClosureSpec, "fourth-finger": FourthFingerSpec},
@@ -135,4 +150,5 @@ FAMILY = register(Family(
     searches={"force-closure": {}},
     bench="bench_force_closure",
     search_limit=search_limit,
+    placement=placement,
 ))

@@ -2,7 +2,8 @@
 from __future__ import annotations
 
 from optigrip.formulations.friction import extras
-from optigrip.formulations.friction.spec import KIND, FrictionGraspSpec, check_meaning
+from optigrip.formulations.friction.spec import KIND, FrictionGraspSpec, check_meaning, torque_weight
+from optigrip.formulations.robust.model import Placement
 from optigrip.models.registry import Family, register
 
 #: Most vertices of a whole-polygon search (edge pairs and triples, pruned by certified bounds).
@@ -16,6 +17,13 @@ def search_limit(data: dict) -> int | None:
     return None if fixed else SEARCH_LIMIT
 
 
+def placement(problem) -> Placement:
+    """Placement error (SPEC §5): the grasp's ε (its ``quality``) with its friction, every contact moved."""
+    spec = problem.spec
+    lam = torque_weight(spec, problem.polygon, problem.center)
+    return Placement(spec.quality, float(spec.friction), lam, spec.placement_tolerance)
+
+
 FAMILY = register(Family(
     name="friction",
     kinds={KIND: FrictionGraspSpec},
@@ -27,4 +35,5 @@ FAMILY = register(Family(
     plot="optigrip.formulations.friction.plot",
     bench="bench_friction",
     search_limit=search_limit,
+    placement=placement,
 ))

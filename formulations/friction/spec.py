@@ -12,6 +12,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field
 
+from optigrip.formulations.robust.model import Tolerance
 from optigrip.models.errors import InputError
 from optigrip.models.polygon import Polygon
 from optigrip.models.spec import (
@@ -48,6 +49,7 @@ class FrictionGraspSpec(BaseProblemSpec):
     fingers: tuple[ContactSpec, ...] | None = None
     margin: Num = 0.0
     max_width: Annotated[Num, Field(gt=0.0)] | None = None
+    placement_tolerance: Tolerance = "auto"
 
     @property
     def objective(self) -> None:

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 from typing import Literal
 
+from optigrip.formulations.robust.model import Placement, Tolerance
 from optigrip.formulations.semiclosure import extras
 from optigrip.models.errors import InputError
 from optigrip.models.registry import Family, register
@@ -26,6 +27,7 @@ class SemiclosureSpec(BaseProblemSpec):
     objective: Literal["total", "max"] = "total"
     edges: tuple[Int, ...] | None = None
     margin: Num = 0.0
+    placement_tolerance: Tolerance = "auto"
 
 
 def validate(spec: SemiclosureSpec, data: dict, geometry: Geometry | None) -> Geometry:
@@ -52,6 +54,12 @@ def search_limit(data: dict) -> int | None:
     return SEARCH_LIMIT if data.get("edges") is None else None
 
 
+def placement(problem) -> Placement:
+    """Placement error (SPEC §5): the worst-case force F (its objective), every finger moved."""
+    lam = 1.0 / problem.polygon.radius_about(problem.center)  # F does not depend on λ; this keeps |λτ| ≤ 1
+    return Placement(problem.spec.objective, 0.0, lam, problem.spec.placement_tolerance)
+
+
 FAMILY = register(Family(
     name="semiclosure",
     kinds={"semiclosure": SemiclosureSpec},
@@ -64,4 +72,5 @@ FAMILY = register(Family(
     searches={"semiclosure": {}},
     bench="bench_semiclosure",
     search_limit=search_limit,
+    placement=placement,
 ))

@@ -17,7 +17,7 @@ The driver knows no geometry.  A family gives it
 
 Candidates are taken best bound first (ties: arrival order); the search stops by the one rule of
 :func:`beats`: **the K-th best value known beats every remaining bound**.  Every candidate is then solved,
-proved empty by ``solve`` (``status="no-grip"``), failed (reported, with its bound), or discarded by a
+proved out by ``solve`` (``status="proved"``: no grip, or none better than the K-th value), failed (reported, with its bound), or discarded by a
 bound the K-th value beats, so the best K keys found are the true top K.  :class:`SearchStats` records the
 counts and the proof (the best discarded bound beside the K-th value).  With ``ctx.exhaustive`` every
 candidate is solved and nothing is refined.
@@ -36,7 +36,7 @@ from __future__ import annotations
 import bisect
 import heapq
 from collections.abc import Callable, Hashable, Iterable, Iterator, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -98,18 +98,22 @@ class Family:
 
 @dataclass(frozen=True)
 class Pick:
-    """A candidate taken from the queue: its arrival ``index``, the block's row ``item`` and its ``bound``."""
+    """A candidate taken from the queue: its arrival ``index``, the block's row ``item``, its ``bound``, and
+    ``kth``, the K-th best value known when it was taken (``None``: fewer than K), which ``solve`` may use
+    to prove cheaply that the candidate cannot enter the top K (``status="proved"``)."""
 
     index: int
     item: Any
     bound: float
+    kth: float | None = None
 
 
 @dataclass(frozen=True)
 class Solved:
     """What solving one candidate gave: ``value`` (``None``: no grip found), the ``key`` it counts under
-    in the top K (``None``: the candidate itself), NLP solves spent, ``status`` (``"solved"``, ``"failed"``:
-    a grip may exist but none was found, ``"no-grip"``: proved empty) and the family's ``payload``."""
+    in the top K (``None``: the candidate itself), NLP solves spent, ``status`` (``"solved"``; ``"failed"``:
+    a grip may exist but none was found; ``"proved"``: proved unable to enter the top K, e.g. empty, or no
+    grip better than ``Pick.kth``) and the family's ``payload``.  Only ``"solved"`` values are ranked."""
 
     value: float | None
     key: Hashable = None
@@ -129,7 +133,7 @@ class SearchStats:
     solved: int
     nlps: int
     failed: int
-    no_grip: int
+    proved: int
     seeded: int
     refined: int
     best_discarded: float | None
@@ -213,8 +217,11 @@ def best_first(candidates: Iterable, solve: Callable[[list[Pick]], Sequence[Solv
     ranked: list[float] = []                      # sorted order values of ``best``
     solved: list[tuple[Pick | None, Solved]] = []
     heap: list = []                               # (order bound, index, kind, payload)
-    n = {"cand": 0, "bounded": 0, "pruned": 0, "nlps": 0, "failed": 0, "no_grip": 0, "refined": 0, "seq": 0}
+    n = {"cand": 0, "bounded": 0, "pruned": 0, "nlps": 0, "failed": 0, "proved": 0, "refined": 0, "seq": 0}
     worst: list[float] = []                       # the best discarded order bound, once there is one
+
+    def kth() -> float | None:
+        return None if len(ranked) < top else sign * ranked[top - 1]
 
     def thr() -> float | None:  # discard at order bounds >= thr() (never while exhaustive)
         return None if exh or len(ranked) < top else _threshold(ranked[top - 1], ctx.rtol)
@@ -231,7 +238,7 @@ def best_first(candidates: Iterable, solve: Callable[[list[Pick]], Sequence[Solv
         solved.append((pick, s))
         n["nlps"] += s.nlps
         n["failed"] += s.status == "failed"
-        n["no_grip"] += s.status == "no-grip"
+        n["proved"] += s.status == "proved"
         if s.value is None or s.status != "solved":
             return
         v = sign * float(s.value)
@@ -272,12 +279,12 @@ def best_first(candidates: Iterable, solve: Callable[[list[Pick]], Sequence[Solv
     def pop() -> tuple[Pick, int]:
         ob, idx, kind, data = heapq.heappop(heap)
         if kind == "refined":
-            return data
+            return replace(data[0], kth=kth()), data[1]
         blk, b, order, pos, base = data
         if pos + 1 < len(order):
             nxt = int(order[pos + 1])
             heapq.heappush(heap, (float(b[nxt]), base + nxt, "block", (blk, b, order, pos + 1, base)))
-        return Pick(idx, blk.items[int(order[pos])], sign * ob), 0
+        return Pick(idx, blk.items[int(order[pos])], sign * ob, kth()), 0
 
     for s in known:
         record(None, s)
@@ -332,6 +339,6 @@ def best_first(candidates: Iterable, solve: Callable[[list[Pick]], Sequence[Solv
             discard(float(b[rows[0]]), len(rows))
     tops = sorted(best.values())[:top]
     stats = SearchStats(n["cand"], n["bounded"], n["pruned"], len(solved) - seeded, n["nlps"], n["failed"],
-                        n["no_grip"], seeded, n["refined"], None if not worst else sign * worst[0],
-                        None if len(ranked) < top else sign * ranked[top - 1], exh, sense, ctx.rtol)
+                        n["proved"], seeded, n["refined"], None if not worst else sign * worst[0],
+                        kth(), exh, sense, ctx.rtol)
     return SearchOutcome(tuple(solved[i] for _, i in tops), tuple(solved), stats, tuple(left))

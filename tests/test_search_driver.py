@@ -128,17 +128,17 @@ def test_exhaustive_solves_everything_and_stop_rule_is_the_kth():
     assert pruned.stats.gap is not None and pruned.stats.gap <= 0
 
 
-def test_failed_and_no_grip_candidates_are_counted_not_ranked():
+def test_failed_and_proved_candidates_are_counted_not_ranked():
     vals, bounds = _problem(4, 60, "max")
 
     def solve(picks):
         return [Solved(None, status="failed", nlps=1) if p.item % 7 == 0 else
-                Solved(None, status="no-grip") if p.item % 5 == 0 else Solved(float(vals[p.item]), nlps=1)
+                Solved(None, status="proved") if p.item % 5 == 0 else Solved(float(vals[p.item]), nlps=1)
                 for p in picks]
     out = best_first([Block(np.arange(60), bounds)], solve, SearchContext(top=3, exhaustive=True))
     ok = [i for i in range(60) if i % 7 and i % 5]
     assert [p.item for p, _ in out.top] == [ok[j] for j in np.argsort(-vals[ok], kind="stable")[:3]]
-    assert out.stats.failed == len(range(0, 60, 7)) and out.stats.no_grip == len([i for i in range(60)
+    assert out.stats.failed == len(range(0, 60, 7)) and out.stats.proved == len([i for i in range(60)
                                                                                   if i % 5 == 0 and i % 7])
 
 
@@ -173,3 +173,22 @@ def test_context_from_settings_keeps_the_default_knobs(monkeypatch):
     monkeypatch.setattr(search, "DEFAULT", replace(search.DEFAULT, stack_k=8))
     ctx = SearchContext.from_settings(Settings(top=2, exhaustive=True))
     assert (ctx.top, ctx.exhaustive, ctx.stack_k, ctx.progress) == (2, True, 8, None)
+
+
+@pytest.mark.parametrize("sense", ["max", "min"])
+def test_solve_sees_the_kth_value_and_may_prove_candidates_out(sense):
+    """``Pick.kth`` is the K-th best value when the candidate is taken: a solve that proves the candidates
+    not beating it out (without solving) still gives the brute force's top K."""
+    vals, bounds = _problem(13, 300, sense)
+    seen = []
+
+    def solve(picks):
+        out = []
+        for p in picks:
+            seen.append(p.kth)
+            worse = p.kth is not None and (vals[p.item] <= p.kth if sense == "max" else vals[p.item] >= p.kth)
+            out.append(Solved(None, status="proved") if worse else Solved(float(vals[p.item]), nlps=1))
+        return out
+    out = best_first([Block(np.arange(300), bounds)], solve, SearchContext(top=4), sense=sense)
+    assert [p.item for p, _ in out.top] == [i for _, i in _brute(vals, sense, 4)]
+    assert seen[:4] == [None] * 4 and all(k is not None for k in seen[4:]) and out.stats.proved > 0

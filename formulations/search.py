@@ -202,7 +202,9 @@ def _threshold(order_kth: float | None, rtol: float) -> float | None:
     bound is beaten by the K-th value ``order_kth``."""
     if order_kth is None or order_kth != order_kth:
         return None
-    return order_kth - (rtol * abs(order_kth) if np.isfinite(order_kth) else 0.0)
+    if not np.isfinite(order_kth) or rtol == 0.0:
+        return order_kth
+    return order_kth * (1.0 - rtol) if order_kth > 0 else order_kth * (1.0 + rtol)  # kth * (1 -+ rtol)
 
 
 def best_first(candidates: Iterable, solve: Callable[[list[Pick]], Sequence[Solved]], ctx: SearchContext, *,

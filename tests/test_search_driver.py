@@ -192,3 +192,13 @@ def test_solve_sees_the_kth_value_and_may_prove_candidates_out(sense):
     out = best_first([Block(np.arange(300), bounds)], solve, SearchContext(top=4), sense=sense)
     assert [p.item for p, _ in out.top] == [i for _, i in _brute(vals, sense, 4)]
     assert seen[:4] == [None] * 4 and all(k is not None for k in seen[4:]) and out.stats.proved > 0
+
+
+def test_rtol_is_relative_to_the_kth_value():
+    """A bound within rtol of the K-th value cannot beat it, in either sense and at any scale."""
+    for scale in (1e-6, 1.0, 1e6):
+        k = 2.0 * scale
+        assert beats(k, k * (1 + 1e-9), "max", rtol=1e-8) and not beats(k, k * (1 + 1e-7), "max", rtol=1e-8)
+        assert beats(k, k * (1 - 1e-9), "min", rtol=1e-8) and not beats(k, k * (1 - 1e-7), "min", rtol=1e-8)
+        assert beats(-k, -k * (1 - 1e-9), "max", rtol=1e-8) and not beats(-k, -k * (1 - 1e-7), "max", rtol=1e-8)
+    assert not beats(None, 0.0) and beats(1.0, 1.0) and beats(1.0, 1.0, "min") and not beats(1.0, 1.5)

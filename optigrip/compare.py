@@ -38,6 +38,7 @@ class Row:
     success: bool
     raw_status: str = ""
     note: str = ""
+    worst_case: float | None = None  #: the grip's worst case under placement error (``robustness``, SPEC §5)
 
     def to_json(self) -> dict:
         return asdict(self)
@@ -187,7 +188,8 @@ def _row(name: str, kind: str, solver: str, cell: dict, reference: float | None)
     iterations = r.solver.iterations if cell.get("counts_iterations", True) else None
     return Row(name, kind, solver, r.status, obj, reference, gap, iterations,
                _median([x.solver.seconds for x, _ in runs]), _median([w for _, w in runs]),
-               success, r.solver.status, note)
+               success, r.solver.status, note,
+               r.robustness.worst_case if r.robustness is not None and r.status == "optimal" else None)
 
 
 def _reference(cells: dict[str, dict]) -> tuple[str | None, float | None, str | None, Result | None]:

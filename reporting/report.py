@@ -34,7 +34,7 @@ from rich.table import Table
 
 from optigrip.compare import ProblemReport, Row
 
-COLUMNS = ("solver", "status", "objective", "gap", "iter", "time [s]", "wall [s]", "success", "note")
+COLUMNS = ("solver", "status", "objective", "gap", "iter", "time [s]", "wall [s]", "success", "worst case", "note")
 
 
 def environment() -> dict[str, str]:
@@ -99,14 +99,14 @@ def cells(row: Row) -> list[str]:
     """A row as display strings, in :data:`COLUMNS` order."""
     gap = "—" if row.gap is None else f"{row.gap:+.2e}"
     return [row.solver, row.status, _num(row.objective), gap, _num(row.iterations), _num(row.time, 3),
-            _num(row.wall, 3), _num(row.success), row.note]
+            _num(row.wall, 3), _num(row.success), _num(row.worst_case), row.note]
 
 
 def rich_tables(reports: Sequence[ProblemReport]) -> list[Table]:
     """One terminal table per problem."""
     from optigrip.reporting.text import fit_table  # laid out to fit 80 columns, like every optigrip table
 
-    short = {"objective": "value", "time [s]": "solve s", "wall [s]": "wall s", "success": "ok"}
+    short = {"objective": "value", "time [s]": "solve s", "wall [s]": "wall s", "success": "ok", "worst case": "worst"}
     columns = [(escape(short.get(col, col)), "text" if col in ("solver", "status", "note") else "num")
                for col in COLUMNS]
     tables = []

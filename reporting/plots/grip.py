@@ -18,6 +18,7 @@ from matplotlib.patches import FancyArrowPatch, Patch
 from optigrip.models import registry
 from optigrip.models.result import Result
 from optigrip.models.spec import Problem
+from optigrip.reporting.plots import robust
 from optigrip.reporting.plots.labels import Label, Obstacles
 
 FORCE = "#c0392b"
@@ -124,6 +125,7 @@ def draw(ax, problem: Problem, result: Result) -> Panel:
         _fingers(ax, problem, result, panel, size, bounds, hook)
         if hook is not None:
             hook.draw(ax, problem, result, panel)
+        robust.draw(ax, result, panel)
     pts = np.vstack(bounds)
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     pad = 0.12 * size + 0.05 * (hi - lo)

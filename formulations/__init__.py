@@ -56,7 +56,12 @@ def solve_problem(problem: Problem, settings: Settings | None = None) -> Result:
 
     settings = settings or Settings.for_problem(problem)
     check_solver(settings.solver)
-    result = family_module(problem.kind).solve(problem, settings)
+    if getattr(problem.spec, "objective", None) == "robust" and registry.family_for(problem.kind).placement:
+        from optigrip.formulations.robust.solver import solve as solve_robust  # SPEC §5, any declaring kind
+
+        result = solve_robust(problem, settings)
+    else:
+        result = family_module(problem.kind).solve(problem, settings)
     result = flag_near_vertices(problem, refuse_absurd(replace(result, source=problem.source)))
     result = with_bound(with_robustness(problem, result))
     if problem.outline is not None:  # how the outline was read (vertex counts, units, tolerances)

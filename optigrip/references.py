@@ -8,7 +8,9 @@
   on three given edges of a prehension problem — the quality ``Q`` (total force ``W/(μQ)``) and ``H*``;
   :func:`closed_forms` times the closed form alone over many problems;
 * :func:`friction_bound`: which bound the friction-grasp branch and bound proves its answers with (the
-  second-order bound, or the first-order one it replaced — for side-by-side comparisons).
+  second-order bound, or the first-order one it replaced — for side-by-side comparisons);
+* :func:`placement_box`, :func:`box_quality`, :func:`box_worst_case`, :func:`robust_optimum`: placement
+  error (SPEC §5) — a grip's exact worst case over ``±δ`` and the certified robust optimum on fixed edges.
 
 Importing this module loads numpy and the families' geometry (no solver).
 """
@@ -20,8 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ContactSampler", "EdgeTripleOptimum", "closed_forms", "contact_sampler", "edge_triple_optimum",
-           "friction_bound", "proposition3"]
+__all__ = ["ContactSampler", "EdgeTripleOptimum", "box_quality", "box_worst_case", "closed_forms", "contact_sampler",
+           "edge_triple_optimum", "friction_bound", "placement_box", "proposition3", "robust_optimum"]
 
 
 def proposition3(angles: Sequence[float], torques: Sequence[float], free_angle: float,
@@ -132,3 +134,41 @@ def friction_bound(order: str) -> Iterator[None]:
         yield
     finally:
         fr.BOUND = saved
+
+
+# --- placement error (SPEC §5, issue 21) ----------------------------------------------------------
+def placement_box(problem, edges, at, delta: float, quality: str = "l1", friction: float = 0.0,
+                  torque_weight: float | None = None, margin: float = 0.0):
+    """The box of fingers on ``edges`` at fractions ``at``, each ``±delta`` (a length) along its edge,
+    clipped to the edge and ``margin``; ``quality`` ``l1``/``linf`` (ε) or ``total``/``max`` (semiclosure
+    F); λ defaults to ``1/ρ``.  Score it with :func:`box_quality` and :func:`box_worst_case`."""
+    from optigrip.formulations.robust import corners
+
+    lam = 1.0 / problem.polygon.radius_about(problem.center) if torque_weight is None else float(torque_weight)
+    return corners.box(problem.polygon, problem.center, list(edges), np.asarray(at, float), float(delta),
+                       quality, float(friction), lam, margin)
+
+
+def box_quality(box, at) -> np.ndarray:
+    """The exact quality of the box's grips at fractions ``at`` (rows), vectorised (ε ≥ 0 or F)."""
+    from optigrip.formulations.robust import corners
+
+    return corners.values(box, np.atleast_2d(at))
+
+
+def box_worst_case(box):
+    """The exact worst case over the box (the corner theorem): ``.value``, ``.side`` (low/high), ``.at``."""
+    from optigrip.formulations.robust import corners
+
+    return corners.worst_case(box)
+
+
+def robust_optimum(problem, edges, delta: float, friction: float = 0.0, torque_weight: float | None = None,
+                   margin: float = 0.0):
+    """The certified robust optimum on fixed ``edges`` for four primitive wrenches (four frictionless
+    fingers, or two with friction): ``.lower``/``.upper`` bracket ``max`` over centres of the worst ε over
+    ``±delta``, ``.centre`` the grip, ``.nominal`` the edges' best ε."""
+    from optigrip.formulations.robust.optimum import robust_optimum as solve
+
+    lam = 1.0 / problem.polygon.radius_about(problem.center) if torque_weight is None else float(torque_weight)
+    return solve(problem.polygon, problem.center, list(edges), float(friction), lam, float(delta), margin)

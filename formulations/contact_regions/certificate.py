@@ -122,14 +122,17 @@ class Regions:
     orientation: int
 
 
-def longest_regions(faces: AffineFaces, lengths, lo, hi, t: float, objective: str) -> Regions | None:
-    """``max ℓ`` (``min_length``) or ``max Σ`` (``sum_length``) over both orientations; None: no box at level t."""
+def longest_regions(faces: AffineFaces, lengths, lo, hi, t: float, objective: str,
+                    moving=None) -> Regions | None:
+    """``max ℓ`` (``min_length``) or ``max Σ`` (``sum_length``) over both orientations; None: no box at level t.
+    ``moving`` (``min_length`` only): which contacts get a region (the others stay a point in ``[lo, hi]``)."""
     L = np.asarray(lengths, float)
     k, scale = len(L), float(L.max())
+    moves = np.ones(k, bool) if moving is None else np.asarray(moving, bool)
     best = None
     for s in (1, -1):
         if objective == "min_length":  # x = (a, u), ℓ = u·scale, b = a + u·scale/L
-            step = scale / L
+            step = np.where(moves, scale / L, 0.0)
             G, h = _box_rows(k, lo, hi, 1)
             G[k:, k] = step  # a + u·step ≤ hi
             G = np.vstack([G, np.r_[np.zeros(k), -1.0]])

@@ -49,6 +49,7 @@ class ForceClosureSpec(BaseProblemSpec):
     fingers: tuple[FingerSpec, ...] | None = None
     margin: Num = 0.0
     placement_tolerance: Tolerance = "auto"
+    objective: Literal["epsilon", "robust"] = "epsilon"
 
 
 class FourthFingerSpec(BaseProblemSpec):
@@ -60,6 +61,7 @@ class FourthFingerSpec(BaseProblemSpec):
     fingers: tuple[FingerSpec, ...] | None = None
     margin: Num = 0.0
     placement_tolerance: Tolerance = "auto"
+    objective: Literal["epsilon", "robust"] = "epsilon"
     wrenches: tuple[WrenchSpec, ...] | None = None
     free: FreeSpec | None = None
 
@@ -136,13 +138,17 @@ def placement(problem) -> Placement | None:
         return None
     movable = tuple(f.at is None for f in spec.fingers) if spec.problem == "fourth-finger" else None
     lam = resolve_torque_weight(spec.torque_weight, problem.polygon, problem.center)
-    return Placement("l1", 0.0, lam, spec.placement_tolerance, movable)
+    edges = None if spec.fingers is None else tuple(f.edge for f in spec.fingers)
+    fixed = None if spec.fingers is None else tuple(f.at for f in spec.fingers)
+    return Placement("l1", 0.0, lam, spec.placement_tolerance, movable, 4, edges, fixed, spec.margin)
 
 
 FAMILY = register(Family(
     name="force_closure",
     kinds={"force-closure": ForceClosureSpec, "fourth-finger": FourthFingerSpec},
-    objectives={("force-closure", None): ("epsilon", "max"), ("fourth-finger", None): ("epsilon", "max")},
+    objectives={("force-closure", None): ("epsilon", "max"), ("fourth-finger", None): ("epsilon", "max"),
+                ("force-closure", "robust"): ("robust_epsilon", "max"),
+                ("fourth-finger", "robust"): ("robust_epsilon", "max")},
     module="optigrip.formulations.force_closure.solver",
     extras=extras.TYPES,
     plot="optigrip.formulations.force_closure.plot",

@@ -21,13 +21,16 @@ def placement(problem) -> Placement:
     """Placement error (SPEC §5): the grasp's ε (its ``quality``) with its friction, every contact moved."""
     spec = problem.spec
     lam = torque_weight(spec, problem.polygon, problem.center)
-    return Placement(spec.quality, float(spec.friction), lam, spec.placement_tolerance)
+    edges = None if spec.fingers is None else tuple(f.edge for f in spec.fingers)
+    fixed = None if spec.fingers is None else tuple(f.at for f in spec.fingers)
+    return Placement(spec.quality, float(spec.friction), lam, spec.placement_tolerance, None, spec.n_contacts,
+                     edges, fixed, spec.margin)
 
 
 FAMILY = register(Family(
     name="friction",
     kinds={KIND: FrictionGraspSpec},
-    objectives={(KIND, None): ("epsilon", "max")},
+    objectives={(KIND, None): ("epsilon", "max"), (KIND, "robust"): ("robust_epsilon", "max")},
     module="optigrip.formulations.friction.solver",
     extras=extras.TYPES,
     validate=check_meaning,

@@ -50,11 +50,7 @@ class FrictionGraspSpec(BaseProblemSpec):
     margin: Num = 0.0
     max_width: Annotated[Num, Field(gt=0.0)] | None = None
     placement_tolerance: Tolerance = "auto"
-
-    @property
-    def objective(self) -> None:
-        """Friction grasps have one objective, ``epsilon`` (kept for the shared result helpers)."""
-        return None
+    objective: Literal["epsilon", "robust"] = "epsilon"  #: ``robust``: the worst ε over ±placement_tolerance
 
     @property
     def n_contacts(self) -> int:

@@ -42,6 +42,9 @@ class Placement:
     movable
         Per finger, whether the tolerance moves it (None: every finger); e.g. fourth-finger moves only
         the free finger.
+    contacts, edges, fixed, margin
+        For ``objective: robust`` (:mod:`.solver`): the number of fingers, their edges (None: search the
+        assignments), each finger's fixed fraction or None, and the edges' margin.
     """
 
     quality: str
@@ -49,10 +52,18 @@ class Placement:
     torque_weight: float
     tolerance: float | str
     movable: tuple[bool, ...] | None = None
+    contacts: int = 4
+    edges: tuple[int, ...] | None = None
+    fixed: tuple[float | None, ...] | None = None
+    margin: float = 0.0
 
     def __post_init__(self):
         if self.quality not in QUALITIES:
             raise ValueError(f"quality {self.quality!r} is not one of {QUALITIES}")
+
+
+#: The ``objective`` value that asks for the robust optimum (``objective: robust``).
+ROBUST = "robust"
 
 
 def resolve_tolerance(tolerance: float | str, rho: float) -> float:

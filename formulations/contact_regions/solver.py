@@ -110,20 +110,24 @@ def search(problem, settings):
     return best_first([Block(items, bounds)], solve_picks, ctx, sense="max")
 
 
-def nlp_regions(problem, c: Candidate, settings):
-    """The epigraph NLP from a zero-length start at a grip of quality ≥ t (the level's SOC witness)."""
-    k = len(c.edges)
+def instance(problem, c: Candidate) -> Instance:
+    """The NLP's numbers for a solved candidate: its level and orientation, started at zero length at a grip
+    of quality ≥ t (the level's SOC witness)."""
     s = c.regions.orientation
     start = certificate.level_feasible(c.faces, s, c.level, c.grip.lo, c.grip.hi)
     if start is None:
         start = 0.5 * (c.regions.lo + c.regions.hi)
-    structure = nlp.build(k, problem.spec.objective)
     p = np.r_[np.column_stack([c.grip.D, c.grip.Z0, c.grip.Z1]).reshape(-1), c.lengths / c.lengths.max(),
               c.level, s]
-    x0 = np.r_[start, start, 0.0]
-    lbx = np.r_[c.grip.lo, c.grip.lo, -np.inf]
-    ubx = np.r_[c.grip.hi, c.grip.hi, np.inf]
-    sol = solve_nlp(structure, Instance(p, x0, lbx, ubx), settings.solver, settings.options)
+    return Instance(p, np.r_[start, start, 0.0], np.r_[c.grip.lo, c.grip.lo, -np.inf],
+                    np.r_[c.grip.hi, c.grip.hi, np.inf])
+
+
+def nlp_regions(problem, c: Candidate, settings):
+    """The epigraph NLP of the candidate (:func:`instance`), its regions and value."""
+    k = len(c.edges)
+    structure = nlp.build(k, problem.spec.objective)
+    sol = solve_nlp(structure, instance(problem, c), settings.solver, settings.options)
     a, b = np.clip(sol.x[:k], c.grip.lo, c.grip.hi), np.clip(sol.x[k:2 * k], c.grip.lo, c.grip.hi)
     b = np.maximum(a, b)
     if problem.spec.objective == "min_length":  # every region the shortest one's length, about its centre
@@ -203,15 +207,13 @@ def solve(problem, settings) -> Result:
 
 
 def nlps(problem):
-    """The compiled structure of the problem and one representative instance (its first assignment)."""
-    edges = assignments(problem)[0]
-    spec = problem.spec
-    grip = make_grip([contact(problem.polygon, e, spec.margin) for e in edges], float(spec.friction),
-                     _lambda(problem), problem.center)
-    k = len(edges)
-    lengths = np.array([problem.polygon.edge_length(e) for e in edges])
-    mid = 0.5 * (grip.lo + grip.hi)
-    level = spec.level[1] if spec.level[0] == "at_least" else 0.0
-    p = np.r_[np.column_stack([grip.D, grip.Z0, grip.Z1]).reshape(-1), lengths / lengths.max(), level, 1.0]
-    inst = Instance(p, np.r_[mid, mid, 0.0], np.r_[grip.lo, grip.lo, -np.inf], np.r_[grip.hi, grip.hi, np.inf])
-    return [(nlp.build(k, spec.objective), inst)]
+    """The compiled structure and one representative instance: the first assignment with regions."""
+    for edges in assignments(problem):
+        c = candidate(problem, edges, need_best=False)
+        if c.regions is not None:
+            return [(nlp.build(len(edges), problem.spec.objective), instance(problem, c))]
+    c = candidate(problem, assignments(problem)[0], need_best=False)
+    mid = 0.5 * (c.grip.lo + c.grip.hi)
+    p = np.r_[np.column_stack([c.grip.D, c.grip.Z0, c.grip.Z1]).reshape(-1), c.lengths / c.lengths.max(), 0.0, 1.0]
+    inst = Instance(p, np.r_[mid, mid, 0.0], np.r_[c.grip.lo, c.grip.lo, -np.inf], np.r_[c.grip.hi, c.grip.hi, np.inf])
+    return [(nlp.build(len(c.edges), problem.spec.objective), inst)]

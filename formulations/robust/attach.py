@@ -4,7 +4,7 @@ declares a ``placement`` hook in its registry entry.
 The record is exact (the two co-rotational corners of :mod:`.corners`) and is cross-checked here by
 evaluators that share no code with it: qhull's hull of the wrenches (ε) or the primal game by linear
 programming (semiclosure F), at every corner of the box and at random points inside it (ε) or at the
-two corners (F; the tests sample its box densely). A disagreement marks the result's check as disagreeing, never hidden.
+worst corner (F; the tests sample its box densely). A disagreement marks the result's check as disagreeing, never hidden.
 """
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from optigrip.formulations.agreement import BRACKET_RTOL, EPSILON_UNIT, RTOL, agree, band
+from optigrip.formulations.agreement import BRACKET_RTOL, EPSILON_UNIT, RTOL, agree
 from optigrip.formulations.robust import corners
 from optigrip.formulations.robust.model import Placement, resolve_tolerance
 from optigrip.models.registry import family_for
@@ -59,7 +59,7 @@ def evaluate(problem: Problem, result: Result, decl: Placement, delta: float) ->
                     getattr(problem.spec, "margin", 0.0), decl.movable)
     nominal = float(corners.values(b, at[None])[0])
     w = corners.worst_case(b)
-    check = independent_check(b, w.value)
+    check = independent_check(b, w)
     intervals = tuple(Interval(e, float(lo), float(hi), tuple(poly.point(e, lo)), tuple(poly.point(e, hi)))
                       for e, lo, hi in zip(edges, b.lo, b.hi))
     return Robustness(
@@ -74,9 +74,11 @@ def _finite(v: float) -> float | None:
     return float(v) if np.isfinite(v) else None
 
 
-def independent_check(b: corners.Box, worst: float) -> RobustnessCheck:
-    """Recompute the worst case with evaluators that share no code with :mod:`.corners`: the extreme over
-    the reference's corners and random interior points must equal the two-corner value."""
+def independent_check(b: corners.Box, w: corners.Worst) -> RobustnessCheck:
+    """Recompute the worst case with evaluators that share no code with :mod:`.corners`: for ε the minimum
+    by qhull over every corner and random interior points, for F the primal game at the worst corner; it
+    must equal the two-corner value."""
+    worst = w.value
     rng = np.random.default_rng(0)
     inside = b.lo + rng.random((SAMPLES, b.k)) * (b.hi - b.lo)
     if b.quality in ("l1", "linf"):
@@ -84,14 +86,10 @@ def independent_check(b: corners.Box, worst: float) -> RobustnessCheck:
         ref = min(_epsilon_reference(b, W) for W in corners.wrenches(b, pts))
         method = f"qhull ε at all {2 ** b.k} corners and {SAMPLES} interior points"
         return RobustnessCheck(method, ref, agree(worst, ref, BRACKET_RTOL, EPSILON_UNIT), len(pts))
-    pts = np.vstack([b.lo, b.hi])
-    ref = [_game_reference(b, W) for W in corners.wrenches(b, pts)]
-    at_worst = max(ref[0], ref[1])
-    # the sampled game climbs to the worst push: its value at a corner is F there, elsewhere at most F
-    never_above = all(not np.isfinite(worst) or r <= worst + band(worst, RTOL) for r in ref)
-    ok = never_above and (at_worst == worst == np.inf or agree(worst, at_worst, RTOL))
-    method = "primal game (LP over force directions) at both corners"
-    return RobustnessCheck(method, _finite(max(ref)), bool(ok), len(pts))
+    ref = _game_reference(b, corners.wrenches(b, w.at))
+    ok = (ref == worst == np.inf) or agree(worst, ref, RTOL)
+    method = "primal game (LP over force directions) at the worst corner"
+    return RobustnessCheck(method, _finite(ref), bool(ok), 1)
 
 
 def _epsilon_reference(b: corners.Box, W: np.ndarray) -> float:

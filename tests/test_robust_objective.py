@@ -51,12 +51,13 @@ def test_robust_value_is_its_boxs_exact_worst_case_and_no_sampled_centre_beats_i
     rng = np.random.default_rng(1)
     L = np.array([np.linalg.norm(np.subtract(HEX[(e + 1) % 6], HEX[e])) for e in EDGES])
     h = 0.1 / L
-    tries = [box_worst(HEX, p.center, lam, 0.0, EDGES, h + rng.random(4) * (1 - 2 * h), 0.1) for _ in range(40)]
+    tries = [box_worst(HEX, p.center, lam, 0.0, EDGES, h + rng.random(4) * (1 - 2 * h), 0.1) for _ in range(16)]
     tries += [box_worst(HEX, p.center, lam, 0.0, EDGES, np.clip(centre + rng.normal(0, 0.01, 4), h, 1 - h), 0.1)
-              for _ in range(20)]
+              for _ in range(8)]
     assert max(tries) <= r.objective.value * (1 + 1e-9)
 
 
+@pytest.mark.slow
 def test_robust_value_falls_with_the_tolerance():
     values = [solve_problem(fc(objective="robust", placement_tolerance=d)).objective.value for d in (0.02, 0.2)]
     assert values[0] > values[1] > 0

@@ -74,3 +74,5 @@ def test_robust_parallel_jaw_and_its_limits():
     assert box_worst(V, p.center, lam, 0.5, [0, 2], centre, 0.2) == pytest.approx(r.objective.value, rel=1e-7)
     with pytest.raises(InputError, match="objective"):
         solve_problem(make_problem("friction-grasp", V, contacts=3, friction=0.5, objective="robust"))
+    with pytest.raises(InputError, match="max_width"):
+        solve_problem(make_problem("friction-grasp", V, contacts=2, friction=0.5, objective="robust", max_width=2))

@@ -132,11 +132,12 @@ def search_limit(data: dict) -> int | None:
 
 
 def placement(problem) -> Placement | None:
-    """Placement error (SPEC §5): ε of four frictionless fingers; fourth-finger moves only its free finger."""
+    """Placement error (SPEC §5): ε of four frictionless fingers; the tolerance moves the free fingers (those
+    the solve placed: all in a search, the free one of fourth-finger), never one fixed by ``at``."""
     spec = problem.spec
     if problem.raw_form:
         return None
-    movable = tuple(f.at is None for f in spec.fingers) if spec.problem == "fourth-finger" else None
+    movable = None if spec.fingers is None else tuple(f.at is None for f in spec.fingers)
     lam = resolve_torque_weight(spec.torque_weight, problem.polygon, problem.center)
     edges = None if spec.fingers is None else tuple(f.edge for f in spec.fingers)
     fixed = None if spec.fingers is None else tuple(f.at for f in spec.fingers)

@@ -18,12 +18,14 @@ def search_limit(data: dict) -> int | None:
 
 
 def placement(problem) -> Placement:
-    """Placement error (SPEC §5): the grasp's ε (its ``quality``) with its friction, every contact moved."""
+    """Placement error (SPEC §5): the grasp's ε (its ``quality``) with its friction; the tolerance moves the
+    free contacts (never one fixed by ``at``)."""
     spec = problem.spec
     lam = torque_weight(spec, problem.polygon, problem.center)
     edges = None if spec.fingers is None else tuple(f.edge for f in spec.fingers)
     fixed = None if spec.fingers is None else tuple(f.at for f in spec.fingers)
-    return Placement(spec.quality, float(spec.friction), lam, spec.placement_tolerance, None, spec.n_contacts,
+    movable = None if spec.fingers is None else tuple(f.at is None for f in spec.fingers)
+    return Placement(spec.quality, float(spec.friction), lam, spec.placement_tolerance, movable, spec.n_contacts,
                      edges, fixed, spec.margin)
 
 

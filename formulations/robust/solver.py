@@ -33,6 +33,9 @@ def _declaration(problem):
     decl = placement(problem)
     if decl is None:
         raise InputError("objective: robust needs a polygon (the raw wrench form has no lengths)", key="objective")
+    if getattr(problem.spec, "max_width", None) is not None:
+        raise InputError("objective: robust does not model a jaw's opening limit yet; drop max_width or use the "
+                         "nominal objective", key="max_width")
     four = decl.quality == "l1" and ((decl.friction == 0 and decl.contacts == 4) or
                                      (decl.friction > 0 and decl.contacts == 2))
     if not four:

@@ -98,9 +98,11 @@ def solve(problem, settings) -> Result:
     h = np.array([0.0 if f is not None else delta / Lc for f, Lc in zip(fixed, L)])
     lbx, ubx = grip.lo + h, grip.hi - h
     best_nlp, best_x = None, None
+    x_start = np.clip(ro.centre, lbx, ubx)
+    t_start = 0.999 * corners.worst_case(corners.Box(grip, x_start - h, x_start + h, "l1")).value  # feasible
     for s in (1, -1):  # the certificate's grip closes in one orientation; the NLP tries both
         p = np.r_[np.column_stack([grip.D, grip.Z0, grip.Z1]).reshape(-1), h, s]
-        sol = solve_nlp(nlp.build(k), Instance(p, np.r_[np.clip(ro.centre, lbx, ubx), 0.0], np.r_[lbx, -np.inf],
+        sol = solve_nlp(nlp.build(k), Instance(p, np.r_[x_start, t_start], np.r_[lbx, -np.inf],
                                                np.r_[ubx, np.inf]), settings.solver, settings.options)
         if sol.ok and (best_nlp is None or sol.x[-1] > best_nlp.x[-1]):
             best_nlp, best_x = sol, np.clip(sol.x[:k], lbx, ubx)

@@ -10,12 +10,20 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Annotated, Literal
 
-from pydantic import Field
+from pydantic import AfterValidator
+from pydantic_core import PydanticCustomError
 
 from optigrip.models.spec import Num
 
+def _non_negative(value):
+    if value != "auto" and not value >= 0:
+        raise PydanticCustomError("placement_tolerance", "must be a length ≥ 0 (0 switches it off) or 'auto' "
+                                  "(0.01·ρ)")
+    return value
+
+
 #: The ``placement_tolerance`` key: a length ≥ 0 (0 switches the robustness report off) or ``auto``.
-Tolerance = Annotated[Num, Field(ge=0.0)] | Literal["auto"]
+Tolerance = Annotated[Num | Literal["auto"], AfterValidator(_non_negative)]
 
 #: ``auto`` is this fraction of ρ, the largest distance from G to a vertex (as ``torque_weight: auto``).
 AUTO_FRACTION = 0.01

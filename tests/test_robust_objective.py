@@ -76,3 +76,21 @@ def test_robust_parallel_jaw_and_its_limits():
         solve_problem(make_problem("friction-grasp", V, contacts=3, friction=0.5, objective="robust"))
     with pytest.raises(InputError, match="max_width"):
         solve_problem(make_problem("friction-grasp", V, contacts=2, friction=0.5, objective="robust", max_width=2))
+
+
+def test_robust_result_draws_without_its_familys_record():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from optigrip.reporting.plots import extra_panels, grip
+
+    p = make_problem("fourth-finger", HEX, objective="robust", placement_tolerance=0.2,
+                     fingers=[{"edge": 1, "at": 0.5}, {"edge": 2, "at": 0.3}, {"edge": 4, "at": 0.5}, {"edge": 0}])
+    r = solve_problem(p)
+    assert r.ok and extra_panels(r) == ()
+    fig, ax = plt.subplots()
+    grip.draw(ax, p, r)
+    bands = [ln for ln in ax.lines if ln.get_gid() == "tolerance-band"]
+    plt.close(fig)
+    assert len(bands) == 1  # only the free finger moves

@@ -15,7 +15,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from optigrip.models import registry
-from optigrip.models.result import Result
+from optigrip.models.result import Extras, Result
 from optigrip.models.spec import Problem
 from optigrip.reporting.plots import grip, search, wrench
 from optigrip.reporting.plots.geometry import closes, epsilon_curve, face_distances, interval
@@ -30,6 +30,8 @@ PANEL_W = 6.0
 
 def extra_panels(result: Result) -> tuple[str, ...]:
     """The wrench-space panels the result's family asks for beside the grip (its plot hook's ``panels``)."""
+    if type(result.extras) is Extras:  # no family record (objective: robust): no family panels
+        return ()
     hook = registry.plot_hook(result.problem)
     return tuple(getattr(hook, "panels", lambda r: ())(result)) if hook is not None else ()
 

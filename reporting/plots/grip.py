@@ -16,7 +16,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import FancyArrowPatch, Patch
 
 from optigrip.models import registry
-from optigrip.models.result import Result
+from optigrip.models.result import Extras, Result
 from optigrip.models.spec import Problem
 from optigrip.reporting.plots import robust
 from optigrip.reporting.plots.labels import Label, Obstacles
@@ -112,7 +112,8 @@ def draw(ax, problem: Problem, result: Result) -> Panel:
                                   gid="vertex-label"))
     bounds = panel.bounds
     bounds.append(v)
-    hook = registry.plot_hook(result.problem)
+    # a result without its family's record (objective: robust) gets no family decorations
+    hook = registry.plot_hook(result.problem) if type(result.extras) is not Extras else None
     g = problem.center
     if g is not None:
         ax.plot(g[0], g[1], marker="o", color="black", markersize=6, zorder=9, gid="point", linestyle="none")

@@ -269,3 +269,18 @@ def test_corner_theorem_on_random_boxes(quality):
         tested += 1
         nontrivial += bool(np.isfinite(w.value) and w.value > 0)
     assert nontrivial >= 5
+
+
+def test_robustness_is_the_same_for_the_same_physical_part():
+    V = np.array([[0, 0], [3, 0], [4, 1.5], [3, 3], [0.5, 3.2], [-1, 1.5]], float)
+    base = solve_problem(make_problem("force-closure", V, fingers=[{"edge": e} for e in (1, 2, 4, 5)]))
+    c, s = np.cos(0.7), np.sin(0.7)
+    moved = (V[::-1] @ np.array([[c, s], [-s, c]])) * 1000.0 + [5e3, -2e3]  # reversed, rotated, scaled, shifted
+    n = len(V)
+    edges = [(n - 2 - e) % n for e in (1, 2, 4, 5)]  # edge i of V is edge n-2-i of the reversed ring
+    other = solve_problem(make_problem("force-closure", moved, fingers=[{"edge": e} for e in edges]))
+    a, b = base.robustness, other.robustness
+    assert b.tolerance == pytest.approx(1000 * a.tolerance, rel=1e-9)  # auto = 0.01 ρ
+    assert b.worst_case == pytest.approx(a.worst_case, rel=1e-6)
+    assert b.relative_loss == pytest.approx(a.relative_loss, rel=1e-4, abs=1e-9)
+    assert {a.worst_corner, b.worst_corner} == {"low", "high"} or a.worst_case == pytest.approx(a.other_corner)

@@ -17,7 +17,7 @@ Table 1, for four frictionless fingers (the bundled hexagon) and parallel jaws w
 Table 2: contact regions (the bundled rectangle) against a grid search of intervals (centres on a grid,
 the length by bisection, every candidate box scored exactly at its two corners).
 
-Times are wall seconds on a shared machine (noisy).  ``rows()`` returns the tables as lists of dicts.
+Times are wall seconds on a shared machine (noisy).  ``rows()`` returns both tables' rows as one list of dicts.
 """
 from __future__ import annotations
 
@@ -128,8 +128,9 @@ def regions_rows(quick: bool = False):
              "grid length": best, "grid centres": n * n, "solve s": t_sol, "grid s": t_grid}]
 
 
-def rows(quick: bool = False):
-    return robust_rows(quick), regions_rows(quick)
+def rows(quick: bool = False) -> list[dict]:
+    """Both tables' rows in one list (``benchmarks/run.py`` prints a family's rows as one table)."""
+    return robust_rows(quick) + regions_rows(quick)
 
 
 def _print(table):
@@ -144,6 +145,6 @@ if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args()
-    for table in rows(args.quick):
+    for table in (robust_rows(args.quick), regions_rows(args.quick)):
         _print(table)
         print()

@@ -17,10 +17,17 @@ The driver knows no geometry.  A family gives it
 
 Candidates are taken best bound first (ties: arrival order); the search stops by the one rule of
 :func:`beats`: **the K-th best value known beats every remaining bound**.  Every candidate is then solved,
-proved out by ``solve`` (``status="proved"``: no grip, or none better than the K-th value), failed (reported, with its bound), or discarded by a
-bound the K-th value beats, so the best K keys found are the true top K.  :class:`SearchStats` records the
-counts and the proof (the best discarded bound beside the K-th value).  With ``ctx.exhaustive`` every
-candidate is solved and nothing is refined.
+proved out by ``solve`` (``status="proved"``: no grip, or none better than the K-th value ``Pick.kth``),
+failed (reported, with its bound), or discarded by a bound the K-th value beats, so the best K keys found
+are the true top K.  :class:`SearchStats` records the counts and the proof (the best discarded bound
+beside the K-th value, :attr:`SearchStats.certified`).  With ``ctx.exhaustive`` every candidate is solved
+and nothing is refined.
+
+The result, :class:`SearchOutcome`: ``top`` (best ``(pick, solved)`` per key), ``solved`` (everything
+solved, ``known`` first), ``stats``, ``left`` and :meth:`SearchOutcome.discarded` (what the stop rule left
+in the queue, best first, for a family's audit or certificate).  :class:`SearchContext` carries the knobs
+(``top``, ``exhaustive``, ``progress``, ``stack_k``, ``rtol``, ...); :meth:`SearchContext.from_settings`
+builds it from a family's ``Settings`` over :data:`DEFAULT`, which tests patch.
 
 Examples
 --------

@@ -16,9 +16,12 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields, replace
 from enum import StrEnum
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from optigrip.models.robustness import Robustness
 
 FORMAT_VERSION = "2"
 
@@ -259,6 +262,7 @@ class Result:
     error: str | None = None  # why a solve raised (the result is then ``failed``)
     warnings: tuple[str, ...] = ()  #: e.g. a finger on a corner, with the margin that avoids it
     outline: Mapping[str, Any] | None = None  #: how the part's outline was read (format, unit, counts)
+    robustness: Robustness | None = None  #: the worst case under placement error (models/robustness.py)
 
     def __post_init__(self):
         if type(self.status) is not Status:
@@ -309,6 +313,8 @@ class Result:
             out["warnings"] = list(self.warnings)
         if self.outline is not None:
             out["outline"] = jsonable(dict(self.outline))
+        if self.robustness is not None:
+            out["robustness"] = self.robustness.to_json()
         if self.search is not None:
             out["search"] = self.search.to_json()
         if self.expect is not None:

@@ -150,7 +150,8 @@ def _row(name: str, kind: str, solver: str, cell: dict, reference: float | None)
     iterations = r.solver.iterations if cell.get("counts_iterations", True) else None
     return Row(name, kind, solver, r.status, obj, reference, gap, iterations,
                _median([x.solver.seconds for x, _ in runs]), _median([w for _, w in runs]),
-               success, r.solver.status, note)
+               success, r.solver.status, note,
+               r.robustness.worst_case if r.robustness is not None and r.status == "optimal" else None)
 
 
 def _reference(cells: dict[str, dict]) -> tuple[str | None, float | None, str | None, Result | None]:

@@ -17,7 +17,7 @@ from optigrip.models import registry
 from optigrip.models.result import Check, Objective, Result, SolverInfo, Status
 from optigrip.models.spec import Problem
 
-__all__ = ["Settings", "failed_result", "family_module", "solve_problem", "with_bound"]
+__all__ = ["Settings", "failed_result", "family_module", "solve_problem", "with_bound", "with_robustness"]
 
 
 def family_module(kind: str):
@@ -31,12 +31,26 @@ def solve_problem(problem: Problem, settings: Settings | None = None) -> Result:
 
     settings = settings or Settings.for_problem(problem)
     check_solver(settings.solver)
-    result = family_module(problem.kind).solve(problem, settings)
+    if getattr(problem.spec, "objective", None) == "robust" and registry.family_for(problem.kind).placement:
+        from optigrip.formulations.robust.solver import solve as solve_robust  # SPEC §5, any declaring kind
+
+        result = solve_robust(problem, settings)
+    else:
+        result = family_module(problem.kind).solve(problem, settings)
     result = flag_near_vertices(problem, refuse_absurd(replace(result, source=problem.source)))
-    result = with_bound(result)
+    result = with_bound(with_robustness(problem, result))
     if problem.outline is not None:  # how the outline was read (vertex counts, units, tolerances)
         result = replace(result, outline=problem.outline)
     return result.with_expect(problem.spec.expect)
+
+
+def with_robustness(problem: Problem, result: Result) -> Result:
+    """The worst case under placement error (SPEC §5), for families declaring ``placement``."""
+    if registry.family_for(problem.kind).placement is None:
+        return result
+    from optigrip.formulations.robust.attach import with_robustness as attach
+
+    return attach(problem, result)
 
 
 def with_bound(result: Result) -> Result:

@@ -7,9 +7,11 @@ from typing import Annotated, Literal
 from pydantic import Field
 
 from optigrip.formulations.force_closure import extras
+from optigrip.formulations.robust.model import Placement, Tolerance
 from optigrip.models.errors import InputError
 from optigrip.models.polygon import Polygon
 from optigrip.models.registry import Family, register
+from optigrip.models.wrench import resolve_torque_weight
 from optigrip.models.spec import (
     BaseProblemSpec,
     Geometry,
@@ -46,6 +48,8 @@ class ForceClosureSpec(BaseProblemSpec):
     torque_weight: Num | Literal["auto"] = "auto"
     fingers: tuple[FingerSpec, ...] | None = None
     margin: Num = 0.0
+    placement_tolerance: Tolerance = "auto"
+    objective: Literal["epsilon", "robust"] = "epsilon"
 
 
 class FourthFingerSpec(BaseProblemSpec):
@@ -56,6 +60,8 @@ class FourthFingerSpec(BaseProblemSpec):
     torque_weight: Num | Literal["auto"] = "auto"
     fingers: tuple[FingerSpec, ...] | None = None
     margin: Num = 0.0
+    placement_tolerance: Tolerance = "auto"
+    objective: Literal["epsilon", "robust"] = "epsilon"
     wrenches: tuple[WrenchSpec, ...] | None = None
     free: FreeSpec | None = None
 
@@ -80,9 +86,10 @@ def check_fingers(spec, poly: Polygon) -> None:
 
 
 def _check_raw(spec: FourthFingerSpec, data: dict) -> None:
-    for key in ("object", "fingers", "margin"):
+    for key in ("object", "fingers", "margin", "placement_tolerance"):
         if key in data:
-            raise InputError("the raw wrench form (wrenches + free) takes no object, fingers or margin; "
+            raise InputError("the raw wrench form (wrenches + free) takes no object, fingers, margin or "
+                             "placement_tolerance (it has no lengths); "
                              "give either object + fingers or wrenches + free", key=key)
     if spec.wrenches is None or spec.free is None:
         missing = "wrenches" if spec.wrenches is None else "free"
@@ -124,10 +131,25 @@ def search_limit(data: dict) -> int | None:
     return None if fixed else SEARCH_LIMIT
 
 
+def placement(problem) -> Placement | None:
+    """Placement error (SPEC §5): ε of four frictionless fingers; the tolerance moves the free fingers (those
+    the solve placed: all in a search, the free one of fourth-finger), never one fixed by ``at``."""
+    spec = problem.spec
+    if problem.raw_form:
+        return None
+    movable = None if spec.fingers is None else tuple(f.at is None for f in spec.fingers)
+    lam = resolve_torque_weight(spec.torque_weight, problem.polygon, problem.center)
+    edges = None if spec.fingers is None else tuple(f.edge for f in spec.fingers)
+    fixed = None if spec.fingers is None else tuple(f.at for f in spec.fingers)
+    return Placement("l1", 0.0, lam, spec.placement_tolerance, movable, 4, edges, fixed, spec.margin)
+
+
 FAMILY = register(Family(
     name="force_closure",
     kinds={"force-closure": ForceClosureSpec, "fourth-finger": FourthFingerSpec},
-    objectives={("force-closure", None): ("epsilon", "max"), ("fourth-finger", None): ("epsilon", "max")},
+    objectives={("force-closure", None): ("epsilon", "max"), ("fourth-finger", None): ("epsilon", "max"),
+                ("force-closure", "robust"): ("robust_epsilon", "max"),
+                ("fourth-finger", "robust"): ("robust_epsilon", "max")},
     module="optigrip.formulations.force_closure.solver",
     extras=extras.TYPES,
     plot="optigrip.formulations.force_closure.plot",
@@ -135,4 +157,5 @@ FAMILY = register(Family(
     searches={"force-closure": {}},
     bench="bench_force_closure",
     search_limit=search_limit,
+    placement=placement,
 ))

@@ -12,6 +12,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field
 
+from optigrip.formulations.robust.model import Tolerance
 from optigrip.models.errors import InputError
 from optigrip.models.polygon import Polygon
 from optigrip.models.spec import (
@@ -48,11 +49,8 @@ class FrictionGraspSpec(BaseProblemSpec):
     fingers: tuple[ContactSpec, ...] | None = None
     margin: Num = 0.0
     max_width: Annotated[Num, Field(gt=0.0)] | None = None
-
-    @property
-    def objective(self) -> None:
-        """Friction grasps have one objective, ``epsilon`` (kept for the shared result helpers)."""
-        return None
+    placement_tolerance: Tolerance = "auto"
+    objective: Literal["epsilon", "robust"] = "epsilon"  #: ``robust``: the worst ε over ±placement_tolerance
 
     @property
     def n_contacts(self) -> int:

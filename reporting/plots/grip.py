@@ -16,8 +16,9 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import FancyArrowPatch, Patch
 
 from optigrip.models import registry
-from optigrip.models.result import Result
+from optigrip.models.result import Extras, Result
 from optigrip.models.spec import Problem
+from optigrip.reporting.plots import robust
 from optigrip.reporting.plots.labels import Label, Obstacles
 
 FORCE = "#c0392b"
@@ -111,7 +112,8 @@ def draw(ax, problem: Problem, result: Result) -> Panel:
                                   gid="vertex-label"))
     bounds = panel.bounds
     bounds.append(v)
-    hook = registry.plot_hook(result.problem)
+    # a result without its family's record (objective: robust) gets no family decorations
+    hook = registry.plot_hook(result.problem) if type(result.extras) is not Extras else None
     g = problem.center
     if g is not None:
         ax.plot(g[0], g[1], marker="o", color="black", markersize=6, zorder=9, gid="point", linestyle="none")
@@ -124,6 +126,7 @@ def draw(ax, problem: Problem, result: Result) -> Panel:
         _fingers(ax, problem, result, panel, size, bounds, hook)
         if hook is not None:
             hook.draw(ax, problem, result, panel)
+        robust.draw(ax, result, panel)
     pts = np.vstack(bounds)
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     pad = 0.12 * size + 0.05 * (hi - lo)

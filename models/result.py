@@ -20,6 +20,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from optigrip.models.jsonable import jsonable
+
 if TYPE_CHECKING:
     from optigrip.models.robustness import Robustness
 
@@ -45,24 +47,6 @@ def interval(lower: float | None, upper: float | None) -> dict:
     def side(v):
         return None if v is None or not math.isfinite(float(v)) else float(v)
     return {"lower": side(lower), "upper": side(upper)}
-
-
-def jsonable(value):
-    """A value as JSON can hold it: numpy types to Python, non-finite floats to null, -0 to 0."""
-    if isinstance(value, np.ndarray):
-        return [jsonable(v) for v in value.tolist()]
-    if isinstance(value, (np.floating, float)):
-        v = float(value)
-        return (v + 0.0) if math.isfinite(v) else None  # + 0.0 turns -0.0 into 0.0
-    if isinstance(value, np.integer):
-        return int(value)
-    if isinstance(value, np.bool_):
-        return bool(value)
-    if isinstance(value, Mapping):
-        return {str(k): jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [jsonable(v) for v in value]
-    return value
 
 
 def _plain(value):

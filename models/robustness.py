@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from optigrip.models.result import jsonable
+from optigrip.models.jsonable import jsonable
 
 
 @dataclass(frozen=True)

@@ -14,6 +14,7 @@ from typing import Any
 
 from optigrip.formulations.flags import flag_near_vertices, refuse_absurd
 from optigrip.models import registry
+from optigrip.models.line_view import line_view
 from optigrip.models.result import Check, Objective, Result, SolverInfo
 from optigrip.models.spec import Problem
 
@@ -56,12 +57,26 @@ def solve_problem(problem: Problem, settings: Settings | None = None) -> Result:
 
     settings = settings or Settings.for_problem(problem)
     check_solver(settings.solver)
-    result = family_module(problem.kind).solve(problem, settings)
+    view = line_view(problem)  # collinear edges are one line: the family sees the polygon of corners
+    if view is None:
+        result = family_module(problem.kind).solve(problem, settings)
+    else:
+        result = view.restore(family_module(problem.kind).solve(view.problem, settings))
     result = flag_near_vertices(problem, refuse_absurd(replace(result, source=problem.source)))
     result = with_bound(result)
-    if problem.outline is not None:  # how the outline was read (vertex counts, units, tolerances)
-        result = replace(result, outline=problem.outline)
+    outline = outline_block(problem, view)
+    if outline is not None:  # how the outline was read (vertex counts, units, tolerances, lines)
+        result = replace(result, outline=outline)
     return result.with_expect(problem.spec.expect)
+
+
+def outline_block(problem: Problem, view) -> dict | None:
+    """The result's ``outline`` block: how the outline was read, plus its collinear runs (when some
+    user edges are one line) and the angular error of flattened curves (when fingers sit on chords)."""
+    block = None if problem.outline is None else dict(problem.outline)
+    if view is not None:
+        block = {**(block or {}), **view.outline_block()}
+    return block
 
 
 def with_bound(result: Result) -> Result:

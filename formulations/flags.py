@@ -49,6 +49,9 @@ def flag_near_vertices(problem: Problem, result: Result) -> Result:
             fingers.append(f)
             continue
         vertex = (f.edge + end) % poly.n
+        if vertex in poly.collinear_vertices:  # inside a straight run: the normal is the line's
+            fingers.append(f)
+            continue
         length = poly.edge_length(f.edge)
         fingers.append(replace(f, near_vertex=vertex))
         warnings.append(f"finger {k + 1} on edge {f.edge} is {gap * length:.3g} from vertex {vertex} (at = "

@@ -10,6 +10,7 @@ from shapely.geometry import LinearRing
 from shapely.geometry import Polygon as ShapelyPolygon
 
 from optigrip.models.errors import InputError
+from optigrip.models.lines import EdgeMap, collinear_tolerance
 
 #: Relative tolerance for parallelism and collinearity tests.
 ANGLE_TOL = 1e-9
@@ -56,14 +57,22 @@ class Polygon:
     fingers touch the outer boundary alone.  Geometry is computed in a local frame centred on the
     bounding box (``origin``), so a part far from the coordinate origin loses no precision in the
     shoelace sums.  Build it with :meth:`from_vertices`, which validates.
+
+    Consecutive collinear edges are one line (:attr:`edge_map`): a vertex inside a straight run is not a
+    corner, never reflex, and no margin is kept free at it.  ``smooth`` holds the vertices that
+    flattening a curve created (arcs, splines, Béziers): they are not corners either (no vertex
+    contact).  ``windows`` restricts an edge's admissible fractions (the line view of a polygon whose
+    fixed fingers sit on parts of a line, :meth:`reduced`).
     """
 
     vertices: np.ndarray
     holes: tuple[np.ndarray, ...] = ()
     origin: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    smooth: frozenset[int] = frozenset()
+    windows: tuple[tuple[int, float, float], ...] = ()
 
     @classmethod
-    def from_vertices(cls, vertices, holes=None) -> Polygon:
+    def from_vertices(cls, vertices, holes=None, smooth=()) -> Polygon:
         """Validate and build; raises :class:`InputError` (key ``object.vertices`` / ``object.holes``).
 
         Parameters
@@ -72,6 +81,8 @@ class Polygon:
             The outer ring, ``[[x, y], ...]``, each vertex once (no closing repeat), either orientation.
         holes:
             Optional sequence of rings inside the outer one; they must not touch it or each other.
+        smooth:
+            Indices of the vertices that flattening a curve created (not corners).
         """
         key = "object.vertices"
         v = _ring(vertices, key)
@@ -123,7 +134,7 @@ class Polygon:
         frozen = tuple(r + origin for r in rings)
         for a in (v, origin, *frozen):
             a.setflags(write=False)
-        return cls(v, frozen, origin)
+        return cls(v, frozen, origin, frozenset(int(j) % n for j in smooth))
 
     # --- basic geometry -------------------------------------------------------------------------
     @property
@@ -214,9 +225,53 @@ class Polygon:
         return float(np.dot(np.asarray(point) - self.edge_start(i), e) / np.dot(e, e))
 
     def fraction_interval(self, i: int, margin: float = 0.0) -> tuple[float, float] | None:
-        """Admissible fractions of edge i when ``margin`` (a length) is kept free at both ends."""
-        m = margin / self.edge_length(i)
-        return (m, 1.0 - m) if m <= 0.5 else None
+        """Admissible fractions of edge i when ``margin`` (a length) is kept free at the corners.
+
+        The margin is measured along the edge's line from its end corners (a collinear vertex is no
+        corner), and the edge's window (:attr:`windows`) restricts the fractions further; None when
+        nothing is left.
+        """
+        emap = self.edge_map
+        L, t0, t1 = emap.window(i)
+        run = emap.lines[L]
+        length = float(np.linalg.norm(self.local[(run[-1] + 1) % self.n] - self.local[run[0]]))
+        m = margin / length
+        lo, hi = max(t0, m), min(t1, 1.0 - m)
+        for edge, a, b in self.windows:
+            if edge == i:
+                lo, hi = max(lo, a), min(hi, b)
+        if lo > hi:
+            return None
+        return ((lo - t0) / (t1 - t0), (hi - t0) / (t1 - t0)) if (t0, t1) != (0.0, 1.0) else (lo, hi)
+
+    # --- lines and corners (issue 20) -----------------------------------------------------------
+    @cached_property
+    def edge_map(self) -> EdgeMap:
+        """The user's edges grouped into lines (maximal collinear runs) and the true corners."""
+        return EdgeMap.build(self.local, collinear_tolerance(self.vertices, self.size))
+
+    @property
+    def collinear_vertices(self) -> tuple[int, ...]:
+        """Vertices inside a straight run of edges (not corners)."""
+        return self.edge_map.collinear_vertices
+
+    def is_corner(self, j: int) -> bool:
+        """True at a vertex where the boundary turns: not collinear, not a smooth point of a curve."""
+        j %= self.n
+        return j not in self.smooth and self.edge_map.corner_of(j) is not None
+
+    def reduced(self, windows=()) -> Polygon:
+        """The same part with one edge per line (its corners only), the view the families search.
+
+        Vertex ``c`` of the result is the user's vertex ``edge_map.corners[c]``; its edge ``L`` is the
+        user's line ``L``; smooth points that are corners stay smooth.  ``windows`` (``(line, t0, t1)``)
+        restricts lines to the parts of them that fixed fingers may use.
+        """
+        emap = self.edge_map
+        corners = np.array(self.vertices[list(emap.corners)])
+        corners.setflags(write=False)
+        smooth = frozenset(c for c, j in enumerate(emap.corners) if j in self.smooth)
+        return Polygon(corners, self.holes, self.origin, smooth, tuple(windows))
 
     # --- features -------------------------------------------------------------------------------
     def interior_turn(self, j: int) -> float:
@@ -224,8 +279,9 @@ class Polygon:
         return self.orientation * _cross(self.edge_direction(j - 1), self.edge_direction(j))
 
     def is_reflex(self, j: int) -> bool:
-        """True when the interior angle at vertex j exceeds pi."""
-        return self.interior_turn(j) < -ANGLE_TOL
+        """True when the interior angle at vertex j exceeds pi and j is a corner (the one definition every
+        family uses: a collinear vertex or a smooth point of a flattened curve is never reflex)."""
+        return self.is_corner(j) and self.interior_turn(j) < -ANGLE_TOL
 
     @cached_property
     def reflex_vertices(self) -> tuple[int, ...]:

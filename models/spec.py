@@ -297,12 +297,32 @@ def parse_problem(data: Any, source: str = "<string>") -> Problem:
         obj = getattr(spec, "object", None)
         geometry = None if obj is None else object_geometry(obj, source)
         geometry = registry.family_for(spec.problem).validate(spec, data, geometry)
+        if geometry is None:
+            return Problem(spec=spec, source=source, polygon=None, center=None)
+        problem = Problem(spec=spec, source=source, polygon=geometry.polygon, center=geometry.center,
+                          outline=geometry.outline)
+        _validate_lines(problem, data)
     except InputError as err:
         raise err.located(file=source) from None
-    if geometry is None:
-        return Problem(spec=spec, source=source, polygon=None, center=None)
-    return Problem(spec=spec, source=source, polygon=geometry.polygon, center=geometry.center,
-                   outline=geometry.outline)
+    return problem
+
+
+def _validate_lines(problem: Problem, data: dict) -> None:
+    """The meaning checks again on the line view (collinear edges are one line): e.g. two contacts on
+    two collinear edges are two contacts on one line."""
+    from optigrip.models.line_view import line_view
+
+    view = line_view(problem)
+    if view is None:
+        return
+    p = view.problem
+    try:
+        registry.family_for(p.kind).validate(p.spec, data, Geometry(p.polygon, p.center, p.outline))
+    except InputError as err:
+        lines = "; ".join(f"line {L} = edges {', '.join(map(str, run))}"
+                          for L, run in enumerate(view.edge_map.lines) if len(run) > 1)
+        raise InputError(f"{err.message} (collinear edges are one line; this check numbers the lines in order, "
+                         f"{lines})", key=err.key) from None
 
 
 def load_problem(path: str | Path) -> Problem:

@@ -67,7 +67,7 @@ def solve_problem(problem: Problem, settings: Settings | None = None) -> Result:
     outline = outline_block(problem, view)
     if outline is not None:  # how the outline was read (vertex counts, units, tolerances, lines)
         result = replace(result, outline=outline)
-    return result.with_expect(problem.spec.expect)
+    return chord_fingers(problem, result).with_expect(problem.spec.expect)
 
 
 def outline_block(problem: Problem, view) -> dict | None:
@@ -77,6 +77,27 @@ def outline_block(problem: Problem, view) -> dict | None:
     if view is not None:
         block = {**(block or {}), **view.outline_block()}
     return block
+
+
+def chord_fingers(problem: Problem, result: Result) -> Result:
+    """Say where the answer depends on a curve's flattening: fingers on chords of a flattened curve push
+    along the chord's normal, which differs from the true curve's by up to the chord's angular error."""
+    poly = problem.polygon
+    if poly is None or not poly.chords or not result.fingers:
+        return result
+    on = [(k, f.edge, poly.chord_error(f.edge)) for k, f in enumerate(result.fingers)
+          if f.edge is not None and f.vertex is None and poly.chord_error(f.edge) is not None]
+    if not on:
+        return result
+    import math
+
+    rows = [{"finger": k + 1, "edge": e, "angular_error_degrees": math.degrees(a)} for k, e, a in on]
+    worst = max(math.degrees(a) for _, _, a in on)
+    note = (f"finger(s) {', '.join(str(r['finger']) for r in rows)} sit on chords of a flattened curve: their "
+            f"normals may differ from the true curve's by up to {worst:.4g}°; the answer depends on the "
+            "flattening (lower object.tolerance to tighten it)")
+    outline = {**(result.outline or {}), "fingers_on_chords": rows, "note_chords": note}
+    return replace(result, outline=outline, warnings=(*result.warnings, note))
 
 
 def with_bound(result: Result) -> Result:

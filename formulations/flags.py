@@ -49,7 +49,7 @@ def flag_near_vertices(problem: Problem, result: Result) -> Result:
             fingers.append(f)
             continue
         vertex = (f.edge + end) % poly.n
-        if vertex in poly.collinear_vertices:  # inside a straight run: the normal is the line's
+        if vertex in poly.collinear_vertices or vertex in poly.smooth:  # no corner there (issue 20)
             fingers.append(f)
             continue
         length = poly.edge_length(f.edge)

@@ -70,9 +70,10 @@ class Polygon:
     origin: np.ndarray = field(default_factory=lambda: np.zeros(2))
     smooth: frozenset[int] = frozenset()
     windows: tuple[tuple[int, float, float], ...] = ()
+    chords: tuple[tuple[int, float], ...] = ()
 
     @classmethod
-    def from_vertices(cls, vertices, holes=None, smooth=()) -> Polygon:
+    def from_vertices(cls, vertices, holes=None, smooth=(), chords=()) -> Polygon:
         """Validate and build; raises :class:`InputError` (key ``object.vertices`` / ``object.holes``).
 
         Parameters
@@ -83,6 +84,8 @@ class Polygon:
             Optional sequence of rings inside the outer one; they must not touch it or each other.
         smooth:
             Indices of the vertices that flattening a curve created (not corners).
+        chords:
+            ``(edge, angular error)`` of the edges that are chords of a flattened curve.
         """
         key = "object.vertices"
         v = _ring(vertices, key)
@@ -134,7 +137,8 @@ class Polygon:
         frozen = tuple(r + origin for r in rings)
         for a in (v, origin, *frozen):
             a.setflags(write=False)
-        return cls(v, frozen, origin, frozenset(int(j) % n for j in smooth))
+        return cls(v, frozen, origin, frozenset(int(j) % n for j in smooth),
+                   chords=tuple((int(i) % n, float(a)) for i, a in chords))
 
     # --- basic geometry -------------------------------------------------------------------------
     @property
@@ -254,6 +258,10 @@ class Polygon:
     def collinear_vertices(self) -> tuple[int, ...]:
         """Vertices inside a straight run of edges (not corners)."""
         return self.edge_map.collinear_vertices
+
+    def chord_error(self, i: int) -> float | None:
+        """The angular error (radians) of edge i when it is a chord of a flattened curve, else None."""
+        return dict(self.chords).get(i % self.n)
 
     def is_corner(self, j: int) -> bool:
         """True at a vertex where the boundary turns: not collinear, not a smooth point of a curve."""

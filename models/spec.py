@@ -254,7 +254,8 @@ def object_geometry(obj: ObjectSpec, source: str) -> Geometry:
     base = Path(source).parent if source and not source.startswith("<") else Path.cwd()
     outline = read_outline(obj, base)
     try:
-        poly = Polygon.from_vertices(outline.exterior, holes=outline.holes)
+        poly = Polygon.from_vertices(outline.exterior, holes=outline.holes, smooth=outline.smooth,
+                                     chords=outline.chords)
     except InputError as err:
         if obj.vertices is not None:
             raise

@@ -4,9 +4,10 @@
 # expect: from an independent route (`python problems/make_l_bracket.py --reference`): the part given as plain
 # vertices, the fillet cut into 4 chords by the sagitta rule for the chordal tolerance 0.12 mm (the default,
 # 1e-3 x part size), the centre of mass in closed form with the true circular hole, (43.7566, 22.9522) mm,
-# gives 2.57908. The tolerance 2e-3 covers the flattened hole moving G by about 0.02 mm.
-# The optimum holds a reflex chord vertex of the fillet, so the value depends on the flattening tolerance
-# (18 chords give 2.6214): state object.tolerance when it matters.
+# every finger on an edge (each edge multiset solved as fixed contacts), gives 2.62955. The tolerance 2e-3
+# covers the flattened hole moving G by about 0.02 mm.
+# The fillet's chord vertices are smooth points (no vertex contact there, issue 20 §2); finger 2 sits on a
+# chord, whose normal differs from the true fillet's by up to 11.25° (the result's outline block says so).
 name: l-bracket-svg
 problem: prehension
 object:
@@ -14,4 +15,4 @@ object:
   units: mm
 friction: 0.5
 weight: 1.0
-expect: {value: 2.57908, tolerance: 2.0e-3}
+expect: {value: 2.62955, tolerance: 2.0e-3}

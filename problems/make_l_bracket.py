@@ -76,24 +76,46 @@ def write_svg(path: Path) -> None:
         '</svg>\n', encoding="utf-8")
 
 
+def edge_contacts_optimum(vertices, center, friction: float) -> float:
+    """The prehension optimum with fingers on edges only, by solving every fixed edge multiset (three
+    edges, or a pair with an anti-parallel partner) through the fixed-contact route, not the search."""
+    from itertools import combinations_with_replacement
+
+    from optigrip.formulations import solve_problem
+    from optigrip.models.errors import InputError
+    from optigrip.models.spec import parse_problem
+
+    best = math.inf
+    for edges in combinations_with_replacement(range(len(vertices)), 3):
+        data = {"name": "ref-edges", "problem": "prehension", "friction": friction,
+                "object": {"vertices": vertices, "center_of_mass": list(center)},
+                "contacts": [{"edge": e} for e in edges]}
+        try:
+            r = solve_problem(parse_problem(data))
+        except InputError:  # three parallel forces, or a repeated edge without an anti-parallel partner
+            continue
+        if r.status == "optimal" and r.check.agrees:
+            best = min(best, r.objective.value)
+    return best
+
+
 def reference() -> dict[str, float]:
     """Expected values by an independent route: the outline as plain vertices (the fillet cut into
     chords by the sagitta rule here, not by the DXF/SVG readers), the centre of mass from the closed
     form above (not the polygon's centroid, and with the true circular hole), solved by optigrip's
     ordinary vertex input.
 
-    The optimal prehension grip puts a finger on a reflex vertex of the flattened fillet; each chord
-    vertex has a normal cone as wide as the angle between its chords, so the value depends on the
-    flattening (2.579 with 4 chords, 2.621 with 18): the demos state their tolerance."""
+    The fillet's chord vertices are smooth points of the true part, not corners (issue 20 §2): no finger
+    holds one as a vertex contact, so the prehension reference is the best grip with every finger on an
+    edge, found here by solving each edge multiset as fixed contacts (:func:`edge_contacts_optimum`)."""
     from optigrip.formulations import solve_problem
     from optigrip.models.spec import parse_problem
 
     _, g = exact_area_centroid()
-    out = {}
-    for kind, keys in (("prehension", {"friction": 0.5}), ("semiclosure", {})):
-        data = {"name": f"ref-{kind}", "problem": kind, **keys,
-                "object": {"vertices": flattened_outline(), "center_of_mass": g.tolist()}}
-        out[kind] = solve_problem(parse_problem(data)).objective.value
+    out = {"prehension": edge_contacts_optimum(flattened_outline(), g.tolist(), 0.5)}
+    data = {"name": "ref-semiclosure", "problem": "semiclosure",
+            "object": {"vertices": flattened_outline(), "center_of_mass": g.tolist()}}
+    out["semiclosure"] = solve_problem(parse_problem(data)).objective.value
     return out
 
 

@@ -57,8 +57,10 @@ def check_contacts(spec: PrehensionSpec, poly: Polygon) -> None:
             check_index(c.vertex, poly.n, f"{key}.vertex", "vertex")
             if not poly.is_reflex(c.vertex):
                 reflex = ", ".join(map(str, poly.reflex_vertices)) or "none (the polygon is convex)"
-                raise InputError(f"vertex {c.vertex} is not reflex (interior angle "
-                                 f"{np.degrees(poly.interior_angle(c.vertex)):.1f}° ≤ 180°); a finger at a vertex "
+                why = ("a smooth point of a flattened curve, not a corner" if c.vertex % poly.n in poly.smooth
+                       else f"interior angle {np.degrees(poly.interior_angle(c.vertex)):.1f}° ≤ 180°"
+                       if poly.is_corner(c.vertex) else "inside a straight run of collinear edges")
+                raise InputError(f"vertex {c.vertex} is not reflex ({why}); a finger at a vertex "
                                  f"needs a reflex vertex; reflex vertices here: {reflex}", key=f"{key}.vertex")
     vertices = [c.vertex for c in contacts if c.vertex is not None]
     if len(set(vertices)) < len(vertices):

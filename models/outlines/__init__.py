@@ -44,12 +44,20 @@ class Outline:
     holes : tuple of ndarray
         Open rings of the holes (they move the centre of mass; fingers never touch them).
     report : dict
-        JSON-ready record: format, file, units, tolerance, vertex counts read / flattened / final.
+        JSON-ready record: format, file, units, tolerance, vertex counts read / flattened / final, and for
+        flattened curves the smooth vertices and the chords' largest angular error.
+    smooth : tuple of int
+        Exterior vertices that flattening a curve created (not corners, issue 20 §2).
+    chords : tuple of (int, float)
+        Exterior edges that are chords of a flattened curve, with their angular error (radians): the
+        largest angle between the chord's normal and the true curve's.
     """
 
     exterior: np.ndarray
     holes: tuple[np.ndarray, ...] = ()
     report: dict[str, Any] = field(default_factory=dict)
+    smooth: tuple[int, ...] = ()
+    chords: tuple[tuple[int, float], ...] = ()
 
 
 def resolve_file(name: str, base_dir: Path) -> Path:
@@ -94,6 +102,7 @@ def read_outline(obj, base_dir: Path | str = ".") -> Outline:
                          "only; use 'simplify' to thin a polygon", key="object.tolerance")
 
     file_units = None
+    curves: list = []
     report: dict[str, Any] = {"format": source, "file": None}
     if source == "vertices":
         outer = _plain_loop(obj.vertices, "object.vertices")
@@ -118,6 +127,7 @@ def read_outline(obj, base_dir: Path | str = ".") -> Outline:
             loops, info = reader(path, obj.tolerance, DEFAULT_RELATIVE_TOLERANCE,
                                  obj.layer if fmt == "dxf" else obj.id)
             file_units = info.pop("file_units", None)
+            curves = info.pop("curves", [])
             report.update(info)
             outer, holes = split_outer_holes(loops, key, str(path))
     check_holes(outer, holes, key)
@@ -136,9 +146,24 @@ def read_outline(obj, base_dir: Path | str = ".") -> Outline:
         exterior, hole_rings = simplify_rings(exterior, hole_rings, obj.simplify)
         report["simplify"] = obj.simplify
     report.update(vertices=len(exterior), holes=len(hole_rings), hole_vertices=int(sum(len(h) for h in hole_rings)))
+    smooth, chords = _smooth_marks(exterior, curves, report)
     for arr in (exterior, *hole_rings):
         arr.setflags(write=False)
-    return Outline(exterior, tuple(hole_rings), report)
+    return Outline(exterior, tuple(hole_rings), report, smooth, chords)
+
+
+def _smooth_marks(exterior: np.ndarray, curves: list, report: dict) -> tuple[tuple[int, ...], tuple]:
+    """The smooth vertices and chords of the exterior (curves flattened by a reader), recorded in the
+    report: which vertices are smooth and the chords' largest angular error (issue 20 §2)."""
+    if not curves:
+        return (), ()
+    from optigrip.models.outlines.smooth import mark
+
+    smooth, chords = mark(exterior, curves, float(report.get("tolerance") or 0.0))
+    worst = max(chords.values(), default=0.0)
+    report.update(smooth_vertices=list(smooth), chords=len(chords),
+                  angular_error={"radians": worst, "degrees": float(np.degrees(worst))})
+    return smooth, tuple(sorted(chords.items()))
 
 
 def _file_format(obj) -> str | None:

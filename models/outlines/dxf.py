@@ -8,6 +8,7 @@ import numpy as np
 
 from optigrip.models.errors import InputError
 from optigrip.models.outlines.rings import Loop, Piece, chain
+from optigrip.models.outlines.smooth import REFINE, Curve, arc_angles, sampled_angles
 
 KEY = "object.file"
 CURVES = ("LINE", "ARC", "CIRCLE", "ELLIPSE", "SPLINE")
@@ -24,19 +25,26 @@ def _xy(points) -> np.ndarray:
     return np.array([(p.x, p.y) for p in points], dtype=float)
 
 
-def _flatten(e, tol: float) -> np.ndarray:
-    """Points of one primitive entity, start to end, within ``tol`` of the curve."""
+def _flatten(e, tol: float, curves: list[Curve]) -> np.ndarray:
+    """Points of one primitive entity, start to end, within ``tol`` of the curve; a curve (not a LINE)
+    is recorded in ``curves`` with its chords' angular errors (smooth points, issue 20 §2)."""
     kind = e.dxftype()
     if kind == "LINE":
         return _xy([e.dxf.start, e.dxf.end])
     if kind in ("ARC", "CIRCLE"):
-        return _xy(e.flattening(sagitta=tol))
-    return _xy(e.flattening(distance=tol))  # ELLIPSE, SPLINE
+        pts = _xy(e.flattening(sagitta=tol))
+        angles = arc_angles(pts, float(e.dxf.radius))
+    else:  # ELLIPSE, SPLINE: against a finer flattening of the same curve
+        pts = _xy(e.flattening(distance=tol))
+        angles = sampled_angles(pts, _xy(e.flattening(distance=tol / REFINE)))
+    closed = kind == "CIRCLE" or len(pts) > 2 and np.array_equal(pts[0], pts[-1])
+    curves.append(Curve(pts[:-1] if closed else pts, angles, closed=bool(closed)))
+    return pts
 
 
-def _polyline_pieces(e, tol: float) -> list[Piece]:
+def _polyline_pieces(e, tol: float, curves: list[Curve]) -> list[Piece]:
     label = _label(e)
-    return [Piece(_flatten(v, tol), label) for v in e.virtual_entities() if v.dxftype() in ("LINE", "ARC")]
+    return [Piece(_flatten(v, tol, curves), label) for v in e.virtual_entities() if v.dxftype() in ("LINE", "ARC")]
 
 
 def _polyline_vertices(e) -> int:
@@ -81,11 +89,11 @@ def read_dxf(path: Path, tolerance: float | None, relative_default: float, layer
         raise InputError(f"the outline entities in {path} have zero extent", key=KEY)
     tol = tolerance if tolerance is not None else relative_default * size
 
-    loops, loose = [], []
+    loops, loose, curves = [], [], []
     for e in wanted:
         kind = e.dxftype()
         if kind in POLYLINES:
-            pieces = _polyline_pieces(e, tol)
+            pieces = _polyline_pieces(e, tol, curves)
             if not pieces:
                 continue
             closed = e.closed or np.linalg.norm(pieces[0].points[0] - pieces[-1].points[-1]) <= tol
@@ -96,13 +104,13 @@ def read_dxf(path: Path, tolerance: float | None, relative_default: float, layer
                 loose.append(Piece(np.vstack([pieces[0].points] + [p.points[1:] for p in pieces[1:]]), _label(e)))
         elif kind == "CIRCLE" or (kind == "ELLIPSE" and abs(abs(e.dxf.end_param - e.dxf.start_param)
                                                             - 2 * np.pi) < 1e-9):
-            loops.append(Loop(_flatten(e, tol)[:-1], read=1, label=_label(e)))
+            loops.append(Loop(_flatten(e, tol, curves)[:-1], read=1, label=_label(e)))
         elif kind == "SPLINE" and e.closed:
-            loops.append(Loop(_flatten(e, tol), read=len(e.control_points), label=_label(e)))
+            loops.append(Loop(_flatten(e, tol, curves), read=len(e.control_points), label=_label(e)))
         else:
-            loose.append(Piece(_flatten(e, tol), _label(e)))
+            loose.append(Piece(_flatten(e, tol, curves), _label(e)))
     loops += chain(loose, tol, KEY, str(path))
-    info = {"tolerance": float(tol), "tolerance_default": tolerance is None, "entities": len(wanted),
+    info = {"tolerance": float(tol), "tolerance_default": tolerance is None, "entities": len(wanted), "curves": curves,
             "file_units": INSUNITS.get(int(doc.header.get("$INSUNITS", 0) or 0))}
     if ignored:
         info["ignored_entities"] = ignored

@@ -10,6 +10,7 @@ import numpy as np
 
 from optigrip.models.errors import InputError
 from optigrip.models.outlines.rings import Loop, Piece, chain
+from optigrip.models.outlines.smooth import REFINE, Curve, arc_angles, sampled_angles
 
 KEY = "object.file"
 _NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(?:px)?\s*$")
@@ -52,19 +53,32 @@ def _c(z: complex) -> np.ndarray:
     return np.array([z.real, z.imag])
 
 
-def _flatten(subpath, tol: float) -> np.ndarray:
+def _flatten(subpath, tol: float, spans: list | None = None) -> np.ndarray:
+    """The subpath's points; each curve segment's ``(first, last, chord errors)`` index span is appended to
+    ``spans`` (its chords measured against a finer flattening: smooth points, issue 20 §2)."""
     from svgpathtools import Arc, CubicBezier, Line, QuadraticBezier
 
     pts = [_c(subpath.start)]
     for seg in subpath:
+        first = len(pts) - 1
         if isinstance(seg, Line):
             pts.append(_c(seg.end))
-        elif isinstance(seg, (QuadraticBezier, CubicBezier)):
-            pts += _bezier(np.array([_c(z) for z in seg.bpoints()]), tol)
+            continue
+        if isinstance(seg, (QuadraticBezier, CubicBezier)):
+            ctrl = np.array([_c(z) for z in seg.bpoints()])
+            pts += _bezier(ctrl, tol)
+            dense = [ctrl[0], *_bezier(ctrl, tol / REFINE)]
         elif isinstance(seg, Arc):
             pts += _arc(seg, tol)
+            dense = [pts[first], *_arc(seg, tol / REFINE)]
         else:  # pragma: no cover - svgpathtools has only these four
             raise InputError(f"unsupported SVG segment {type(seg).__name__}", key=KEY)
+        if spans is not None:
+            chord_pts = np.array(pts[first:])
+            circle = isinstance(seg, Arc) and math.isclose(abs(seg.radius.real), abs(seg.radius.imag), rel_tol=1e-12)
+            angles = (arc_angles(chord_pts, abs(seg.radius.real)) if circle
+                      else sampled_angles(chord_pts, np.array(dense)))
+            spans.append((first, len(pts) - 1, angles))
     return np.array(pts)
 
 
@@ -110,20 +124,22 @@ def read_svg(path: Path, tolerance: float | None, relative_default: float, eleme
     tol = tolerance if tolerance is not None else relative_default * size
     top, how = _height(doc.tree.getroot())
 
-    loops, loose = [], []
+    loops, loose, curves = [], [], []
     for k, (p, el) in enumerate(named):
         tag = el.tag.rsplit("}", 1)[-1] if el is not None else "path"
         name = f"<{tag} id={el.get('id')!r}>" if el is not None and el.get("id") else f"<{tag}> #{k}"
         subs = p.continuous_subpaths()
         for j, sub in enumerate(subs):
             label = name if len(subs) == 1 else f"{name} subpath {j}"
-            pts = _flatten(sub, tol)
+            spans: list = []
+            pts = _flatten(sub, tol, spans)
             pts[:, 1] = top - pts[:, 1]
+            curves += [Curve(pts[a:b + 1].copy(), angles) for a, b, angles in spans]
             if np.linalg.norm(pts[0] - pts[-1]) <= tol:
                 loops.append(Loop(pts[:-1], read=len(sub), label=label))
             else:
                 loose.append(Piece(pts, label))
     loops += chain(loose, tol, KEY, str(path))
-    info = {"tolerance": float(tol), "tolerance_default": tolerance is None,
+    info = {"tolerance": float(tol), "tolerance_default": tolerance is None, "curves": curves,
             "y_axis": f"up: y = {top:g} - y_svg ({how})"}
     return loops, info

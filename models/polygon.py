@@ -297,7 +297,7 @@ class Polygon:
 
     @property
     def is_convex(self) -> bool:
-        return not self.reflex_vertices
+        return all(self.interior_turn(j) >= -ANGLE_TOL for j in range(self.n))
 
     def vertex_normal_cone(self, j: int) -> tuple[np.ndarray, np.ndarray]:
         """The two inward normals (of edges j-1 and j) spanning the normal cone of vertex j."""

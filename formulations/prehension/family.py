@@ -56,7 +56,7 @@ def check_contacts(spec: PrehensionSpec, poly: Polygon) -> None:
         else:
             check_index(c.vertex, poly.n, f"{key}.vertex", "vertex")
             if not poly.is_reflex(c.vertex):
-                reflex = ", ".join(map(str, poly.reflex_vertices)) or "none (the polygon is convex)"
+                reflex = ", ".join(map(str, poly.reflex_vertices)) or ("none (the polygon is convex)" if poly.is_convex else "none")
                 why = ("a smooth point of a flattened curve, not a corner" if c.vertex % poly.n in poly.smooth
                        else f"interior angle {np.degrees(poly.interior_angle(c.vertex)):.1f}° ≤ 180°"
                        if poly.is_corner(c.vertex) else "inside a straight run of collinear edges")

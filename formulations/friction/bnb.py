@@ -25,6 +25,7 @@ from optigrip.formulations.friction.geometry import (
     box_support,
     cross2,
     epsilon_batch,
+    epsilon_from,
     normals,
     segment_distance_min,
     support,
@@ -84,8 +85,21 @@ def evaluate(b: Batch, cid: np.ndarray, lo: np.ndarray, hi: np.ndarray,
     D, Z0, Z1 = b.D[cid], b.Z0[cid], b.Z1[cid]
     W = np.concatenate([D, (Z0 + Z1 * c[:, b.owner])[..., None]], axis=-1)
     U = normals(W, b.quality, b.per)
-    lb = support_ratio(support(W, U, b.quality, b.per), U).min(-1)
+    lb = epsilon_from(W, U, b.quality, b.per)
     ub = support_ratio(box_support(D, Z0, Z1, b.owner, lo, hi, U, b.quality, b.per), U).min(-1)
+    flat = np.flatnonzero(np.isinf(ub))
+    if len(flat):
+        # every candidate normal at the centre is null (μ = 0: contacts on one edge at one fraction, or all
+        # forces parallel): any direction bounds ε, so take the normals at an asymmetric point of the same
+        # box, the opposite of the mean force and the axes
+        f = (0.5 + 0.6180339887 * np.arange(lo.shape[1])) % 1.0
+        a = lo[flat] + f * (hi[flat] - lo[flat])
+        W2 = np.concatenate([D[flat], (Z0[flat] + Z1[flat] * a[:, b.owner])[..., None]], axis=-1)
+        away = np.concatenate([-D[flat].mean(1), np.zeros((len(flat), 1))], axis=-1)[:, None, :]
+        axes = np.broadcast_to(np.r_[np.eye(3), -np.eye(3)], (len(flat), 6, 3))
+        U2 = np.concatenate([normals(W2, b.quality, b.per), away, axes], axis=1)
+        ub[flat] = support_ratio(box_support(D[flat], Z0[flat], Z1[flat], b.owner, lo[flat], hi[flat], U2,
+                                             b.quality, b.per), U2).min(-1)
     if b.max_width is not None:
         S, V = b.S[cid], b.V[cid]
         p = S + c[..., None] * V

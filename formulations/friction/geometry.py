@@ -172,9 +172,16 @@ def support_ratio(h: np.ndarray, U: np.ndarray, scale: float = 1.0) -> np.ndarra
 
 def epsilon_batch(W: np.ndarray, quality: str, per: int) -> np.ndarray:
     """Exact ε of many wrench sets (…, m, 3) at once.  When the origin is not inside (no closure) the value
-    is ≤ 0 — for L1 then ``min_u h(u)``, which is not qhull's signed facet distance; only its sign counts."""
-    U = normals(W, quality, per)
-    return support_ratio(support(W, U, quality, per), U).min(-1)
+    is ≤ 0 — for L1 then ``min_u h(u)``, which is not qhull's signed facet distance; only its sign counts.
+    A set whose candidate normals are all null (its points span less than a plane through the origin: at
+    μ = 0 several contacts on one edge at one fraction give one wrench) is flat: ε = 0, no closure."""
+    return epsilon_from(W, normals(W, quality, per), quality, per)
+
+
+def epsilon_from(W: np.ndarray, U: np.ndarray, quality: str, per: int) -> np.ndarray:
+    """ε of wrench sets ``W`` given their candidate normals ``U`` (:func:`normals`); 0 when all are null."""
+    eps = support_ratio(support(W, U, quality, per), U).min(-1)
+    return np.where(np.isinf(eps), 0.0, eps)
 
 
 def box_support(D, Z0, Z1, owner, lo, hi, U, quality: str, per: int) -> np.ndarray:

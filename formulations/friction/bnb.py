@@ -184,7 +184,8 @@ def refine(b: Batch, state: State, rtol: float, max_nodes: int = 2_000_000, max_
     s = replace(state, cid=np.r_[state.cid, pc], lo=np.r_[state.lo, pl], hi=np.r_[state.hi, ph], ub=np.r_[state.ub, pu],
                 parked=(pc[:0], pl[:0], ph[:0], pu[:0]))
     while True:
-        thr = s.best_value + rtol * max(abs(s.best_value), 1e-12)
+        # no feasible centre yet (a jaw limit can rule out the root's): split everything (-inf, not nan)
+        thr = s.best_value + rtol * max(abs(s.best_value), 1e-12) if np.isfinite(s.best_value) else -np.inf
         width = s.hi - s.lo
         keep = (s.ub > thr) & (width.max(-1, initial=0.0) > 1e-13)
         dead = ~keep & (s.ub <= s.best_value)

@@ -14,7 +14,7 @@ caller re-chooses ``C`` at the answer and re-solves until the choices are stable
 is then consistent, and t = ε there).  ``C`` is a parameter, so one compiled structure serves every
 re-solve and every candidate with the same contact count.
 
-For two contacts a jaw-width row ``on·(‖p_1 − p_2‖² − W²) ≤ 0`` is always present (``on = 0``: no limit).
+For two contacts a jaw-width row ``on·(‖p_1 − p_2‖² − W²)/W² ≤ 0`` is always present (``on = 0``: no limit).
 """
 from __future__ import annotations
 
@@ -35,10 +35,12 @@ def _wrenches(p, at, m: int, per: int):
 
 
 def _width_row(p, at, off: int):
+    """``(‖p_1 − p_2‖² − W²) / W² ≤ 0`` when on (relative to the jaw's opening, so Ipopt's constraint
+    tolerance is the same fraction of the width at every scale), ``0`` when off (``W² = 0``)."""
     s1, v1, s2, v2 = (p[off + 2 * j:off + 2 * j + 2] for j in range(4))
     w2, on = p[off + 8], p[off + 9]
     d = (s1 + at[0] * v1) - (s2 + at[1] * v2)
-    return on * (ca.dot(d, d) - w2)
+    return on * (ca.dot(d, d) - w2) / (w2 + 1.0 - on)
 
 
 N_WIDTH = 10

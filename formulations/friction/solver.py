@@ -233,7 +233,9 @@ def solve(problem: Problem, settings) -> Result:
     good = {c: v for c, v in tried.items() if v[5]}
     cid = max(good, key=lambda c: good[c][3]) if good else state.best_cid
     grip, sol, at, q, updates, ok = tried.get(cid, (grip_of(problem, st, cid), None, state.best_at, None, 0, False))
-    lower = q if ok else bnb.epsilon_at(grip, at, st.quality)
+    # without a valid NLP grip the bracket's lower end is the best feasible box centre (never a grip that
+    # breaks the jaw limit, whose ε may exceed the upper bound)
+    lower = q if ok else float(state.best_value)
     nlp_value = float(sol.x[-1]) if ok else None
     gap = (upper - lower) / max(abs(lower), 1e-12)
     details = {"lower": lower, "upper": upper, "gap": gap, "qhull": q, "nlp": nlp_value, "facet_updates": updates,

@@ -161,10 +161,21 @@ def verify(edges, vertices, outcome, objective: str, best: float, unit: float, s
         sub = np.flatnonzero(need)
         need[sub] = lb[sub] * (1.0 + _off_strip_excess(edges, idx[sub], sig[sub])) < target
         missing = need & ~outcome.edge_solved
-        bad += [" + ".join(f"edge {edges[i].index}" for i in row) for row in idx[missing][:10]]
+        edge_within = 0
+        for row in idx[missing]:
+            fs = tuple(edges[i] for i in row)
+            if bounds.halfplane_proof(fs):
+                # normals in one closed half-plane within the span floor or the input's rounding (an
+                # anti-parallel pair turned and moved far from the origin is not exactly anti-parallel in
+                # its numbers, so the shares exist): sliver grips may exist there, none may beat the answer
+                edge_within += 1
+                found = sampling.seeds(fs, objective, m=sample)
+                if not found or 1.0 / found[0][0] >= target:
+                    continue
+            bad.append(" + ".join(f"edge {f.index}" for f in fs))
         edge_needed = int(need.sum())
     else:
-        edge_needed = 0
+        edge_needed, edge_within = 0, 0
     feats = list(edges) + list(vertices)
     vidx = bounds.index_triples(len(feats))
     vidx = vidx[vidx[:, 2] >= len(edges)] if len(vidx) else vidx
@@ -174,7 +185,7 @@ def verify(edges, vertices, outcome, objective: str, best: float, unit: float, s
         for cells in (3, 6):
             low = np.flatnonzero(rb < target)
             rb[low] = np.maximum(rb[low], _arc_bound(feats, vidx[low], objective, cells))
-    vertex_needed, sampled, bound_sampled, within = int((rb < target).sum()), 0, 0, 0
+    vertex_needed, sampled, bound_sampled, within = int((rb < target).sum()), 0, 0, edge_within
     proved = getattr(outcome, "vertex_proved", frozenset())
     for row in vidx[rb < target]:
         fs = tuple(feats[k] for k in row)

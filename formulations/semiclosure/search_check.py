@@ -23,6 +23,10 @@ def _edge_geometry(vertices, center, margin: float):
     torques in units of the largest vertex distance."""
     v = np.asarray(vertices, dtype=float)
     c = np.asarray(center, dtype=float)
+    # the shoelace sum in a frame at the part (raw coordinates far from the origin cancel catastrophically:
+    # at 4e8 part sizes the products are 1e17 and the area's sign is noise); differences are exact
+    o = 0.5 * (v.min(axis=0) + v.max(axis=0))
+    v, c = v - o, c - o
     e = np.roll(v, -1, axis=0) - v
     length = np.hypot(e[:, 0], e[:, 1])
     area2 = float(np.sum(v[:, 0] * np.roll(v[:, 1], -1) - np.roll(v[:, 0], -1) * v[:, 1]))

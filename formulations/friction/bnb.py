@@ -176,19 +176,22 @@ def with_incumbent(state: State, value: float, cid: int, at) -> State:
 
 
 def refine(b: Batch, state: State, rtol: float, max_nodes: int = 2_000_000, max_rounds: int = 400,
-           second: bool = False) -> State:
+           second: bool = False, floor: float = -np.inf) -> State:
     """Split open nodes (widest fraction first) until every node's bound is within ``rtol`` of the
     incumbent or the budget is spent.  ``second``: also use the second-order bound (``False`` is the
-    first-order branch and bound as built before, kept for comparison)."""
+    first-order branch and bound as built before, kept for comparison).  ``floor``: a node bounded at or
+    below it is settled whatever the incumbent (ε at or below the closure floor is no closure: a part
+    whose best grip only touches closure, sup ε = 0, is proven in a few rounds instead of the budget)."""
     pc, pl, ph, pu = state.parked
     s = replace(state, cid=np.r_[state.cid, pc], lo=np.r_[state.lo, pl], hi=np.r_[state.hi, ph], ub=np.r_[state.ub, pu],
                 parked=(pc[:0], pl[:0], ph[:0], pu[:0]))
     while True:
         # no feasible centre yet (a jaw limit can rule out the root's): split everything (-inf, not nan)
         thr = s.best_value + rtol * max(abs(s.best_value), 1e-12) if np.isfinite(s.best_value) else -np.inf
+        thr = max(thr, floor)
         width = s.hi - s.lo
         keep = (s.ub > thr) & (width.max(-1, initial=0.0) > 1e-13)
-        dead = ~keep & (s.ub <= s.best_value)
+        dead = ~keep & ((s.ub <= s.best_value) | (s.ub <= floor))
         park = ~keep & ~dead
         closed = s.closed_ub.copy()
         np.maximum.at(closed, s.cid[dead], s.ub[dead])

@@ -198,11 +198,11 @@ def solve(problem: Problem, settings) -> Result:
     batch = bnb.make_batch(problem.polygon, problem.center, st.edges, st.lo, st.hi, st.mu, st.lam, st.quality,
                            st.max_width)
     budget = MAX_NODES_PAIR if k == 2 and st.quality == "l1" else MAX_NODES
-    state = bnb.refine(batch, bnb.start(batch), RTOL_COARSE, budget, second=BOUND == "second")
+    closure_floor = 1e-9  # ε at or below it is no closure (ε's unit scale is 1: unit force components)
+    state = bnb.refine(batch, bnb.start(batch), RTOL_COARSE, budget, second=BOUND == "second", floor=closure_floor)
     solves: list[Solution] = []
-    closure_floor = 1e-9
     if state.best_value <= closure_floor:
-        state = bnb.refine(batch, state, RTOL_PROOF, MAX_NODES, second=BOUND == "second")
+        state = bnb.refine(batch, state, RTOL_PROOF, MAX_NODES, second=BOUND == "second", floor=closure_floor)
         up = state.upper()
         proven = up <= closure_floor
         check = Check("branch-and-bound", up, proven, {"upper": up, "reason": "no grip reaches force closure"

@@ -175,3 +175,34 @@ def test_edge_map_round_trip():
         for at in rng.uniform(0, 1, 5):
             L, t = em.to_line(edge, at)
             assert em.to_edge(L, t, prefer=edge) == (edge, pytest.approx(at))
+
+
+def test_prehension_reflex_vertex_keeps_its_user_index():
+    from tests.conftest import L_PLATE
+
+    split = insert(L_PLATE, {0: [0.5], 2: [0.5]})  # the reflex corner (1.5, 1.2) is user vertex 5 now
+    kw = dict(object={"center_of_mass": [1.4, 1.1]}, friction=0.5)
+    a = solve_problem(make_problem("prehension", L_PLATE, **kw))
+    b = solve_problem(make_problem("prehension", split, **kw))
+    assert_same_answer(a, b, split)
+    assert [f.vertex for f in a.fingers if f.vertex is not None] == [3]
+    assert [f.vertex for f in b.fingers if f.vertex is not None] == [5]
+    fixed = [{"vertex": 5} if c.get("vertex") == 3 else {"edge": c["edge"] + (c["edge"] >= 0) + (c["edge"] >= 2)}
+             for c in ({"vertex": f.vertex} if f.vertex is not None else {"edge": f.edge} for f in a.fingers)]
+    c = solve_problem(make_problem("prehension", split, contacts=fixed, **kw))
+    assert agree(c.objective.value, a.objective.value)
+
+
+@pytest.mark.parametrize("at, free_edge", [(0.8, 0), (0.2, 1)])
+def test_fourth_finger_on_a_split_edge(at, free_edge):
+    # the free finger's best place on the bottom line is at 0.38 (at = 0.8) or 0.62 (at = 0.2) of it:
+    # on the user's edge 0 or 1 of the split line, which the fourth finger is then free on
+    verts = insert(TRAPEZOID, {0: [0.5]})
+    plain = [{"edge": 1, "at": at}, {"edge": 2, "at": at}, {"edge": 3, "at": at}, {"edge": 0}]
+    split = [{"edge": 2, "at": at}, {"edge": 3, "at": at}, {"edge": 4, "at": at}, {"edge": free_edge}]
+    a = solve_problem(make_problem("fourth-finger", TRAPEZOID, fingers=plain))
+    b = solve_problem(make_problem("fourth-finger", verts, fingers=split))
+    assert a.status == b.status == "optimal" and a.check.agrees and b.check.agrees
+    assert agree(b.objective.value, a.objective.value)
+    assert b.fingers[3].edge == free_edge
+    assert np.allclose(b.fingers[3].point, a.fingers[3].point, atol=1e-6)

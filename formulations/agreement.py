@@ -59,3 +59,22 @@ def below(value: float, reference: float, rtol: float = RTOL, scale: float = 0.0
 def within(value: float, lower: float, upper: float, rtol: float = RTOL, scale: float = 0.0) -> bool:
     """``value`` lies in the bracket ``[lower, upper]`` up to the band at each end."""
     return not below(value, lower, rtol, scale) and not above(value, upper, rtol, scale)
+
+
+#: How many units of the coordinates' round-off a re-derived value may differ by (a value computed from
+#: differences of coordinates carries a few of them; 64 leaves room for the longer chains of the checks).
+ROUNDOFF_UNITS = 64.0
+
+
+def input_roundoff(vertices, size: float | None = None) -> float:
+    """The relative precision of a part's own numbers: coordinates of magnitude ``R`` are known to
+    ``eps · R``, so lengths, normals and torques derived from them are known to about ``eps · R / size``
+    of the part's size (1e-8 for a unit part moved by 4e8).  Checks that re-derive a value from the raw
+    coordinates compare with ``max(rtol, ROUNDOFF_UNITS · input_roundoff)``, never a bare constant."""
+    import numpy as np
+
+    v = np.asarray(vertices, dtype=float)
+    if size is None:
+        size = float((v.max(axis=0) - v.min(axis=0)).max())
+    return float(np.finfo(float).eps * np.abs(v).max() / max(size, np.finfo(float).tiny))
+

@@ -145,7 +145,9 @@ def verify(edges, vertices, outcome, objective: str, best: float, unit: float, s
     """
     if outcome.edge_triples is None or not np.isfinite(best):
         return {"verified": None, "reason": "no answer to verify"}
-    target = best / unit * (1 - REL)
+    # "cannot beat" up to the tie tolerance or the input's own rounding (features' normal uncertainty)
+    rel = max(REL, 4.0 * max((f.tol for f in list(edges) + list(vertices)), default=0.0))
+    target = best / unit * (1 - rel)
     idx = outcome.edge_triples
     bad = []
     if len(idx) and (objective == "max" or target > 1.0):

@@ -17,6 +17,8 @@ from itertools import product
 
 import numpy as np
 
+from optigrip.formulations.agreement import ROUNDOFF_UNITS, input_roundoff
+
 
 def _edge_geometry(vertices, center, margin: float):
     """Inward normals, torque at both fraction ends per unit fraction, and fraction limits per edge,
@@ -71,6 +73,7 @@ def verify_stage(vertices, center, margin: float, edges, witnesses, cells: int, 
         a1 = flo[:, None] + (idx + 1) * ((fhi - flo) / k)[:, None]
         t0, t1 = ts[:, None] + a0 * tk[:, None], ts[:, None] + a1 * tk[:, None]
         val = _value(d[:, None], np.minimum(t0, t1), np.maximum(t0, t1), witnesses, objective).min(axis=1)
+    rtol = max(rtol, ROUNDOFF_UNITS * input_roundoff(vertices))  # the part's own numbers, far from the origin
     return int(np.sum(val < answer * (1 - rtol))), float(val.min())
 
 

@@ -293,6 +293,7 @@ class Polygon:
 
     @cached_property
     def reflex_vertices(self) -> tuple[int, ...]:
+        """The vertices a finger may hold as a vertex contact (every family's candidates: :meth:`is_reflex`)."""
         return tuple(j for j in range(self.n) if self.is_reflex(j))
 
     @property
@@ -300,7 +301,9 @@ class Polygon:
         return all(self.interior_turn(j) >= -ANGLE_TOL for j in range(self.n))
 
     def vertex_normal_cone(self, j: int) -> tuple[np.ndarray, np.ndarray]:
-        """The two inward normals (of edges j-1 and j) spanning the normal cone of vertex j."""
+        """The two inward normals (of edges j-1 and j) spanning the normal cone of vertex j: every family's
+        one definition of where a finger at a reflex vertex may push (edges j-1 and j lie on the lines
+        meeting there, so a collinear vertex beside j does not change it)."""
         return self.inward_normal((j - 1) % self.n), self.inward_normal(j)
 
     @cached_property

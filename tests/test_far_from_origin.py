@@ -44,3 +44,30 @@ def test_concave_hexagon_semiclosure_moved_by_1e8_sizes(objective):
     far = solve_problem(make_problem("semiclosure", (HEX_CONCAVE + 3.5e8).tolist(), objective=objective))
     assert home.check.agrees and far.status == "optimal" and far.check.agrees
     assert agree(far.objective.value, home.objective.value)
+
+
+#: A jaw whose best grip only touches closure (sup ε = 0 at μ = 0.2): the branch and bound ground through
+#: its node budget (33 s CPU at the origin, fast at 1e4 sizes: round-off decided); with the closure floor
+#: as a settling level it is proven in a few rounds wherever the part is.
+MARGINAL_QUAD = [[-0.007822588385126967, 1.281400039867782], [-1.1273591741653632, 0.5456272161561919],
+                 [-1.2365960185243117, -0.15672884369793005], [1.1872182889733474, -0.3887912467636003]]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sizes", [0.0, 1e4, 1e8])
+def test_marginal_linf_jaw_is_proven_wherever_the_part_is(sizes):
+    q = np.array(MARGINAL_QUAD)
+    size = float(np.ptp(q, axis=0).max())
+    r = solve_problem(make_problem("friction-grasp", (q + sizes * size).tolist(), contacts=2, friction=0.2,
+                                   quality="linf"))
+    assert r.status == "infeasible" and r.check.agrees
+    assert r.solver.solves == 0 and r.check.details["upper"] <= 1e-9
+
+
+@pytest.mark.slow
+def test_linf_jaw_moved_by_1e4_sizes_equals_the_origin():
+    q = np.array([[0, 0], [1, 0], [1.2, 0.8], [0.1, 1.0]])
+    home, far = (solve_problem(make_problem("friction-grasp", (q + off).tolist(), contacts=2, friction=0.5,
+                                            quality="linf")) for off in (0.0, 1.2e4))
+    assert home.check.agrees and far.status == "optimal" and far.check.agrees
+    assert agree(far.objective.value, home.objective.value, 1e-6)

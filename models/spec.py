@@ -283,7 +283,8 @@ def object_geometry(obj: ObjectSpec, source: str, *, limit=None, allow_outside: 
     base = Path(source).parent if source and not source.startswith("<") else Path.cwd()
     outline = read_outline(obj, base, limit=limit, allow_outside=allow_outside)
     try:
-        poly = Polygon.from_vertices(outline.exterior, holes=outline.holes)
+        poly = Polygon.from_vertices(outline.exterior, holes=outline.holes, smooth=outline.smooth,
+                                     chords=outline.chords)
     except InputError as err:
         if obj.vertices is not None:
             raise
@@ -341,12 +342,32 @@ def _parse(data: Any, source: str, allow_outside: bool) -> Problem:
         geometry = None if obj is None else object_geometry(obj, source, limit=limit, allow_outside=allow_outside)
         geometry = registry.family_for(spec.problem).validate(spec, data, geometry)
         check_margin_room(spec, geometry)  # after the family's own checks of fixed edges, which name the edge
+        if geometry is None:
+            return Problem(spec=spec, source=source, polygon=None, center=None)
+        problem = Problem(spec=spec, source=source, polygon=geometry.polygon, center=geometry.center,
+                          outline=geometry.outline)
+        _validate_lines(problem, data)
     except InputError as err:
         raise err.located(file=source) from None
-    if geometry is None:
-        return Problem(spec=spec, source=source, polygon=None, center=None)
-    return Problem(spec=spec, source=source, polygon=geometry.polygon, center=geometry.center,
-                   outline=geometry.outline)
+    return problem
+
+
+def _validate_lines(problem: Problem, data: dict) -> None:
+    """The meaning checks again on the line view (collinear edges are one line): e.g. two contacts on
+    two collinear edges are two contacts on one line."""
+    from optigrip.models.line_view import line_view
+
+    view = line_view(problem)
+    if view is None:
+        return
+    p = view.problem
+    try:
+        registry.family_for(p.kind).validate(p.spec, data, Geometry(p.polygon, p.center, p.outline))
+    except InputError as err:
+        lines = "; ".join(f"line {L} = edges {', '.join(map(str, run))}"
+                          for L, run in enumerate(view.edge_map.lines) if len(run) > 1)
+        raise InputError(f"{err.message} (collinear edges are one line; this check numbers the lines in order, "
+                         f"{lines})", key=err.key) from None
 
 
 def load_problem(path: str | Path, *, allow_outside: bool = False) -> Problem:

@@ -53,6 +53,9 @@ def flag_near_vertices(problem: Problem, result: Result) -> Result:
             fingers.append(f)
             continue
         vertex = (f.edge + end) % poly.n
+        if vertex in poly.collinear_vertices or vertex in poly.smooth:  # no corner there (issue 20)
+            fingers.append(f)
+            continue
         length = poly.edge_length(f.edge)
         fingers.append(replace(f, near_vertex=vertex))
         warnings.append(f"finger {k + 1} on edge {f.edge} is {gap * length:.3g} from vertex {vertex} (at = "

@@ -14,10 +14,12 @@ from dataclasses import replace
 from optigrip.flags import flag_near_vertices, refuse_absurd
 from optigrip.formulations.settings import DEFAULT_SOLVER, Settings
 from optigrip.models import registry
+from optigrip.models.line_view import line_view
 from optigrip.models.result import Check, Objective, Result, SolverInfo, Status
 from optigrip.models.spec import Problem
 
-__all__ = ["Settings", "failed_result", "family_module", "solve_problem", "with_bound", "with_robustness"]
+__all__ = ["Settings", "chord_fingers", "failed_result", "family_module", "outline_block", "solve_problem", "with_bound",
+           "with_robustness"]
 
 
 def family_module(kind: str):
@@ -31,17 +33,56 @@ def solve_problem(problem: Problem, settings: Settings | None = None) -> Result:
 
     settings = settings or Settings.for_problem(problem)
     check_solver(settings.solver)
-    if getattr(problem.spec, "objective", None) == "robust" and registry.family_for(problem.kind).placement:
-        from optigrip.formulations.robust.solver import solve as solve_robust  # SPEC §5, any declaring kind
-
-        result = solve_robust(problem, settings)
+    view = line_view(problem)  # collinear edges are one line: the family sees the polygon of corners
+    if view is None:
+        result = _solve_family(problem, settings)
     else:
-        result = family_module(problem.kind).solve(problem, settings)
+        result = view.restore(_solve_family(view.problem, settings))
     result = flag_near_vertices(problem, refuse_absurd(replace(result, source=problem.source)))
     result = with_bound(with_robustness(problem, result))
-    if problem.outline is not None:  # how the outline was read (vertex counts, units, tolerances)
-        result = replace(result, outline=problem.outline)
-    return result.with_expect(problem.spec.expect)
+    outline = outline_block(problem, view)
+    if outline is not None:  # how the outline was read (vertex counts, units, tolerances, lines)
+        result = replace(result, outline=outline)
+    return chord_fingers(problem, result).with_expect(problem.spec.expect)
+
+
+def _solve_family(problem: Problem, settings: Settings) -> Result:
+    """The family's own solve, or the robust optimum (SPEC §5) for ``objective: robust``."""
+    if getattr(problem.spec, "objective", None) == "robust" and registry.family_for(problem.kind).placement:
+        from optigrip.formulations.robust.solver import solve as solve_robust
+
+        return solve_robust(problem, settings)
+    return family_module(problem.kind).solve(problem, settings)
+
+
+def outline_block(problem: Problem, view) -> dict | None:
+    """The result's ``outline`` block: how the outline was read, plus its collinear runs (when some
+    user edges are one line) and the angular error of flattened curves (when fingers sit on chords)."""
+    block = None if problem.outline is None else dict(problem.outline)
+    if view is not None:
+        block = {**(block or {}), **view.outline_block()}
+    return block
+
+
+def chord_fingers(problem: Problem, result: Result) -> Result:
+    """Say where the answer depends on a curve's flattening: fingers on chords of a flattened curve push
+    along the chord's normal, which differs from the true curve's by up to the chord's angular error."""
+    poly = problem.polygon
+    if poly is None or not poly.chords or not result.fingers:
+        return result
+    on = [(k, f.edge, poly.chord_error(f.edge)) for k, f in enumerate(result.fingers)
+          if f.edge is not None and f.vertex is None and poly.chord_error(f.edge) is not None]
+    if not on:
+        return result
+    import math
+
+    rows = [{"finger": k + 1, "edge": e, "angular_error_degrees": math.degrees(a)} for k, e, a in on]
+    worst = max(math.degrees(a) for _, _, a in on)
+    note = (f"finger(s) {', '.join(str(r['finger']) for r in rows)} sit on chords of a flattened curve: their "
+            f"normals may differ from the true curve's by up to {worst:.4g}°; the answer depends on the "
+            "flattening (lower object.tolerance to tighten it)")
+    outline = {**(result.outline or {}), "fingers_on_chords": rows, "note_chords": note}
+    return replace(result, outline=outline, warnings=(*result.warnings, note))
 
 
 def with_robustness(problem: Problem, result: Result) -> Result:

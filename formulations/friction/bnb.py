@@ -25,6 +25,7 @@ from optigrip.formulations.friction.geometry import (
     box_support,
     cross2,
     epsilon_batch,
+    epsilon_from,
     normals,
     segment_distance_min,
     support,
@@ -84,8 +85,21 @@ def evaluate(b: Batch, cid: np.ndarray, lo: np.ndarray, hi: np.ndarray,
     D, Z0, Z1 = b.D[cid], b.Z0[cid], b.Z1[cid]
     W = np.concatenate([D, (Z0 + Z1 * c[:, b.owner])[..., None]], axis=-1)
     U = normals(W, b.quality, b.per)
-    lb = support_ratio(support(W, U, b.quality, b.per), U).min(-1)
+    lb = epsilon_from(W, U, b.quality, b.per)
     ub = support_ratio(box_support(D, Z0, Z1, b.owner, lo, hi, U, b.quality, b.per), U).min(-1)
+    flat = np.flatnonzero(np.isinf(ub))
+    if len(flat):
+        # every candidate normal at the centre is null (μ = 0: contacts on one edge at one fraction, or all
+        # forces parallel): any direction bounds ε, so take the normals at an asymmetric point of the same
+        # box, the opposite of the mean force and the axes
+        f = (0.5 + 0.6180339887 * np.arange(lo.shape[1])) % 1.0
+        a = lo[flat] + f * (hi[flat] - lo[flat])
+        W2 = np.concatenate([D[flat], (Z0[flat] + Z1[flat] * a[:, b.owner])[..., None]], axis=-1)
+        away = np.concatenate([-D[flat].mean(1), np.zeros((len(flat), 1))], axis=-1)[:, None, :]
+        axes = np.broadcast_to(np.r_[np.eye(3), -np.eye(3)], (len(flat), 6, 3))
+        U2 = np.concatenate([normals(W2, b.quality, b.per), away, axes], axis=1)
+        ub[flat] = support_ratio(box_support(D[flat], Z0[flat], Z1[flat], b.owner, lo[flat], hi[flat], U2,
+                                             b.quality, b.per), U2).min(-1)
     if b.max_width is not None:
         S, V = b.S[cid], b.V[cid]
         p = S + c[..., None] * V
@@ -162,18 +176,22 @@ def with_incumbent(state: State, value: float, cid: int, at) -> State:
 
 
 def refine(b: Batch, state: State, rtol: float, max_nodes: int = 2_000_000, max_rounds: int = 400,
-           second: bool = False) -> State:
+           second: bool = False, floor: float = -np.inf) -> State:
     """Split open nodes (widest fraction first) until every node's bound is within ``rtol`` of the
     incumbent or the budget is spent.  ``second``: also use the second-order bound (``False`` is the
-    first-order branch and bound as built before, kept for comparison)."""
+    first-order branch and bound as built before, kept for comparison).  ``floor``: a node bounded at or
+    below it is settled whatever the incumbent (ε at or below the closure floor is no closure: a part
+    whose best grip only touches closure, sup ε = 0, is proven in a few rounds instead of the budget)."""
     pc, pl, ph, pu = state.parked
     s = replace(state, cid=np.r_[state.cid, pc], lo=np.r_[state.lo, pl], hi=np.r_[state.hi, ph], ub=np.r_[state.ub, pu],
                 parked=(pc[:0], pl[:0], ph[:0], pu[:0]))
     while True:
-        thr = s.best_value + rtol * max(abs(s.best_value), 1e-12)
+        # no feasible centre yet (a jaw limit can rule out the root's): split everything (-inf, not nan)
+        thr = s.best_value + rtol * max(abs(s.best_value), 1e-12) if np.isfinite(s.best_value) else -np.inf
+        thr = max(thr, floor)
         width = s.hi - s.lo
         keep = (s.ub > thr) & (width.max(-1, initial=0.0) > 1e-13)
-        dead = ~keep & (s.ub <= s.best_value)
+        dead = ~keep & ((s.ub <= s.best_value) | (s.ub <= floor))
         park = ~keep & ~dead
         closed = s.closed_ub.copy()
         np.maximum.at(closed, s.cid[dead], s.ub[dead])

@@ -202,11 +202,11 @@ def solve(problem: Problem, settings) -> Result:
     batch = bnb.make_batch(problem.polygon, problem.center, st.edges, st.lo, st.hi, st.mu, st.lam, st.quality,
                            st.max_width)
     budget = MAX_NODES_PAIR if k == 2 and st.quality == "l1" else MAX_NODES
-    state = bnb.refine(batch, bnb.start(batch), RTOL_COARSE, budget, second=BOUND == "second")
+    closure_floor = 1e-9  # ε at or below it is no closure (ε's unit scale is 1: unit force components)
+    state = bnb.refine(batch, bnb.start(batch), RTOL_COARSE, budget, second=BOUND == "second", floor=closure_floor)
     solves: list[Solution] = []
-    closure_floor = 1e-9
     if state.best_value <= closure_floor:
-        state = bnb.refine(batch, state, RTOL_PROOF, MAX_NODES, second=BOUND == "second")
+        state = bnb.refine(batch, state, RTOL_PROOF, MAX_NODES, second=BOUND == "second", floor=closure_floor)
         up = state.upper()
         proven = up <= closure_floor
         check = Check("branch-and-bound", up, proven, {"upper": up, "reason": "no grip reaches force closure"
@@ -237,7 +237,9 @@ def solve(problem: Problem, settings) -> Result:
     good = {c: v for c, v in tried.items() if v[5]}
     cid = max(good, key=lambda c: good[c][3]) if good else state.best_cid
     grip, sol, at, q, updates, ok = tried.get(cid, (grip_of(problem, st, cid), None, state.best_at, None, 0, False))
-    lower = q if ok else bnb.epsilon_at(grip, at, st.quality)
+    # without a valid NLP grip the bracket's lower end is the best feasible box centre (never a grip that
+    # breaks the jaw limit, whose ε may exceed the upper bound)
+    lower = q if ok else float(state.best_value)
     nlp_value = float(sol.x[-1]) if ok else None
     gap = (upper - lower) / max(abs(lower), 1e-12)
     details = {"lower": lower, "upper": upper, "gap": gap, "qhull": q, "nlp": nlp_value, "facet_updates": updates,

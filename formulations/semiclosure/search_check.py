@@ -17,12 +17,18 @@ from itertools import product
 
 import numpy as np
 
+from optigrip.formulations.agreement import ROUNDOFF_UNITS, input_roundoff
+
 
 def _edge_geometry(vertices, center, margin: float):
     """Inward normals, torque at both fraction ends per unit fraction, and fraction limits per edge,
     torques in units of the largest vertex distance."""
     v = np.asarray(vertices, dtype=float)
     c = np.asarray(center, dtype=float)
+    # the shoelace sum in a frame at the part (raw coordinates far from the origin cancel catastrophically:
+    # at 4e8 part sizes the products are 1e17 and the area's sign is noise); differences are exact
+    o = 0.5 * (v.min(axis=0) + v.max(axis=0))
+    v, c = v - o, c - o
     e = np.roll(v, -1, axis=0) - v
     length = np.hypot(e[:, 0], e[:, 1])
     area2 = float(np.sum(v[:, 0] * np.roll(v[:, 1], -1) - np.roll(v[:, 0], -1) * v[:, 1]))
@@ -67,6 +73,7 @@ def verify_stage(vertices, center, margin: float, edges, witnesses, cells: int, 
         a1 = flo[:, None] + (idx + 1) * ((fhi - flo) / k)[:, None]
         t0, t1 = ts[:, None] + a0 * tk[:, None], ts[:, None] + a1 * tk[:, None]
         val = _value(d[:, None], np.minimum(t0, t1), np.maximum(t0, t1), witnesses, objective).min(axis=1)
+    rtol = max(rtol, ROUNDOFF_UNITS * input_roundoff(vertices))  # the part's own numbers, far from the origin
     return int(np.sum(val < answer * (1 - rtol))), float(val.min())
 
 

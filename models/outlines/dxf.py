@@ -11,6 +11,7 @@ import numpy as np
 from optigrip.models.errors import InputError
 from optigrip.models.outlines.limits import VertexLimit, check_tolerance
 from optigrip.models.outlines.rings import Loop, Piece, chain
+from optigrip.models.outlines.smooth import REFINE, Curve, arc_angles, sampled_angles
 
 KEY = "object.file"
 CURVES = ("LINE", "ARC", "CIRCLE", "ELLIPSE", "SPLINE")
@@ -51,21 +52,28 @@ def _xy(points, room: int) -> np.ndarray:
     return xy
 
 
-def _flatten(e, tol: float, room: int) -> np.ndarray:
-    """Points of one primitive entity, start to end, within ``tol`` of the curve (at most ``room``)."""
+def _flatten(e, tol: float, room: int, curves: list[Curve]) -> np.ndarray:
+    """Points of one primitive entity, start to end, within ``tol`` of the curve (at most ``room``); a curve
+    (not a LINE) is recorded in ``curves`` with its chords' angular errors (smooth points, issue 20 §2)."""
     kind = e.dxftype()
     if kind == "LINE":
         return _xy(iter([e.dxf.start, e.dxf.end]), max(room, 2))
     if kind in ("ARC", "CIRCLE"):
-        return _xy(e.flattening(sagitta=tol), room)
-    return _xy(e.flattening(distance=tol), room)  # ELLIPSE, SPLINE
+        pts = _xy(e.flattening(sagitta=tol), room)
+        angles = arc_angles(pts, float(e.dxf.radius))
+    else:  # ELLIPSE, SPLINE: against a finer flattening of the same curve (about √REFINE times the points)
+        pts = _xy(e.flattening(distance=tol), room)
+        angles = sampled_angles(pts, _xy(e.flattening(distance=tol / REFINE), int(room * REFINE)))
+    closed = kind == "CIRCLE" or len(pts) > 2 and np.array_equal(pts[0], pts[-1])
+    curves.append(Curve(pts[:-1] if closed else pts, angles, closed=bool(closed)))
+    return pts
 
 
-def _polyline_pieces(e, tol: float, room: int) -> list[Piece]:
+def _polyline_pieces(e, tol: float, room: int, curves: list[Curve]) -> list[Piece]:
     label, pieces = _label(e), []
     for v in e.virtual_entities():
         if v.dxftype() in ("LINE", "ARC"):
-            pieces.append(Piece(_flatten(v, tol, room), label))
+            pieces.append(Piece(_flatten(v, tol, room, curves), label))
             room -= len(pieces[-1].points) - 1
     return pieces
 
@@ -138,21 +146,21 @@ def _read(doc, msp, path: Path, tolerance, relative_default: float, layer, limit
     check_tolerance(tolerance, size, str(path))
     tol = tolerance if tolerance is not None else relative_default * size
     try:
-        loops, loose = _loops(wanted, tol, limit.cap, path)
+        loops, loose, curves = _loops(wanted, tol, limit.cap, path)
     except _Full:
         raise limit.error(limit.cap, KEY, stopped=True) from None
     loops += chain(loose, tol, KEY, str(path))
-    info = {"tolerance": float(tol), "tolerance_default": tolerance is None, "entities": len(wanted),
+    info = {"tolerance": float(tol), "tolerance_default": tolerance is None, "entities": len(wanted), "curves": curves,
             "file_units": INSUNITS.get(int(doc.header.get("$INSUNITS", 0) or 0))}
     if ignored:
         info["ignored_entities"] = ignored
     return loops, info
 
 
-def _loops(wanted, tol: float, cap: int, path: Path) -> tuple[list[Loop], list[Piece]]:
+def _loops(wanted, tol: float, cap: int, path: Path) -> tuple[list[Loop], list[Piece], list[Curve]]:
     """The closed loops and the loose pieces of the outline entities, at most ``cap`` vertices in all
-    (else :class:`_Full`)."""
-    loops, loose, count = [], [], 0
+    (else :class:`_Full`), and the flattened curves among them."""
+    loops, loose, curves, count = [], [], [], 0
 
     def room() -> int:
         return cap - count + 1  # each entity's last point repeats its first or meets the next one's
@@ -162,7 +170,7 @@ def _loops(wanted, tol: float, cap: int, path: Path) -> tuple[list[Loop], list[P
         if kind in POLYLINES:
             if _polyline_vertices(e) > cap - count:
                 raise _Full
-            pieces = _polyline_pieces(e, tol, room())
+            pieces = _polyline_pieces(e, tol, room(), curves)
             if not pieces:
                 continue
             count += sum(len(p.points) - 1 for p in pieces)
@@ -174,16 +182,16 @@ def _loops(wanted, tol: float, cap: int, path: Path) -> tuple[list[Loop], list[P
                 loose.append(Piece(np.vstack([pieces[0].points] + [p.points[1:] for p in pieces[1:]]), _label(e)))
         elif kind == "CIRCLE" or (kind == "ELLIPSE" and abs(abs(e.dxf.end_param - e.dxf.start_param)
                                                             - 2 * np.pi) < 1e-9):
-            loops.append(Loop(_flatten(e, tol, room())[:-1], read=1, label=_label(e)))
+            loops.append(Loop(_flatten(e, tol, room(), curves)[:-1], read=1, label=_label(e)))
             count += len(loops[-1].points)
         elif kind == "SPLINE" and e.closed:
-            loops.append(Loop(_flatten(e, tol, room()), read=len(e.control_points), label=_label(e)))
+            loops.append(Loop(_flatten(e, tol, room(), curves), read=len(e.control_points), label=_label(e)))
             count += len(loops[-1].points) - 1
         else:
-            loose.append(Piece(_flatten(e, tol, room()), _label(e)))
+            loose.append(Piece(_flatten(e, tol, room(), curves), _label(e)))
             count += len(loose[-1].points) - 1
     points = [x.points for x in loops + loose]
     if points and not all(np.isfinite(p).all() for p in points):
         raise InputError(f"the outline entities in {path} have non-finite coordinates; expected finite numbers",
                          key=KEY)
-    return loops, loose
+    return loops, loose, curves

@@ -11,6 +11,7 @@ import numpy as np
 from optigrip.models.errors import InputError
 from optigrip.models.outlines.limits import VertexLimit, check_tolerance
 from optigrip.models.outlines.rings import Loop, Piece, chain
+from optigrip.models.outlines.smooth import REFINE, Curve, arc_angles, sampled_angles
 
 KEY = "object.file"
 _NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(?:px)?\s*$")
@@ -69,23 +70,37 @@ def _c(z: complex) -> np.ndarray:
     return np.array([z.real, z.imag])
 
 
-def _flatten(subpath, tol: float, room: int) -> np.ndarray:
-    """The points of one subpath, at most ``room`` of them (else :class:`_Full`)."""
+def _flatten(subpath, tol: float, room: int, spans: list | None = None) -> np.ndarray:
+    """The points of one subpath, at most ``room`` of them (else :class:`_Full`); each curve segment's
+    ``(first, last, chord errors)`` index span is appended to ``spans`` (its chords measured against a
+    finer flattening, about √REFINE times the points: smooth points, issue 20 §2)."""
     from svgpathtools import Arc, CubicBezier, Line, QuadraticBezier
 
     pts = [_c(subpath.start)]
+    fine = int(room * REFINE)
     for seg in subpath:
         left = room - len(pts)
+        first = len(pts) - 1
         if isinstance(seg, Line):
             pts.append(_c(seg.end))
-        elif isinstance(seg, (QuadraticBezier, CubicBezier)):
-            pts += _bezier(np.array([_c(z) for z in seg.bpoints()]), tol, left)
+            continue
+        if isinstance(seg, (QuadraticBezier, CubicBezier)):
+            ctrl = np.array([_c(z) for z in seg.bpoints()])
+            pts += _bezier(ctrl, tol, left)
+            dense = [ctrl[0], *_bezier(ctrl, tol / REFINE, fine)] if spans is not None else []
         elif isinstance(seg, Arc):
             pts += _arc(seg, tol, left)
+            dense = [pts[first], *_arc(seg, tol / REFINE, fine)] if spans is not None else []
         else:  # pragma: no cover - svgpathtools has only these four
             raise InputError(f"unsupported SVG segment {type(seg).__name__}", key=KEY)
         if len(pts) > room:
             raise _Full
+        if spans is not None:
+            chord_pts = np.array(pts[first:])
+            circle = isinstance(seg, Arc) and math.isclose(abs(seg.radius.real), abs(seg.radius.imag), rel_tol=1e-12)
+            angles = (arc_angles(chord_pts, abs(seg.radius.real)) if circle
+                      else sampled_angles(chord_pts, np.array(dense)))
+            spans.append((first, len(pts) - 1, angles))
     return np.array(pts)
 
 
@@ -214,15 +229,16 @@ def read_svg(path: Path, tolerance: float | None, relative_default: float, eleme
     if not math.isfinite(top):
         raise InputError(f"the SVG {str(path)!r} has a non-finite viewBox or height", key=KEY)
 
-    loops, loose, count = [], [], 0
+    loops, loose, curves, count = [], [], [], 0
     for k, (p, el) in enumerate(named):
         tag = el.tag.rsplit("}", 1)[-1] if el is not None else "path"
         name = f"<{tag} id={el.get('id')!r}>" if el is not None and el.get("id") else f"<{tag}> #{k}"
         subs = p.continuous_subpaths()
         for j, sub in enumerate(subs):
             label = name if len(subs) == 1 else f"{name} subpath {j}"
+            spans: list = []
             try:
-                pts = _flatten(sub, tol, limit.cap - count + 1)
+                pts = _flatten(sub, tol, limit.cap - count + 1, spans)
             except _Full:
                 raise limit.error(limit.cap, KEY, stopped=True) from None
             except (ValueError, OverflowError, ZeroDivisionError):
@@ -232,11 +248,12 @@ def read_svg(path: Path, tolerance: float | None, relative_default: float, eleme
             if not np.isfinite(pts).all():
                 raise InputError(f"{label} in {path} has non-finite coordinates; expected finite numbers", key=KEY)
             pts[:, 1] = top - pts[:, 1]
+            curves += [Curve(pts[a:b + 1].copy(), angles) for a, b, angles in spans]
             if np.linalg.norm(pts[0] - pts[-1]) <= tol:
                 loops.append(Loop(pts[:-1], read=len(sub), label=label))
             else:
                 loose.append(Piece(pts, label))
     loops += chain(loose, tol, KEY, str(path))
-    info = {"tolerance": float(tol), "tolerance_default": tolerance is None,
+    info = {"tolerance": float(tol), "tolerance_default": tolerance is None, "curves": curves,
             "y_axis": f"up: y = {top:g} - y_svg ({how})"}
     return loops, info

@@ -61,7 +61,7 @@ def test_marginal_linf_jaw_is_proven_wherever_the_part_is(sizes):
     r = solve_problem(make_problem("friction-grasp", (q + sizes * size).tolist(), contacts=2, friction=0.2,
                                    quality="linf"))
     assert r.status == "infeasible" and r.check.agrees
-    assert r.solver.solves == 0 and r.check.details["upper"] <= 1e-9
+    assert r.solver.solves == 0 and r.check.upper <= 1e-9
 
 
 @pytest.mark.slow

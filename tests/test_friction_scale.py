@@ -24,7 +24,7 @@ def _jaw(scale: float):
 def test_jaw_limit_on_a_small_part():
     r = _jaw(0.01)
     assert r.status == "optimal" and r.check.agrees
-    lo, up = r.check.details["lower"], r.check.details["upper"]
+    lo, up = r.check.lower, r.check.upper
     assert lo <= up and up - lo <= BRACKET_RTOL * lo
     width = np.linalg.norm(np.subtract(r.fingers[0].point, r.fingers[1].point))
     assert width <= 0.9 * 0.01 * (1 + 1e-9)
@@ -46,7 +46,7 @@ def test_jaw_search_epsilon_is_scale_invariant(scale):
                                           max_width=0.9 * s))
     ref, r = solve(1.0), solve(scale)
     assert ref.check.agrees and r.status == "optimal" and r.check.agrees
-    assert r.check.details["lower"] <= r.check.details["upper"]
+    assert r.check.lower <= r.check.upper
     assert agree(r.objective.value, ref.objective.value, BRACKET_RTOL)
 
 

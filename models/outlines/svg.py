@@ -83,6 +83,8 @@ def _flatten(subpath, tol: float, room: int, spans: list | None = None) -> np.nd
         first = len(pts) - 1
         if isinstance(seg, Line):
             pts.append(_c(seg.end))
+            if len(pts) > room:
+                raise _Full
             continue
         if isinstance(seg, (QuadraticBezier, CubicBezier)):
             ctrl = np.array([_c(z) for z in seg.bpoints()])

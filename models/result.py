@@ -153,10 +153,9 @@ class Check:
     """An independent cross-check of the NLP's answer.
 
     ``lower`` and ``upper`` are the certified bracket on the optimum, where the check proves one (None: no
-    bound proven on that side); ``details`` holds what else the family's check reports. A bracket passed
-    inside ``details`` (keys ``lower`` / ``upper``, as families wrote it before these fields) is moved
-    into the fields. JSON writes the bracket as the check's ``lower`` / ``upper`` keys, both of them when
-    either side is known.
+    bound proven on that side); ``details`` holds everything the family's check reports, the bracket too
+    under the keys ``lower`` / ``upper`` (as the JSON writes it). Either way of giving the bracket fills
+    the other; giving both with different values is an error.
     """
 
     method: str
@@ -167,29 +166,20 @@ class Check:
     upper: float | None = None
 
     def __post_init__(self):
-        if "lower" not in self.details and "upper" not in self.details:
-            return
-        details = dict(self.details)
+        details, changed = dict(self.details), False
         for side in ("lower", "upper"):
-            if side not in details:
-                continue
-            given, mine = details.pop(side), getattr(self, side)
-            if mine is not None and given is not None and float(given) != mine:
+            mine, given = getattr(self, side), details.get(side)
+            if mine is not None and given is not None and float(given) != float(mine):
                 raise ValueError(f"Check.{side} is {mine!r} but details[{side!r}] is {given!r}: give it once")
-            if mine is None and given is not None:
-                object.__setattr__(self, side, float(given))
-        object.__setattr__(self, "details", details)
-
-    @property
-    def bracket(self) -> dict:
-        """``{"lower", "upper"}`` when the check proves either side, else empty (its JSON keys)."""
-        if self.lower is None and self.upper is None:
-            return {}
-        return {"lower": self.lower, "upper": self.upper}
+            if mine is not None and given is None:
+                details[side], changed = float(mine), True
+            value = mine if mine is not None else given
+            object.__setattr__(self, side, None if value is None else float(value))
+        if changed:
+            object.__setattr__(self, "details", details)
 
     def to_json(self) -> dict:
-        return jsonable({"method": self.method, "value": self.value, "agrees": self.agrees, **self.bracket,
-                         **self.details})
+        return jsonable({"method": self.method, "value": self.value, "agrees": self.agrees, **self.details})
 
 
 @dataclass(frozen=True)

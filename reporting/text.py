@@ -198,7 +198,7 @@ def print_detail(console: Console, r: Result) -> None:
     ranking = ranking_table(r)
     if ranking is not None:
         console.print(ranking)
-    details = _details({**r.check.bracket, **r.check.details})
+    details = _details(r.check.details)
     agree = "[green]agrees[/green]" if r.check.agrees else "[red]DISAGREES[/red]"
     console.print(f"check: {safe(r.check.method, 200)} = {_num(r.check.value)} {agree}"
                   + (f" ({details})" if details else ""), highlight=False)

@@ -128,11 +128,11 @@ def test_the_check_bracket_is_typed_and_keeps_its_json_keys():
 
     legacy = Check("bisection", 0.5, True, {"lower": 0.4, "upper": 0.6, "steps": 7})
     typed = Check("bisection", 0.5, True, {"steps": 7}, lower=0.4, upper=0.6)
-    assert legacy == typed and legacy.lower == 0.4 and legacy.upper == 0.6 and "lower" not in legacy.details
-    assert legacy.to_json() == {"method": "bisection", "value": 0.5, "agrees": True, "lower": 0.4, "upper": 0.6,
-                                "steps": 7}
+    assert legacy.lower == typed.lower == 0.4 and legacy.upper == typed.upper == 0.6
+    assert legacy.to_json() == typed.to_json() == {"method": "bisection", "value": 0.5, "agrees": True,
+                                                   "lower": 0.4, "upper": 0.6, "steps": 7}
     one_sided = Check("bnb", 0.0, True, {"upper": 0.0})
-    assert one_sided.to_json()["lower"] is None and one_sided.to_json()["upper"] == 0.0
-    assert "lower" not in Check("lp", None, True).to_json()
+    assert one_sided.lower is None and one_sided.upper == 0.0 and "lower" not in one_sided.to_json()
+    assert Check("lp", None, True).lower is None and "lower" not in Check("lp", None, True).to_json()
     with pytest.raises(ValueError):
         Check("x", None, True, {"lower": 1.0}, lower=2.0)

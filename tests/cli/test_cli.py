@@ -14,17 +14,13 @@ from pathlib import Path
 import pytest
 import yaml
 
-from tests.conftest import PROBLEMS_DIR, ROOT
+from tests.conftest import PROBLEMS_DIR, ROOT, run_cli
 
 SOLVE = [sys.executable, str(ROOT / "solve.py")]
 # raw-form fourth-finger problems: paper 001's two examples, the quickest bundled problems
 CASE1 = PROBLEMS_DIR / "fourth-finger-case1.yaml"
 CASE3 = PROBLEMS_DIR / "fourth-finger-case3.yaml"
 PAPER = {"fourth-finger-case1": 0.0383, "fourth-finger-case3": 0.1674}  # paper 001, Section IV
-
-
-def run(*args, cwd=None) -> subprocess.CompletedProcess:
-    return subprocess.run([*SOLVE, *map(str, args)], capture_output=True, text=True, timeout=120, cwd=cwd)
 
 
 def same(a, b, path="") -> list[str]:
@@ -43,7 +39,7 @@ def same(a, b, path="") -> list[str]:
 
 
 def test_json_stdout_is_one_array_with_one_object_per_file():
-    proc = run("solve", CASE1, CASE3, "--json")
+    proc = run_cli("solve", CASE1, CASE3, "--json")
     assert proc.returncode == 0, proc.stderr
     data = json.loads(proc.stdout)  # nothing else on stdout
     assert [d["name"] for d in data] == ["fourth-finger-case1", "fourth-finger-case3"]
@@ -54,7 +50,7 @@ def test_json_stdout_is_one_array_with_one_object_per_file():
 
 def test_chatty_plugin_stays_off_json_stdout():
     """feasiblesqpmethod prints debug lines from C++ whatever its options; --json must stay parseable."""
-    proc = run("solve", CASE3, "--json", "--solver", "feasiblesqpmethod")
+    proc = run_cli("solve", CASE3, "--json", "--solver", "feasiblesqpmethod")
     data = json.loads(proc.stdout)
     assert len(data) == 1 and data[0]["solver"]["name"] == "feasiblesqpmethod"
 
@@ -66,8 +62,8 @@ def test_directory_and_workers_match_serial(tmp_path):
                  "semiclosure-equilateral.yaml", "force-closure-l-plate.yaml"):
         (tmp_path / name).write_text((PROBLEMS_DIR / name).read_text())
     files = sorted(p.name for p in tmp_path.glob("*.yaml"))
-    serial = run("solve", tmp_path, "--json")
-    parallel = run("solve", tmp_path, "--json", "--workers", "2")
+    serial = run_cli("solve", tmp_path, "--json")
+    parallel = run_cli("solve", tmp_path, "--json", "--workers", "2")
     assert serial.returncode == parallel.returncode == 0, parallel.stderr
     a, b = json.loads(serial.stdout), json.loads(parallel.stdout)
     assert [Path(x["file"]).name for x in a] == files
@@ -77,12 +73,12 @@ def test_directory_and_workers_match_serial(tmp_path):
 def test_input_error_exits_2_and_stays_in_json(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("problem: fourth-finger\nwrenches: [{angle: 0, torque: 0}]\nbogus: 1\n")
-    proc = run("solve", CASE1, bad, "--json")
+    proc = run_cli("solve", CASE1, bad, "--json")
     assert proc.returncode == 2
     data = json.loads(proc.stdout)
     assert [d["status"] for d in data] == ["optimal", "error"]
     assert "bad.yaml" in data[1]["error"]
-    assert run("solve", CASE1, "--plot", tmp_path / "x.gif").returncode == 2  # plot suffix checked first
+    assert run_cli("solve", CASE1, "--plot", tmp_path / "x.gif").returncode == 2  # plot suffix checked first
 
 
 def _with_expect(src: Path, dst: Path, value: float) -> Path:
@@ -96,7 +92,7 @@ def test_check_passes_right_and_fails_wrong_expect(tmp_path):
     good = tmp_path / "good"
     good.mkdir()
     _with_expect(CASE3, good / "case3.yaml", PAPER["fourth-finger-case3"])
-    proc = run("check", good)
+    proc = run_cli("check", good)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "1 passed, 0 failed" in proc.stdout
 
@@ -104,14 +100,14 @@ def test_check_passes_right_and_fails_wrong_expect(tmp_path):
     wrong.mkdir()
     _with_expect(CASE3, wrong / "case3.yaml", PAPER["fourth-finger-case3"])
     _with_expect(CASE1, wrong / "case1-wrong.yaml", 0.05)  # paper 001: Q = 0.0383, so this must miss
-    proc = run("check", wrong)
+    proc = run_cli("check", wrong)
     assert proc.returncode == 1
     assert "1 passed, 1 failed" in proc.stdout and "expect missed" in proc.stdout
 
 
 def test_check_input_error_exits_2(tmp_path):
     (tmp_path / "broken.yaml").write_text("problem: nonsense\n")
-    assert run("check", tmp_path).returncode == 2
+    assert run_cli("check", tmp_path).returncode == 2
 
 
 def test_demo_summary_on_a_small_demo_dir(tmp_path, monkeypatch, capsys):

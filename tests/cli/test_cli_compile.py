@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import shutil
 import subprocess
-import sys
 
 import casadi as ca
 import numpy as np
@@ -16,14 +15,9 @@ import pytest
 
 from optigrip.formulations.force_closure.solver import nlps
 from optigrip.models.spec import load_problem
-from tests.conftest import PROBLEMS_DIR, ROOT
+from tests.conftest import PROBLEMS_DIR, run_cli
 
 CASE3 = PROBLEMS_DIR / "fourth-finger-case3.yaml"
-
-
-def run(*args):
-    return subprocess.run([sys.executable, str(ROOT / "solve.py"), "compile", *map(str, args)],
-                          capture_output=True, text=True, timeout=120)
 
 
 def _structure():
@@ -32,7 +26,7 @@ def _structure():
 
 def test_shows_variables_parameters_constraints_sparsity():
     nlp, _ = _structure()
-    proc = run(CASE3)
+    proc = run_cli("compile", CASE3)
     assert proc.returncode == 0, proc.stderr
     assert repr(nlp.key) in proc.stdout
     for name in (*nlp.x_names, *nlp.p_names):
@@ -44,7 +38,7 @@ def test_shows_variables_parameters_constraints_sparsity():
 
 def test_emit_casadi_loads_and_solves(tmp_path):
     nlp, inst = _structure()
-    proc = run(CASE3, "--emit", "casadi", "--out", tmp_path)
+    proc = run_cli("compile", CASE3, "--emit", "casadi", "--out", tmp_path)
     assert proc.returncode == 0, proc.stderr
     saved = sorted(tmp_path.glob("*.casadi"))
     assert saved
@@ -58,7 +52,7 @@ def test_emit_casadi_loads_and_solves(tmp_path):
 
 def test_emit_c_compiles_and_matches_symbolic(tmp_path):
     nlp, inst = _structure()
-    proc = run(CASE3, "--emit", "c", "--out", tmp_path)
+    proc = run_cli("compile", CASE3, "--emit", "c", "--out", tmp_path)
     assert proc.returncode == 0, proc.stderr
     (source,) = tmp_path.glob("*.c")
     assert (tmp_path / (source.stem + ".h")).exists()
@@ -76,7 +70,7 @@ def test_emit_c_compiles_and_matches_symbolic(tmp_path):
 
 
 def test_emit_needs_out():
-    assert run(CASE3, "--emit", "c").returncode == 2
+    assert run_cli("compile", CASE3, "--emit", "c").returncode == 2
 
 
 @pytest.mark.parametrize("name", ["prehension-l-plate.yaml", "semiclosure-obtuse.yaml", "fourth-finger-case1.yaml"])

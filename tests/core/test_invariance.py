@@ -18,10 +18,9 @@ from hypothesis import strategies as st
 from optigrip.formulations.force_closure import grip, search
 from optigrip.models.closure import multisets
 from optigrip.models.polygon import Polygon
-from optigrip.pipeline import Settings, solve_problem
-from tests.conftest import make_problem, random_convex_polygon
+from optigrip.pipeline import solve_problem
+from tests.conftest import QUIET, make_problem, random_convex_polygon
 
-SETTINGS = Settings(progress=False)
 REL = 1e-7
 FAST = settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 LONG = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -105,7 +104,7 @@ def _epsilon(kind, verts, fingers, lam):
     keys = {"fingers": fingers}
     if lam != "auto":
         keys["torque_weight"] = lam
-    res = solve_problem(make_problem(kind, verts, **keys), SETTINGS)
+    res = solve_problem(make_problem(kind, verts, **keys), QUIET)
     assert res.status == "optimal" and res.check.agrees, (res.status, res.check)
     return res.objective.value
 
@@ -188,7 +187,7 @@ def test_force_closure_invariance_long(inst, factor):
 
 
 def _search_epsilon(verts, margin=0.0):
-    res = solve_problem(make_problem("force-closure", verts, margin=margin), SETTINGS)
+    res = solve_problem(make_problem("force-closure", verts, margin=margin), QUIET)
     assert res.status == "optimal" and res.check.agrees, res.check
     return res.objective.value
 

@@ -9,8 +9,6 @@ from __future__ import annotations
 import io
 import json
 import math
-import subprocess
-import sys
 from dataclasses import replace
 
 import numpy as np
@@ -23,22 +21,16 @@ from optigrip.flags import refuse_absurd
 from optigrip.formulations.force_closure import search
 from optigrip.models.errors import InputError
 from optigrip.models.polygon import Polygon
-from optigrip.pipeline import Settings, solve_problem
+from optigrip.pipeline import solve_problem
 from optigrip.reporting.text import print_detail
-from tests.conftest import ROOT, make_problem
-from tests.test_tolerances import plane_epsilon
+from tests.conftest import QUIET, ROOT, make_problem, run_cli
+from tests.core.test_tolerances import plane_epsilon
 
-SETTINGS = Settings(progress=False)
 TRIANGLE = [[0, 0], [1, 0], [0, 1]]
 HEXAGON = [[0, 0], [3, 0], [4, 1.5], [3, 3], [0.5, 3.2], [-1, 1.5]]
 HEX_FINGERS = [{"edge": 0, "at": 0.3}, {"edge": 2, "at": 0.5}, {"edge": 4, "at": 0.6}, {"edge": 3}]
 # a C-shaped part opening to the right; its area centroid lies in the gap (outside the part)
 C_SHAPE = [[0, 0], [4, 0], [4, 1], [1, 1], [1, 3], [4, 3], [4, 4], [0, 4]]
-
-
-def _run(*args):
-    return subprocess.run([sys.executable, str(ROOT / "solve.py"), *map(str, args)], capture_output=True,
-                          text=True, timeout=120)
 
 
 # --- G and the hull -------------------------------------------------------------------------------
@@ -55,7 +47,7 @@ def test_center_of_mass_outside_hull_cli_exit_2(tmp_path):
     path = tmp_path / "far-g.yaml"
     path.write_text(yaml.safe_dump({"problem": "prehension",
                                     "object": {"vertices": TRIANGLE, "center_of_mass": [5, 5]}}))
-    out = _run("solve", path)
+    out = run_cli("solve", path)
     assert out.returncode == 2
     assert "Traceback" not in out.stderr + out.stdout
     assert "far-g.yaml" in out.stderr and "object.center_of_mass" in out.stderr
@@ -88,7 +80,7 @@ def test_c_shape_center_of_mass_in_the_gap_solves_right():
     g = np.array([shape.centroid.x, shape.centroid.y])
     assert not shape.contains(shape.centroid) and shape.convex_hull.contains(shape.centroid)
     fingers = [{"edge": 0, "at": 0.8}, {"edge": 6, "at": 0.8}, {"edge": 7, "at": 0.3}, {"edge": 3}]
-    res = solve_problem(make_problem("fourth-finger", C_SHAPE, fingers=fingers), SETTINGS)
+    res = solve_problem(make_problem("fourth-finger", C_SHAPE, fingers=fingers), QUIET)
     assert res.status == "optimal" and res.check.agrees
     lines = _independent_lines(C_SHAPE, g, [f["edge"] for f in fingers])
     rho = float(np.linalg.norm(np.asarray(C_SHAPE, dtype=float) - g, axis=1).max())
@@ -117,14 +109,14 @@ def test_absurd_epsilon_is_never_optimal(monkeypatch, bad):
         return replace(real(fingers, solver, options), value=bad)
 
     monkeypatch.setattr(search, "solve_assignment", broken)
-    res = solve_problem(make_problem("fourth-finger", HEXAGON, fingers=HEX_FINGERS), SETTINGS)
+    res = solve_problem(make_problem("fourth-finger", HEXAGON, fingers=HEX_FINGERS), QUIET)
     assert res.status == "failed" and not res.check.agrees and not res.ok
     assert res.to_json()["objective"]["value"] is None
 
 
 def test_refuse_absurd_any_kind():
     """The generic guard in solve_problem: a non-finite or non-positive optimum becomes failed."""
-    good = solve_problem(make_problem("fourth-finger", HEXAGON, fingers=HEX_FINGERS), SETTINGS)
+    good = solve_problem(make_problem("fourth-finger", HEXAGON, fingers=HEX_FINGERS), QUIET)
     for bad in (math.nan, -math.inf, 0.0):
         r = refuse_absurd(replace(good, objective=replace(good.objective, value=bad)))
         assert r.status == "failed" and not r.check.agrees and "refused" in r.check.details
@@ -136,7 +128,7 @@ CORNER_FINGERS = [{"edge": 0, "at": 0.8}, {"edge": 6, "at": 0.8}, {"edge": 3, "a
 
 
 def test_finger_on_a_vertex_is_flagged():
-    res = solve_problem(make_problem("fourth-finger", C_SHAPE, fingers=CORNER_FINGERS), SETTINGS)
+    res = solve_problem(make_problem("fourth-finger", C_SHAPE, fingers=CORNER_FINGERS), QUIET)
     assert res.status == "optimal"
     data = res.to_json()
     assert data["fingers"][2]["near_vertex"] is True and data["fingers"][2]["near_vertex_index"] == 3
@@ -149,7 +141,7 @@ def test_finger_on_a_vertex_is_flagged():
 
 
 def test_finger_off_the_vertices_is_not_flagged():
-    res = solve_problem(make_problem("fourth-finger", HEXAGON, fingers=HEX_FINGERS), SETTINGS)
+    res = solve_problem(make_problem("fourth-finger", HEXAGON, fingers=HEX_FINGERS), QUIET)
     assert "warnings" not in res.to_json()
 
 
@@ -158,14 +150,14 @@ def test_relative_corner_threshold():
     v = np.array(C_SHAPE) * 1e-9
     for at, flagged in ((5e-7, True), (2e-6, False)):
         fingers = [*CORNER_FINGERS[:2], {"edge": 3, "at": at}, {"edge": 7}]
-        res = solve_problem(make_problem("fourth-finger", v, fingers=fingers), SETTINGS)
+        res = solve_problem(make_problem("fourth-finger", v, fingers=fingers), QUIET)
         assert res.status == "optimal"
         assert bool(res.to_json()["fingers"][2].get("near_vertex")) is flagged
 
 
 # --- torque_weight auto ---------------------------------------------------------------------------
 def test_auto_torque_weight_is_one_over_rho():
-    res = solve_problem(make_problem("fourth-finger", HEXAGON, fingers=HEX_FINGERS), SETTINGS)
+    res = solve_problem(make_problem("fourth-finger", HEXAGON, fingers=HEX_FINGERS), QUIET)
     shape = ShapelyPolygon(HEXAGON)
     rho = float(np.linalg.norm(np.asarray(HEXAGON) - [shape.centroid.x, shape.centroid.y], axis=1).max())
     data = res.to_json()
@@ -178,16 +170,16 @@ def test_raw_form_keeps_lambda_one():
     data.pop("expect")
     res = solve_problem(make_problem(**{"kind": "fourth-finger", **{k: v for k, v in data.items()
                                                                      if k not in ("problem", "name")}}),
-                        SETTINGS)
+                        QUIET)
     assert res.to_json()["torque_weight"] == 1.0
 
 
 @pytest.mark.parametrize("factor", [1e-3, 1e3, 25.4])
 def test_auto_epsilon_is_unit_free(factor):
     """The same part in m, mm or inches: the same ε (issue 11: 0.4516 / 0.00145 / 0.5 before)."""
-    base = solve_problem(make_problem("fourth-finger", HEXAGON, fingers=HEX_FINGERS), SETTINGS)
+    base = solve_problem(make_problem("fourth-finger", HEXAGON, fingers=HEX_FINGERS), QUIET)
     other = solve_problem(make_problem("fourth-finger", np.array(HEXAGON) * factor, fingers=HEX_FINGERS),
-                          SETTINGS)
+                          QUIET)
     assert other.objective.value == pytest.approx(base.objective.value, rel=1e-9)
 
 

@@ -36,7 +36,7 @@ def _validate(spec, data, geometry):
     return require_object(spec, geometry)
 
 
-def _solve(problem, settings):
+def _area_solve(problem, settings):
     # the toy's "optimum" is the part's area times scale; its check is an independent shoelace sum
     import numpy as np
 
@@ -48,17 +48,15 @@ def _solve(problem, settings):
                   SolverInfo("none", "closed form", 0, 0.0))
 
 
-def test_a_family_registered_from_outside_is_parsed_validated_and_solved(monkeypatch):
+def test_a_family_registered_from_outside_is_parsed_validated_and_solved(monkeypatch, isolated_registry):
     import sys
     import types
 
     module = types.ModuleType("toy_family_solver")
-    module.solve, module.nlps = _solve, lambda problem: []
+    module.solve, module.nlps = _area_solve, lambda problem: []
     monkeypatch.setitem(sys.modules, "toy_family_solver", module)
     fam = registry.Family(name="toy", kinds={"toy-area": _AreaSpec}, objectives={("toy-area", None): ("area", "max")},
                           module="toy_family_solver", validate=_validate)
-    monkeypatch.setattr(registry, "_FAMILIES", dict(registry.families()))
-    monkeypatch.setattr(registry, "_KINDS", {k: registry.family_for(k) for k in registry.kinds()})
     registry.register(fam)
     problem = parse_problem({"problem": "toy-area", "scale": 2.0, "object": {"vertices": TRIANGLE}}, "toy.yaml")
     result = solve_problem(problem)

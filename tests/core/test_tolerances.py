@@ -17,20 +17,14 @@ from scipy.optimize import minimize_scalar
 
 from optigrip.formulations.force_closure.proposition3 import enumerate_case
 from optigrip.models.spec import parse_problem
-from optigrip.pipeline import Settings, solve_problem
-from tests.conftest import ROOT, make_problem
+from tests.conftest import ROOT, solved
 
-SETTINGS = Settings(progress=False)
 SQUARE = [[0, 0], [1, 0], [1, 1], [0, 1]]
 FREE4 = [{"edge": 0}, {"edge": 1}, {"edge": 2}, {"edge": 3}]
 CASE3 = {"wrenches": [{"angle": 0.0, "torque": 0.2}, {"angle": 2.7744, "torque": 1.0},
                       {"angle": 1.5708, "torque": 0.4}],
          "free": {"angle": 4.1123, "torque_range": [-2.4630, -0.1609]}}
 HEXAGON = [[0, 0], [3, 0], [4, 1.5], [3, 3], [0.5, 3.2], [-1, 1.5]]
-
-
-def _solve(kind, vertices=None, **keys):
-    return solve_problem(make_problem(kind, vertices, **keys), SETTINGS)
 
 
 def plane_epsilon(w) -> float:
@@ -72,7 +66,7 @@ def dense_raw(spec, lam, k=4001):
 @pytest.mark.parametrize("lam", [1e-6, 1e-7, 1e-8, 1e-9, 1e-12])
 def test_unit_square_small_torque_weight(lam):
     """Four free fingers on the unit square: ε = λ/2 (to O(λ²)) at fractions (0, 1, 0, 1) or the mirror."""
-    res = _solve("force-closure", SQUARE, fingers=FREE4, torque_weight=lam)
+    res = solved("force-closure", SQUARE, fingers=FREE4, torque_weight=lam)
     assert res.status == "optimal" and res.check.agrees
     assert res.objective.value == pytest.approx(lam / 2, rel=1e-7)
     # the certificate's bracket is relative too: it contains λ/2
@@ -84,7 +78,7 @@ def test_unit_square_small_torque_weight(lam):
 @pytest.mark.parametrize("lam", [1000.0, 30.0])
 def test_case3_large_torque_weight(lam):
     """Case 3 with λ = 1000: NLP 0.22915470 = qhull, and Proposition 3 now finds it (agrees)."""
-    res = _solve("fourth-finger", torque_weight=lam, **CASE3)
+    res = solved("fourth-finger", torque_weight=lam, **CASE3)
     ref = dense_raw(CASE3, lam)
     assert res.status == "optimal" and res.check.agrees and res.ok
     assert res.objective.value == pytest.approx(ref, rel=1e-6)
@@ -120,7 +114,7 @@ def test_near_boundary_grasp_is_force_closure():
     spec = {**CASE3, "free": {"angle": 4.1123, "torque_range": [end - 2 * delta, end - delta]}}
     ref = plane_epsilon(raw_wrenches(spec, end - 2 * delta, 1.0))
     assert 3e-10 < ref < 3e-9
-    res = _solve("fourth-finger", **spec)
+    res = solved("fourth-finger", **spec)
     assert res.status == "optimal" and res.check.agrees, res.check
     # Proposition 3 is analytic: it finds the sliver's optimum to high relative accuracy
     assert res.check.value == pytest.approx(ref, rel=1e-6)
@@ -132,8 +126,8 @@ def test_near_boundary_grasp_is_force_closure():
 def test_fourth_finger_hexagon_translated():
     """The bundled hexagon moved by 1e5 keeps ε = 0.0933392 (was 0.0933531)."""
     fingers = [{"edge": 0, "at": 0.3}, {"edge": 2, "at": 0.5}, {"edge": 4, "at": 0.6}, {"edge": 3}]
-    base = _solve("fourth-finger", HEXAGON, fingers=fingers, torque_weight=1.0).objective.value
-    moved = _solve("fourth-finger", np.array(HEXAGON) + 1e5, fingers=fingers, torque_weight=1.0)
+    base = solved("fourth-finger", HEXAGON, fingers=fingers, torque_weight=1.0).objective.value
+    moved = solved("fourth-finger", np.array(HEXAGON) + 1e5, fingers=fingers, torque_weight=1.0)
     assert moved.check.agrees
     assert moved.objective.value == pytest.approx(base, rel=1e-8)
     assert moved.objective.value == pytest.approx(0.0933392, abs=5e-8)
@@ -142,8 +136,8 @@ def test_fourth_finger_hexagon_translated():
 def test_semiclosure_triangle_translated():
     """The semiclosure triangle of item 2 moved by (1e4, −3e4): 53.63756 both times (was 53.62410)."""
     v = np.array([[1.376856, -1.614314], [1.702022, -1.130221], [1.711902, 2.328444]])
-    base = _solve("semiclosure", v, edges=[0, 2, 1, 0]).objective.value
-    moved = _solve("semiclosure", v + [1e4, -3e4], edges=[0, 2, 1, 0]).objective.value
+    base = solved("semiclosure", v, edges=[0, 2, 1, 0]).objective.value
+    moved = solved("semiclosure", v + [1e4, -3e4], edges=[0, 2, 1, 0]).objective.value
     assert base == pytest.approx(53.63756, rel=1e-6)
     assert moved == pytest.approx(base, rel=1e-7)
 

@@ -9,10 +9,8 @@ from hypothesis import strategies as st
 from optigrip.formulations.force_closure import grip, search
 from optigrip.models.closure import multisets
 from optigrip.models.polygon import Polygon
-from optigrip.pipeline import Settings, solve_problem
-from tests.conftest import make_problem, random_convex_polygon
-
-SETTINGS = Settings(progress=False)
+from optigrip.pipeline import solve_problem
+from tests.conftest import QUIET, make_problem, random_convex_polygon
 
 
 def _case(seed: int):
@@ -34,7 +32,7 @@ def _case(seed: int):
 
 
 def _eps(verts, fingers, lam):
-    res = solve_problem(make_problem("force-closure", verts, fingers=fingers, torque_weight=lam), SETTINGS)
+    res = solve_problem(make_problem("force-closure", verts, fingers=fingers, torque_weight=lam), QUIET)
     assert res.check.agrees
     return res.objective.value
 

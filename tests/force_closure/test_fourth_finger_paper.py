@@ -8,9 +8,7 @@ import numpy as np
 import pytest
 
 from optigrip.formulations.force_closure.proposition3 import enumerate_case
-from optigrip.models.spec import load_problem
-from optigrip.pipeline import Settings, solve_problem
-from tests.conftest import PROBLEMS_DIR, solver_params
+from tests.conftest import PROBLEMS_DIR, solve_file, solver_params
 
 # Paper 001, Section IV tables and "Procedure" lines.
 CASE1 = dict(file="fourth-finger-case1.yaml", case=1, R_fc=(None, -1.7568), Q_f=0.1826, Q_f_side="f1f3",
@@ -27,15 +25,10 @@ def _digits4(x, paper) -> bool:
     return abs(x - paper) <= 1.0e-4 + 1e-12
 
 
-def _solve(file, solver="ipopt"):
-    problem = load_problem(PROBLEMS_DIR / file)
-    return problem, solve_problem(problem, Settings.for_problem(problem, solver))
-
-
 @pytest.mark.parametrize("solver", solver_params())
 @pytest.mark.parametrize("paper", [CASE1, CASE3], ids=["case1", "case3"])
 def test_paper_table(paper, solver):
-    _, res = _solve(paper["file"], solver)
+    _, res = solve_file(paper["file"], solver)
     d = res.to_json()
     chk = d["check"]
     assert res.ok and d["status"] == "optimal" and chk["agrees"] and d["expect"]["met"]
@@ -87,7 +80,7 @@ def test_case3_tau_within_input_rounding():
 
 def test_raw_form_result_shape():
     """SPEC §4: raw-form fingers carry angle + torque and null geometry; plot data in the top level."""
-    problem, res = _solve(CASE1["file"])
+    problem, res = solve_file(CASE1["file"])
     d = res.to_json()
     for f, w in zip(d["fingers"], [*problem.spec.wrenches, problem.spec.free]):
         assert f["edge"] is None and f["at"] is None and f["point"] is None and f["direction"] is None
@@ -105,7 +98,7 @@ def test_raw_form_result_shape():
 
 @pytest.mark.parametrize("file", sorted(p.name for p in PROBLEMS_DIR.glob("fo*-*.yaml")))
 def test_bundled_problem_checked(file):
-    problem, res = _solve(file)
+    problem, res = solve_file(file)
     assert res.ok and res.status == "optimal" and res.check.agrees
     assert res.solver.solves >= 1 and res.solver.name == "ipopt"
 
@@ -113,7 +106,7 @@ def test_bundled_problem_checked(file):
 def test_paper_q_omits_the_fixed_face():
     """Proposition 3's Q(τ4) is the minimum over the three faces through ω4; the face ω1ω2ω3 is a face
     of the tetrahedron too.  On the bundled hexagon problem it is the binding one: ε = D_123."""
-    _, res = _solve("fourth-finger-hexagon.yaml")
+    _, res = solve_file("fourth-finger-hexagon.yaml")
     W = np.array(res.extras.wrenches)
 
     def D(idx):

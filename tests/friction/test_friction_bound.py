@@ -18,7 +18,7 @@ from scipy.spatial import ConvexHull, QhullError
 
 from optigrip.formulations.friction import bnb, second_order
 from optigrip.models.polygon import Polygon
-from tests.test_friction_random import grip_wrenches, random_convex_polygon, sampled_best
+from tests.friction.test_friction_random import grip_wrenches, random_convex_polygon, sampled_best
 
 
 def eps_independent(W: np.ndarray, quality: str) -> float:

@@ -14,7 +14,7 @@ from optigrip.formulations.prehension import analytic, bounds
 from optigrip.formulations.prehension.geometry import all_features, frame_for
 from optigrip.pipeline import Settings, solve_problem
 from tests.conftest import L_PLATE, make_problem, random_convex_polygon, regular_polygon
-from tests.test_prehension import _cross2
+from tests.prehension.test_prehension import _cross2
 
 pytestmark = pytest.mark.filterwarnings("ignore::RuntimeWarning")
 
@@ -202,7 +202,7 @@ def test_g_on_a_vertex_is_refused_with_the_infimum(tmp_path):
     (L_PLATE, [2.5, 1.8]),                                                    # inside the hull, outside the L
 ])
 def test_g_on_an_edge_or_outside_a_concave_part_matches_brute_force(vertices, center):
-    from tests.test_prehension_search import brute_force
+    from tests.prehension.test_prehension_search import brute_force
     pb = make_problem("prehension", vertices, object={"center_of_mass": center})
     res = solve_problem(pb, Settings(top=1, progress=False))
     best = 1.0 / max(brute_force(pb, n=121, zoom=5).values())

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 from optigrip.pipeline import Settings, solve_problem
 from tests.conftest import L_PLATE, make_problem
-from tests.test_prehension_certified import T_SHAPE, concave
+from tests.prehension.test_prehension_certified import T_SHAPE, concave
 
 pytestmark = pytest.mark.filterwarnings("ignore::RuntimeWarning")
 

@@ -15,8 +15,8 @@ from optigrip.formulations import backend
 from optigrip.formulations.prehension.geometry import all_features, frame_for
 from optigrip.pipeline import Settings, solve_problem
 from tests.conftest import TRIANGLE, make_problem
-from tests.test_prehension import NOTCH, _brute_pair
-from tests.test_prehension_certified import _sampled
+from tests.prehension.test_prehension import NOTCH, _brute_pair
+from tests.prehension.test_prehension_certified import _sampled
 
 pytestmark = pytest.mark.filterwarnings("ignore::RuntimeWarning")
 

@@ -18,7 +18,7 @@ from optigrip.formulations.prehension import arc_bounds, bounds
 from optigrip.formulations.prehension.search import REFINE
 from optigrip.pipeline import Settings, solve_problem
 from tests.conftest import make_problem, random_convex_polygon
-from tests.test_prehension_certified import _assert_same, _both, _sampled, elongated, sampling_setup
+from tests.prehension.test_prehension_certified import _assert_same, _both, _sampled, elongated, sampling_setup
 
 pytestmark = pytest.mark.filterwarnings("ignore::RuntimeWarning")
 

@@ -20,7 +20,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from tests.test_report import report  # noqa: F401  (the session's comparison report, shared)
+from tests.reporting.test_report import report  # noqa: F401  (the session's comparison report, shared)
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="chromium not installed (apt-get install -y chromium; "

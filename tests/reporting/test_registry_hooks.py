@@ -67,7 +67,8 @@ def test_reporting_names_no_kind():
         assert f'"{kind}"' not in text, kind
 
 
-def test_a_new_family_brings_its_extras_and_plot_hook_and_nothing_else_changes(monkeypatch):
+def test_a_new_family_brings_its_extras_and_plot_hook_and_nothing_else_changes(monkeypatch,
+                                                                                      isolated_registry):
     """A family added from outside (its package = modules here): typed extras in the JSON and the text
     report's ranking, its plot hook drawing on the common grip panel — no edit of reporting/ or models/."""
     import io
@@ -120,8 +121,6 @@ def test_a_new_family_brings_its_extras_and_plot_hook_and_nothing_else_changes(m
     solver.solve, solver.nlps, hook.draw = solve, (lambda problem: []), draw
     monkeypatch.setitem(sys.modules, "toy_width_solver", solver)
     monkeypatch.setitem(sys.modules, "toy_width_plot", hook)
-    monkeypatch.setattr(registry, "_FAMILIES", dict(registry.families()))
-    monkeypatch.setattr(registry, "_KINDS", {k: registry.family_for(k) for k in registry.kinds()})
     registry.register(registry.Family(name="toy_width", kinds={"toy-width": WidthSpec},
                                       objectives={("toy-width", None): ("width", "max")}, module="toy_width_solver",
                                       validate=lambda spec, data, geometry: require_object(spec, geometry),

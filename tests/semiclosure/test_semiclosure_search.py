@@ -12,7 +12,7 @@ from optigrip.formulations.semiclosure import bounds, closed_form, primal, prune
 from optigrip.models.closure import multisets
 from optigrip.models.polygon import Polygon
 from optigrip.pipeline import Settings, solve_problem
-from tests.conftest import make_problem
+from tests.conftest import make_problem, solved
 
 FAST = Settings(top=1, progress=False)
 EXHAUSTIVE = Settings(top=1, progress=False, exhaustive=True)
@@ -36,7 +36,7 @@ def elongated(n, seed):
 
 
 def _solve(v, objective, how=FAST, **keys):
-    r = solve_problem(make_problem("semiclosure", v, objective=objective, **keys), how)
+    r = solved("semiclosure", v, how, objective=objective, **keys)
     assert r.status == "optimal", (r.status, r.check.details)
     return r
 

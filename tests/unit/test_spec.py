@@ -1,25 +1,16 @@
-"""Bad input: one clear message naming the file, the key and what is allowed; exit 2; no traceback."""
+"""Bad input: one clear message naming the key and what is allowed (the parser; the CLI's exit 2 and
+message naming the file are in tests/cli/test_spec_cli.py)."""
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
-import textwrap
 
 import pytest
 
-from optigrip import cli as solve
 from optigrip.models.errors import InputError
 from optigrip.models.spec import load_problem, parse_problem
-from tests.conftest import L_PLATE, ROOT, TRIANGLE
+from tests.conftest import L_PLATE, TRIANGLE, write_yaml
 
 SQUARE = [[0, 0], [2, 0], [2, 2], [0, 2]]
-
-
-def _yaml(tmp_path, text: str, name: str = "bad.yaml"):
-    path = tmp_path / name
-    path.write_text(textwrap.dedent(text))
-    return path
 
 
 def _error(data: dict) -> InputError:
@@ -28,25 +19,7 @@ def _error(data: dict) -> InputError:
     return info.value
 
 
-def _assert_cli_error(path, capsys, *fragments):
-    code = solve.main(["solve", str(path)])
-    err = capsys.readouterr().err
-    assert code == 2
-    assert "Traceback" not in err
-    assert str(path) in err
-    for frag in fragments:
-        assert frag in err, err
-    return err
-
-
 # --- one test per rule ---------------------------------------------------------------------------
-def test_unknown_top_level_key_lists_allowed(tmp_path, capsys):
-    p = _yaml(tmp_path, """
-        problem: prehension
-        object: {vertices: [[0, 0], [3, 0], [1, 2]]}
-        frction: 0.5
-    """)
-    _assert_cli_error(p, capsys, "'frction'", "allowed:", "friction")
 
 
 def test_key_of_another_problem_kind_is_named():
@@ -86,15 +59,6 @@ def test_wrong_types(data, key):
     assert str(err).startswith("p.yaml: key")
 
 
-def test_wrong_type_cli(tmp_path, capsys):
-    p = _yaml(tmp_path, """
-        problem: prehension
-        object: {vertices: [[0, 0], [3, 0], [1, 2]]}
-        weight: heavy
-    """)
-    _assert_cli_error(p, capsys, "key 'weight'", "valid number")
-
-
 @pytest.mark.parametrize("data, key", [
     ({"problem": "prehension", "contacts": [{"edge": 0}, {"edge": 1}, {"edge": 3}]}, "contacts[2].edge"),
     ({"problem": "prehension", "contacts": [{"edge": 0}, {"edge": 1}, {"vertex": -1}]}, "contacts[2].vertex"),
@@ -105,15 +69,6 @@ def test_wrong_type_cli(tmp_path, capsys):
 def test_index_out_of_range(data, key):
     err = _error({"object": {"vertices": TRIANGLE}, **data})
     assert err.key == key and "allowed: 0 … 2" in err.message
-
-
-def test_vertex_contact_on_convex_vertex(tmp_path, capsys):
-    p = _yaml(tmp_path, f"""
-        problem: prehension
-        object: {{vertices: {L_PLATE}}}
-        contacts: [{{edge: 1}}, {{edge: 4}}, {{vertex: 2}}]
-    """)
-    _assert_cli_error(p, capsys, "key 'contacts[2].vertex'", "not reflex", "reflex vertices here: 3")
 
 
 def test_vertex_contact_on_reflex_vertex_is_accepted():
@@ -132,24 +87,6 @@ def test_friction_and_weight_must_be_positive(key, value):
 def test_torque_weight_must_be_positive(value):
     err = _error({"problem": "force-closure", "object": {"vertices": SQUARE}, "torque_weight": value})
     assert err.key == "torque_weight" and "> 0" in err.message
-
-
-def test_mu_zero_cli(tmp_path, capsys):
-    p = _yaml(tmp_path, """
-        problem: prehension
-        object: {vertices: [[0, 0], [3, 0], [1, 2]]}
-        friction: 0
-    """)
-    _assert_cli_error(p, capsys, "key 'friction'", "must be > 0")
-
-
-def test_reversed_torque_range(tmp_path, capsys):
-    p = _yaml(tmp_path, """
-        problem: fourth-finger
-        wrenches: [{angle: 0.0, torque: 0.2}, {angle: 2.7744, torque: 1.0}, {angle: 1.5708, torque: 0.4}]
-        free: {angle: 4.1123, torque_range: [-0.1609, -2.4630]}
-    """)
-    _assert_cli_error(p, capsys, "key 'free.torque_range'", "increasing")
 
 
 @pytest.mark.parametrize("data, key, fragment", [
@@ -171,31 +108,6 @@ def test_wrong_number_of_raw_wrenches():
     assert err.key == "wrenches" and "exactly 3" in err.message
 
 
-def test_missing_file(tmp_path, capsys):
-    missing = tmp_path / "nope.yaml"
-    _assert_cli_error(missing, capsys, "no such file")
-
-
-def test_malformed_yaml(tmp_path, capsys):
-    p = _yaml(tmp_path, "problem: prehension\nobject: {vertices: [[0, 0], [1, 0]\n")
-    _assert_cli_error(p, capsys, "malformed YAML", "line")
-
-
-def test_duplicate_key_is_refused_not_overwritten(tmp_path, capsys):
-    p = _yaml(tmp_path, """
-        problem: prehension
-        friction: 0.5
-        friction: 0.7
-        object: {vertices: [[0, 0], [3, 0], [1, 2]]}
-    """)
-    _assert_cli_error(p, capsys, "'friction' is given twice")
-
-
-def test_document_must_be_a_mapping(tmp_path, capsys):
-    _assert_cli_error(_yaml(tmp_path, "- 1\n- 2\n"), capsys, "must be a mapping")
-    _assert_cli_error(_yaml(tmp_path, "", "empty.yaml"), capsys, "empty file")
-
-
 @pytest.mark.parametrize("vertices, fragment", [
     ([[0, 0], [1, 1], [1, 0], [0, 1]], "not simple"),
     ([[0, 0], [1, 0]], "at least 3 vertices"),
@@ -210,7 +122,7 @@ def test_bad_polygons(vertices, fragment):
 
 
 def test_yaml12_numbers(tmp_path):
-    p = _yaml(tmp_path, """
+    p = write_yaml(tmp_path, """
         problem: fourth-finger
         wrenches: [{angle: 0, torque: 2E-1}, {angle: 2.7744, torque: 1e0}, {angle: 1.5708, torque: 4e-1}]
         free: {angle: 4.1123, torque_range: [-2.4630, -1.609e-1]}
@@ -262,15 +174,6 @@ def test_at_out_of_unit_interval():
     assert err.key == "fingers[0].at" and "greater than or equal to 0" in err.message
 
 
-def test_unknown_solver_lists_available(tmp_path, capsys):
-    p = _yaml(tmp_path, """
-        problem: semiclosure
-        object: {vertices: [[0, 0], [3, 0], [1, 2]]}
-        solver: {name: cplex-nlp}
-    """)
-    _assert_cli_error(p, capsys, "key 'solver.name'", "available here:", "ipopt")
-
-
 def test_input_is_not_changed():
     data = {"problem": "prehension", "object": {"vertices": [[0, 0], [3, 0], [1, 2]]}, "friction": 0.3}
     snapshot = json.loads(json.dumps(data))
@@ -278,10 +181,3 @@ def test_input_is_not_changed():
     assert data == snapshot
     assert prob.spec.friction == 0.3 and prob.spec.object.vertices == ((0, 0), (3, 0), (1, 2))
     assert prob.name == "p"
-
-
-def test_subprocess_exit_code_two_without_traceback(tmp_path):
-    p = _yaml(tmp_path, "problem: prehension\nobject: {vertices: [[0, 0], [3, 0], [1, 2]]}\nweight: -1\n")
-    out = subprocess.run([sys.executable, str(ROOT / "solve.py"), "solve", str(p)], capture_output=True, text=True)
-    assert out.returncode == 2
-    assert "Traceback" not in out.stderr and "key 'weight'" in out.stderr and str(p) in out.stderr

@@ -1,0 +1,1 @@
+"""The command line and its runners, as a user runs them (subprocesses, batches, Dask, fuzzing, packaging)."""

@@ -1,0 +1,1 @@
+"""Grasps with friction (issue 12). Needs CasADi."""

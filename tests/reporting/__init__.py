@@ -1,0 +1,1 @@
+"""Reports, plots and figures (matplotlib; the browser test needs headless Chromium)."""

@@ -1,0 +1,1 @@
+"""Four-finger form semiclosure (SPEC §3.2). Needs CasADi."""

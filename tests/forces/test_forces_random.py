@@ -14,7 +14,7 @@ from optigrip.pipeline import Settings, solve_problem
 from optigrip.formulations.forces.contacts import from_fingers
 from optigrip.formulations.forces.requirement import requirement
 from tests.conftest import make_problem, random_convex_polygon
-from tests.test_forces import linprog_reference, primitive, qhull_closes
+from tests.forces.test_forces import linprog_reference, primitive, qhull_closes
 
 pytestmark = pytest.mark.slow
 

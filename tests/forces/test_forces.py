@@ -347,7 +347,7 @@ def test_prehension_fingers_carry_their_cone_slack():
 
 def kept_aside_cases():
     """Twelve random 3- and 4-contact grasps whose μ* was computed once by bisection over qhull's closure
-    test (``tests/data/make_forces_reference.py``, no forces code) and kept in ``forces_reference.json``."""
+    test (``tests/forces/data/make_forces_reference.py``, no forces code) and kept in ``forces_reference.json``."""
     import json
     from pathlib import Path
 

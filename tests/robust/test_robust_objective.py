@@ -11,7 +11,7 @@ import pytest
 from optigrip.pipeline import solve_problem
 from optigrip.models.errors import InputError
 from tests.conftest import make_problem
-from tests.test_robust_corners import ref_epsilon, ref_wrenches
+from tests.robust.test_robust_corners import ref_epsilon, ref_wrenches
 
 HEX = [[0, 0], [3, 0], [4, 1.5], [3, 3], [0.5, 3.2], [-1, 1.5]]
 EDGES = (1, 2, 4, 5)

@@ -2,7 +2,7 @@
 and their least friction μ*, computed by bisection over qhull's closure test (the origin strictly inside
 the hull of the primitive wrenches) — no code of optigrip's forces family is used.
 
-Run: ``python tests/data/make_forces_reference.py`` (writes the JSON beside this script).
+Run: ``python tests/forces/data/make_forces_reference.py`` (writes the JSON beside this script).
 """
 from __future__ import annotations
 

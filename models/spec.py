@@ -111,6 +111,14 @@ def _fmt_keys(keys) -> str:
     return ", ".join(sorted(keys))
 
 
+def did_you_mean(word: str, allowed) -> str:
+    """`` (did you mean 'x'?)`` for the allowed name closest to a misspelled ``word``, else ``""``."""
+    from difflib import get_close_matches
+
+    close = get_close_matches(str(word), [str(a) for a in allowed], n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
 def _nested_model(annotation) -> type[SpecModel] | None:
     """The spec model inside a field's annotation (``X``, ``X | None``, ``tuple[X, ...]``), if any."""
     if isinstance(annotation, type) and issubclass(annotation, SpecModel):
@@ -174,12 +182,15 @@ def _check_keys(data: dict) -> type[BaseProblemSpec]:
     kind = data["problem"]
     if not isinstance(kind, str):
         raise InputError(f"must be a string; allowed: {', '.join(registry.kinds())}", key="problem")
+    if kind not in registry.kinds():
+        raise InputError(f"unknown problem {kind!r}{did_you_mean(kind, registry.kinds())}; allowed: "
+                         f"{', '.join(registry.kinds())}", key="problem")
     model = registry.family_for(kind).kinds[kind]
     allowed = model.model_fields.keys()
     for key in data:
         if key not in allowed:
             other = [k for k in registry.kinds() if key in registry.family_for(k).kinds[k].model_fields]
-            hint = f" (it belongs to problem {' / '.join(other)})" if other else ""
+            hint = f" (it belongs to problem {' / '.join(other)})" if other else did_you_mean(key, allowed)
             raise InputError(f"unknown key for problem {kind!r}{hint}; allowed: {_fmt_keys(allowed)}",
                              key=str(key))
     _check_nested(data, model, "")
@@ -204,7 +215,8 @@ def _check_entry(entry: dict, model: type[SpecModel], where: str) -> None:
     allowed = model.model_fields.keys()
     for key in entry:
         if key not in allowed:
-            raise InputError(f"unknown key; allowed here: {_fmt_keys(allowed)}", key=f"{where}.{key}")
+            raise InputError(f"unknown key{did_you_mean(key, allowed)}; allowed here: {_fmt_keys(allowed)}",
+                             key=f"{where}.{key}")
 
 
 # --- pass 2: types -------------------------------------------------------------------------------

@@ -186,7 +186,7 @@ def load_yaml_text(text: str, source: str = "<string>"):
 
 
 def load_yaml_file(path: str | Path):
-    """Read and parse a YAML file; a missing, unreadable or oversized file raises :class:`InputError`."""
+    """Read and parse a YAML (or ``.json``) file; a missing, unreadable or oversized file raises :class:`InputError`."""
     p = Path(path)
     if not p.exists():
         raise InputError("no such file", file=str(path))
@@ -202,4 +202,8 @@ def load_yaml_file(path: str | Path):
         text = raw.decode("utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(f"cannot read the file ({exc.__class__.__name__}: {exc})", file=str(path)) from None
+    if p.suffix.lower() == ".json":
+        # JSON is read as the YAML it nearly is, with every bound above; YAML refuses tab indentation, and a
+        # raw tab in valid JSON can only be whitespace (RFC 8259 escapes control characters in strings)
+        text = text.replace("\t", " ")
     return load_yaml_text(text, str(path))

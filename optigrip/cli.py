@@ -5,6 +5,7 @@
 ``optigrip compare FILE…``        solver comparison report (--solvers, --repeat, --out)
 ``optigrip check DIR…``           regression run over YAML files with ``expect`` blocks
 ``optigrip compile FILE``         show the compiled NLP (--emit casadi|c --out DIR)
+``optigrip demos DIR``            copy the bundled demo problems (and their outline files) into DIR
 
 Exit codes: see :data:`optigrip.parser.EXIT_CODES`.  Output conventions: results on stdout (``--json``: one JSON
 array and nothing else), input errors and logs on stderr, one line per input error.
@@ -30,20 +31,23 @@ def demo_dir() -> Path:
 
     return Path(find_spec("optigrip.problems").submodule_search_locations[0])
 
-#: What a directory stands for: its YAML files.  Not ``.json``: ``solve dir --json > dir/out.json`` must
-#: not feed its own output to the next run (a JSON problem file given by name is still read).
-YAML_SUFFIXES = (".yaml", ".yml")
+#: What a directory stands for: its problem files, YAML or JSON (JSON is read by the same bounded YAML
+#: loader).  A results file written there (``solve dir --json > dir/out.json``) is a JSON array, which the
+#: next run reports as an input error naming it, never as a problem.
+PROBLEM_SUFFIXES = (".yaml", ".yml", ".json")
 
-
+#: The files of the bundled demos that ``optigrip demos DIR`` copies: problems and the outlines they read.
+DEMO_SUFFIXES = (".yaml", ".yml", ".json", ".dxf", ".svg", ".wkt", ".geojson")
 
 
 def expand_paths(paths: Sequence[str]) -> list[str]:
-    """Files as given; a directory stands for the ``*.yaml`` / ``*.yml`` files in it (sorted)."""
+    """Files as given; a directory stands for the ``*.yaml`` / ``*.yml`` / ``*.json`` files in it (sorted)."""
     out = []
     for p in paths:
         path = Path(p)
         if path.is_dir():
-            out.extend(str(f) for f in sorted(path.iterdir()) if f.suffix.lower() in YAML_SUFFIXES and f.is_file())
+            out.extend(str(f) for f in sorted(path.iterdir())
+                       if f.suffix.lower() in PROBLEM_SUFFIXES and f.is_file())
         else:
             out.append(p)
     return out
@@ -99,7 +103,7 @@ def _err(message: str, label: str = "input error") -> None:
 def _files(args) -> list[str] | None:
     paths = expand_paths(args.files)
     if not paths:
-        _err("no problem files given (a directory stands for its *.yaml and *.yml files)")
+        _err("no problem files given (a directory stands for its *.yaml, *.yml and *.json files)")
     return paths or None
 
 
@@ -363,6 +367,33 @@ def cmd_demo(args) -> int:
     return exit_code(outcomes)
 
 
+def demo_files() -> list[Path]:
+    """The bundled demo problems and the outline files they read (sorted by name)."""
+    return sorted(f for f in demo_dir().iterdir() if f.is_file() and f.suffix.lower() in DEMO_SUFFIXES)
+
+
+def cmd_demos(args) -> int:
+    """Copy the bundled demos into ``args.dir`` (created if missing); existing files only with --force."""
+    import shutil
+
+    target = Path(args.dir)
+    if target.exists() and not target.is_dir():
+        _err(f"{target} is a file; give a directory to copy the demos into", label="demos")
+        return 2
+    files = demo_files()
+    clash = [f.name for f in files if (target / f.name).exists()]
+    if clash and not args.force:
+        shown = ", ".join(clash[:3]) + (f" and {len(clash) - 3} more" if len(clash) > 3 else "")
+        _err(f"{target} already has {shown}; nothing copied (use --force to overwrite)", label="demos")
+        return 2
+    target.mkdir(parents=True, exist_ok=True)
+    for f in files:
+        shutil.copyfile(f, target / f.name)
+    if not args.quiet:
+        print(f"copied {len(files)} demo files to {target}; solve them with: optigrip solve {target}")
+    return 0
+
+
 def _stdout_gone() -> int:
     """The reader of stdout went away (``| head -1``): drop what is left, quietly."""
     try:
@@ -380,7 +411,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(argv)
         commands = {"solve": cmd_solve, "compare": cmd_compare, "check": cmd_check, "compile": cmd_compile,
-                    "schema": cmd_schema}
+                    "schema": cmd_schema, "demos": cmd_demos}
         code = cmd_demo(args) if args.command is None else commands[args.command](args)
         sys.stdout.flush()  # a closed pipe shows here, not in the interpreter's exit (which would print)
         return code

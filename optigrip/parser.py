@@ -104,6 +104,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("schema", help="print the JSON Schema of problem files (for editors), or of results")
     p.add_argument("--result", action="store_true", help="the schema of the JSON result format instead")
+    p = sub.add_parser("demos", help="copy the bundled demo problems (YAML and outline files) into a directory")
+    p.add_argument("dir", metavar="DIR", help="where to copy them (created if missing); then: optigrip solve DIR")
+    p.add_argument("--force", action="store_true", help="overwrite files of the same name already in DIR")
     for p in sub.choices.values():
         _common(p, top=False)
     return parser

@@ -1,4 +1,4 @@
-"""One bisection for every quasiconcave certificate (SPEC §3): bracket an optimum by probing levels.
+"""One bisection for every quasiconcave certificate (docs/theory.md §3): bracket an optimum by probing levels.
 
 A family's certificate supplies ``probe(t)``: a convex feasibility problem at level ``t`` that says
 whether the level is attained and, if so, the value actually achieved there and a witness. For a

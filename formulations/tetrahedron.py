@@ -1,4 +1,4 @@
-"""Symbolic faces of the wrench tetrahedron of four unit wrenches (SPEC §3), shared by the force-closure
+"""Symbolic faces of the wrench tetrahedron of four unit wrenches (docs/theory.md §3), shared by the force-closure
 and semiclosure formulations.
 
 For wrenches ``w[0..3]`` the face opposite ``w[m]`` has vertices ``a, b, c`` (the others, in order),

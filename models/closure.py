@@ -1,4 +1,4 @@
-"""The closure sign test over a box of torques (paper 000 §3.4; SPEC §3): a cheap LP that decides
+"""The closure sign test over a box of torques (paper 000 §3.4; docs/theory.md §3): a cheap LP that decides
 whether four frictionless fingers on given lines can reach force closure (= semiclosure feasibility).
 """
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The polygon of SPEC §1: validated vertices, edges in the order given, inward normals, features."""
+"""The polygon of docs/theory.md §1: validated vertices, edges in the order given, inward normals, features."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -185,7 +185,7 @@ class Polygon:
         return _local_scale(self.vertices)[1]
 
     def radius_about(self, center) -> float:
-        """``ρ``: the largest distance from ``center`` to a vertex (SPEC §1, ``torque_weight: auto``)."""
+        """``ρ``: the largest distance from ``center`` to a vertex (docs/theory.md §1, ``torque_weight: auto``)."""
         d = self.local - (np.asarray(center, dtype=float) - self.origin)
         return float(np.sqrt((d ** 2).sum(axis=1)).max())
 

@@ -1,4 +1,4 @@
-"""Results in the user's terms (SPEC §4 JSON): fingers, objective, cross-check, solver, expectation.
+"""Results in the user's terms (docs/theory.md §4 JSON): fingers, objective, cross-check, solver, expectation.
 
 What a family adds is typed: :class:`Extras` records (frozen dataclasses each family declares in its
 ``extras.py``) on :attr:`Result.extras` and :attr:`Finger.extras`, beside the common records
@@ -220,7 +220,7 @@ class Expectation:
 
 @dataclass(frozen=True)
 class Result:
-    """The answer to one problem, as the JSON of SPEC §4 reports it."""
+    """The answer to one problem, as the JSON of docs/theory.md §4 reports it."""
 
     name: str
     problem: str

@@ -50,7 +50,7 @@ _EXPECT = {
     "additionalProperties": False,
 }
 
-_ROBUSTNESS = {  # SPEC §5: the worst case under placement error (models/robustness.py)
+_ROBUSTNESS = {  # docs/theory.md §5: the worst case under placement error (models/robustness.py)
     "type": "object",
     "required": ["tolerance", "worst_case", "worst_corner", "relative_loss"],
     "properties": {"tolerance": {"type": "number", "minimum": 0}, "quality": {"type": "string"},

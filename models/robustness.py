@@ -1,7 +1,7 @@
-"""How fragile a grip is (SPEC §5): its worst quality when every finger lands within ``±δ`` of where it was
+"""How fragile a grip is (docs/theory.md §5): its worst quality when every finger lands within ``±δ`` of where it was
 sent along its edge, the record a result carries as ``robustness``.
 
-By the corner theorem of SPEC §5 the worst case over the box of positions is at one of two corners —
+By the corner theorem of docs/theory.md §5 the worst case over the box of positions is at one of two corners —
 every finger at the low end of its interval (``side: "low"``, all slid against their edges' direction) or
 every finger at the high end (``"high"``) — so the record is exact, not sampled.
 """

@@ -1,4 +1,4 @@
-"""YAML problem -> validated, immutable :class:`Problem` (SPEC §4).
+"""YAML problem -> validated, immutable :class:`Problem` (docs/theory.md §4).
 
 Three passes, each with one job: the keys allowed for the problem kind, the types (pydantic, strict),
 then the meaning (polygon, indices, reflex vertices, ranges).  Every failure is an :class:`InputError`

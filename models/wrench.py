@@ -1,4 +1,4 @@
-"""Contacts and the unit wrenches of frictionless finger forces (SPEC §1)."""
+"""Contacts and the unit wrenches of frictionless finger forces (docs/theory.md §1)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -16,7 +16,7 @@ def torque(point, direction, center) -> float:
 
 
 def resolve_torque_weight(given, polygon: Polygon | None, center) -> float:
-    """The ``λ`` a problem uses: ``auto`` is ``1/ρ`` for a polygon (SPEC §1) and 1 in the raw wrench form.
+    """The ``λ`` a problem uses: ``auto`` is ``1/ρ`` for a polygon (docs/theory.md §1) and 1 in the raw wrench form.
 
     ``ρ`` is the largest distance from ``center`` (G) to a vertex, so ``|λτ| ≤ 1`` for every unit
     finger force and ε does not depend on the unit of length.

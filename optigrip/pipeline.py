@@ -47,7 +47,7 @@ def solve_problem(problem: Problem, settings: Settings | None = None) -> Result:
 
 
 def _solve_family(problem: Problem, settings: Settings) -> Result:
-    """The family's own solve, or the robust optimum (SPEC §5) for ``objective: robust``."""
+    """The family's own solve, or the robust optimum (docs/theory.md §5) for ``objective: robust``."""
     if getattr(problem.spec, "objective", None) == "robust" and registry.family_for(problem.kind).placement:
         from optigrip.formulations.robust.solver import solve as solve_robust
 
@@ -86,7 +86,7 @@ def chord_fingers(problem: Problem, result: Result) -> Result:
 
 
 def with_robustness(problem: Problem, result: Result) -> Result:
-    """The worst case under placement error (SPEC §5), for families declaring ``placement``."""
+    """The worst case under placement error (docs/theory.md §5), for families declaring ``placement``."""
     if registry.family_for(problem.kind).placement is None:
         return result
     from optigrip.formulations.robust.attach import with_robustness as attach

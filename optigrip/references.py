@@ -4,13 +4,13 @@
 * :func:`contact_sampler`: the exact ε of many contact placements at once, vectorised with numpy, for a
   force-closure or friction-grasp problem, with each edge's admissible fraction range: what a
   practitioner's random-sampling baseline scores its samples with;
-* :func:`edge_triple_optimum`: SPEC §2's closed form (else its boundary enumeration) for three fingers
+* :func:`edge_triple_optimum`: docs/theory.md §2's closed form (else its boundary enumeration) for three fingers
   on three given edges of a prehension problem — the quality ``Q`` (total force ``W/(μQ)``) and ``H*``;
   :func:`closed_forms` times the closed form alone over many problems;
 * :func:`friction_bound`: which bound the friction-grasp branch and bound proves its answers with (the
   second-order bound, or the first-order one it replaced — for side-by-side comparisons);
 * :func:`placement_box`, :func:`box_quality`, :func:`box_worst_case`, :func:`robust_optimum`: placement
-  error (SPEC §5) — a grip's exact worst case over ``±δ`` and the certified robust optimum on fixed edges.
+  error (docs/theory.md §5) — a grip's exact worst case over ``±δ`` and the certified robust optimum on fixed edges.
 
 Importing this module loads numpy and the families' geometry (no solver).
 """
@@ -57,7 +57,7 @@ def _edge_features(problem, edges):
 
 
 def edge_triple_optimum(problem, edges: Sequence[int] | None = None) -> EdgeTripleOptimum:
-    """SPEC §2 for three fingers on ``edges`` (default: the problem's ``contacts``) of a prehension problem,
+    """docs/theory.md §2 for three fingers on ``edges`` (default: the problem's ``contacts``) of a prehension problem,
     by the analytic route alone (no NLP): the closed form ``H*`` where it lands, else the enumeration."""
     from optigrip.formulations import prehension
 
@@ -68,7 +68,7 @@ def edge_triple_optimum(problem, edges: Sequence[int] | None = None) -> EdgeTrip
 
 
 def closed_forms(problems) -> Callable[[], list]:
-    """A function evaluating SPEC §2's closed form ``H*`` (no admissibility test, no enumeration) of every
+    """A function evaluating docs/theory.md §2's closed form ``H*`` (no admissibility test, no enumeration) of every
     one of ``problems``' three edge contacts, their features prepared once: what a timing of the closed
     form alone measures."""
     from optigrip.formulations import prehension
@@ -131,7 +131,7 @@ def friction_bound(order: str) -> Iterator[None]:
         yield
 
 
-# --- placement error (SPEC §5, issue 21) ----------------------------------------------------------
+# --- placement error (docs/theory.md §5, issue 21) ----------------------------------------------------------
 def placement_box(problem, edges, at, delta: float, quality: str = "l1", friction: float = 0.0,
                   torque_weight: float | None = None, margin: float = 0.0):
     """The box of fingers on ``edges`` at fractions ``at``, each ``±delta`` (a length) along its edge,

@@ -1,4 +1,4 @@
-# Independent contact regions (SPEC §5) for a parallel jaw with friction μ = 0.5 on the two long sides
+# Independent contact regions (docs/theory.md §5) for a parallel jaw with friction μ = 0.5 on the two long sides
 # of a 4 × 1 plate: the longest equal intervals, one per jaw, such that EVERY pair of contact points
 # (one from each interval) holds with ε ≥ t = half the sides' best ε.  The worst pair is a corner of the
 # intervals where both jaws slid the same way round the outline (the corner theorem), i.e. the jaws

@@ -1,4 +1,4 @@
-# Best four-finger frictionless grip of the L-shaped plate of SPEC §4 (a concave polygon: edges only).
+# Best four-finger frictionless grip of the L-shaped plate of docs/theory.md §4 (a concave polygon: edges only).
 # torque_weight is the default `auto`: lambda = 1/rho, rho = 2.823119 (G to vertex (4, 0)).
 # Expectation from an independent route: the bisection certificate (conic feasibility, no NLP) on every
 # 4-multiset of edges, finger lines by plain numpy with the 0.05 margin: max eps = 0.3433927 (bracket

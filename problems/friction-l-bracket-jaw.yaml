@@ -1,6 +1,6 @@
 # Parallel-jaw grasp of a 120 mm L-bracket with friction, the jaw opening limited to 60 mm.
 # Without the limit the best grip spans the whole bracket (edges 1 and 5, ε = 0.2610); with it the
-# jaws close across the 20 mm leg.  Expected value: the bisection certificate (SOCP, SPEC §3) run on
+# jaws close across the 20 mm leg.  Expected value: the bisection certificate (SOCP, docs/theory.md §3) run on
 # every edge pair gives max ε ∈ [0.05979704052, 0.05979704104] (edges 0 and 2).
 name: friction-l-bracket-jaw
 problem: friction-grasp

@@ -1,6 +1,6 @@
-# The L-shaped plate of SPEC §4, searched whole.  No three of its edges positively span (all normals
-# are axis-parallel); its best grip uses the reflex vertex 3 with H on the far side of it (SPEC's
-# Departure) and reaches the bound W/mu = 1 / 0.5 = 2, which certifies it as the global optimum.
+# An L-shaped plate, searched whole.  No three of its edges positively span (all normals
+# are axis-parallel); its best grip uses the reflex vertex 3 with H on the far side of it (the
+# Departure of docs/theory.md §2) and reaches the bound W/mu = 1 / 0.5 = 2, which certifies it as the global optimum.
 name: prehension-l-plate
 problem: prehension
 object:

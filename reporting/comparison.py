@@ -25,7 +25,7 @@ class Row:
     success: bool
     raw_status: str = ""
     note: str = ""
-    worst_case: float | None = None  #: the grip's worst case under placement error (``robustness``, SPEC §5)
+    worst_case: float | None = None  #: the grip's worst case under placement error (``robustness``, docs/theory.md §5)
 
     def to_json(self) -> dict:
         return asdict(self)

@@ -206,7 +206,7 @@ def print_detail(console: Console, r: Result) -> None:
     if lam is not None:  # a record (value, mode, units) or a bare value
         console.print(f"torque weight λ = {_num(getattr(lam, 'value', lam))} ({getattr(lam, 'mode', None)}; "
                       f"units: {getattr(lam, 'units', None)})", highlight=False)
-    if r.robustness is not None:  # placement error (SPEC §5), one line
+    if r.robustness is not None:  # placement error (docs/theory.md §5), one line
         console.print(safe(r.robustness.summary(), 400), highlight=False)
     for warning in r.warnings:
         console.print(f"[yellow]warning[/yellow]: {safe(warning, 400)}", highlight=False)

@@ -1,4 +1,4 @@
-"""The SOCP certificates of contact regions for four primitive wrenches on fixed edges (SPEC §5), in
+"""The SOCP certificates of contact regions for four primitive wrenches on fixed edges (docs/theory.md §5), in
 Clarabel's own form (numpy cone data, no modelling layer).
 
 With ``n_m``, ``D_m`` affine in the fractions (:mod:`.faces`) and one closure orientation ``s``, "ε ≥ t at

@@ -3,7 +3,7 @@ determinants ``D_m`` as affine maps of the contacts' fractions (numpy, independe
 
 Four frictionless contacts give one wrench each; two frictional contacts give two each (``n ± μt``),
 sharing their contact's fraction.  Every torque is affine in its contact's fraction and every ``n_m``
-and ``D_m`` is affine in the torques (SPEC §3), so evaluating at ``a = 0`` and at the unit fractions
+and ``D_m`` is affine in the torques (docs/theory.md §3), so evaluating at ``a = 0`` and at the unit fractions
 gives the maps exactly.
 """
 from __future__ import annotations

@@ -1,5 +1,5 @@
 """The contact-regions family's declaration for the registry: the ``contact-regions`` kind, its spec
-model (SPEC §5) and meaning checks."""
+model (docs/theory.md §5) and meaning checks."""
 from __future__ import annotations
 
 from typing import Annotated, Literal

@@ -1,4 +1,4 @@
-"""Symbolic NLP of contact regions (SPEC §5) for four primitive wrenches on fixed edges.
+"""Symbolic NLP of contact regions (docs/theory.md §5) for four primitive wrenches on fixed edges.
 
 Variables: the regions' low ends ``a`` and high ends ``b`` (fractions, one per contact) and the epigraph
 variable.  ``min_length`` maximises the shortest region, ``min_c L_c (b_c − a_c)``, through the project's

@@ -25,5 +25,5 @@ def draw(ax, problem, result, panel) -> None:
                  marker="x", linestyle="none", mew=2)
     rule = f"{panel.fmt(ex.fraction)} × the edges' best ε {panel.fmt(ex.best_epsilon)}" if ex.fraction else "given"
     panel.notes.append(f"Level t = {panel.fmt(ex.level)} ({rule}); worst grip of the regions: ε = "
-                       f"{panel.fmt(ex.worst_corner_epsilon)} (exact, corner theorem, SPEC §5). "
+                       f"{panel.fmt(ex.worst_corner_epsilon)} (exact, corner theorem, docs/theory.md §5). "
                        f"{result.objective.name} = {panel.fmt(result.objective.value)}, certified by SOCP.")

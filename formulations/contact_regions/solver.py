@@ -1,4 +1,4 @@
-"""Contact regions (SPEC §5): the longest intervals, one per finger, on which every grip has ε ≥ t.
+"""Contact regions (docs/theory.md §5): the longest intervals, one per finger, on which every grip has ε ≥ t.
 
 Per edge assignment: the edges' best ε by bisection over SOC feasibility (:mod:`.certificate`), the level
 ``t`` (given, or a fraction of that best ε), and the longest regions at ``t`` by one SOCP per closure

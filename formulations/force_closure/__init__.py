@@ -1,4 +1,4 @@
-"""Four-finger force closure and fourth-finger placement (SPEC §3.1): Ferrari–Canny ε, Proposition 3, and the
+"""Four-finger force closure and fourth-finger placement (docs/theory.md §3.1): Ferrari–Canny ε, Proposition 3, and the
 whole-polygon search with certified bounds.
 
 The package is light on purpose: the registry imports :mod:`.family` (the declarations) whenever it

@@ -1,7 +1,7 @@
 """Rigorous upper bounds on the Ferrari–Canny ε of four frictionless fingers on edges, per edge triple
 and per cell of fractions, vectorised over all triples and quadruples of a polygon's edges.
 
-Notation (SPEC §3): finger ``k`` on edge ``e_k`` pushes along the unit inward normal ``d_k`` with torque
+Notation (docs/theory.md §3): finger ``k`` on edge ``e_k`` pushes along the unit inward normal ``d_k`` with torque
 ``τ_k = τ0_k + a_k τ1_k`` at fraction ``a_k``; its wrench is ``w_k = (d_k, λ τ_k)``.  For a sorted edge
 triple ``(i, j, l)`` the face of the three wrenches has
 

@@ -1,4 +1,4 @@
-"""The bisection certificate of SPEC §3 for ε with fixed edges and any number of free fingers.
+"""The bisection certificate of docs/theory.md §3 for ε with fixed edges and any number of free fingers.
 
 Every face normal ``n_m`` and signed determinant ``D_m`` is affine in the fractions, so for a trial
 ``t`` the set ``{at in box : t·‖n_m(at)‖ ≤ s·D_m(at), m = 0..3}`` is convex (second-order cones).  Its

@@ -2,7 +2,7 @@
 Proposition 3 ranges, a search's ranking, the λ used, the grip's unit wrenches.
 
 Declared in the family's registry entry (:mod:`.family`); built by :mod:`optigrip.formulations.force_closure.solver`.
-The JSON keys are those of SPEC §4 (``free_finger``, ``torque_range``, ``R_fc``, ``tau_opt``, ...).
+The JSON keys are those of docs/theory.md §4 (``free_finger``, ``torque_range``, ``R_fc``, ``tau_opt``, ...).
 """
 from __future__ import annotations
 
@@ -36,7 +36,7 @@ class FreeFinger:
 
 @dataclass(frozen=True)
 class TorqueWeight:
-    """λ as used (SPEC §1): its value, ``auto`` (1/ρ) or ``given``, its units, and ρ when auto."""
+    """λ as used (docs/theory.md §1): its value, ``auto`` (1/ρ) or ``given``, its units, and ρ when auto."""
 
     value: float
     mode: str

@@ -41,7 +41,7 @@ class FreeSpec(SpecModel):
 
 
 class ForceClosureSpec(BaseProblemSpec):
-    """Four frictionless fingers maximising the Ferrari–Canny ε (SPEC §3.1); fingers with ``at`` are fixed."""
+    """Four frictionless fingers maximising the Ferrari–Canny ε (docs/theory.md §3.1); fingers with ``at`` are fixed."""
 
     problem: Literal["force-closure"]
     object: ObjectSpec | None = None
@@ -132,7 +132,7 @@ def search_limit(data: dict) -> int | None:
 
 
 def placement(problem) -> Placement | None:
-    """Placement error (SPEC §5): ε of four frictionless fingers; the tolerance moves the free fingers (those
+    """Placement error (docs/theory.md §5): ε of four frictionless fingers; the tolerance moves the free fingers (those
     the solve placed: all in a search, the free one of fourth-finger), never one fixed by ``at``."""
     spec = problem.spec
     if problem.raw_form:

@@ -1,4 +1,4 @@
-"""Symbolic epigraph NLP of four frictionless fingers (SPEC §3, §3.1): maximise the Ferrari–Canny L1 ε.
+"""Symbolic epigraph NLP of four frictionless fingers (docs/theory.md §3, §3.1): maximise the Ferrari–Canny L1 ε.
 
 One structure serves every force-closure and fourth-finger instance: the variables are the four edge
 fractions (a fixed finger gets ``lbx = ubx``) and the epigraph variable ``t``; everything that

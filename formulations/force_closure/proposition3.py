@@ -7,7 +7,7 @@ code with the NLP.  Torques enter the wrench as ``z = λ τ``; everything is com
 reported in ``τ``.  Fixed fingers are numbered 1, 2, 3 and the free one is finger 4 (paper order);
 ``names`` maps them to the user's finger numbers for the report.
 
-Two points the paper leaves implicit are made explicit here (SPEC §3.1 follows the paper otherwise):
+Two points the paper leaves implicit are made explicit here (docs/theory.md §3.1 follows the paper otherwise):
 eq. 19 divides by ``cos α_2`` (singular for a vertical force, as in Case 3), so the sign test uses the
 equivalent Cramer form ``β_a = sin(α_b − α_4)/sin(α_b − α_a)``, ``β_b = sin(α_4 − α_a)/sin(α_b − α_a)``;
 and the face ``ω_1 ω_2 ω_3`` (constant in τ_4) is also a face of the tetrahedron, so the reported
@@ -45,7 +45,7 @@ class Enumeration:
     candidates: tuple[tuple[str, float, float, bool], ...]  # (equation, τ, Q(τ), in R_fc and on Q)
 
     def details(self) -> dict:
-        """The ``check`` block's details (SPEC §3.1: case, R_fc, Q_f, C)."""
+        """The ``check`` block's details (docs/theory.md §3.1: case, R_fc, Q_f, C)."""
         return {"case": self.case, "R_fc": None if self.R_fc is None else interval(*self.R_fc), "Q_f": self.Q_f,
                 "Q_f_side": self.Q_f_side, self.C_name: self.C, "C": self.C_name, "tau_opt": self.tau_opt,
                 "tau_opt_unclipped": _inf_str(self.tau_opt_free), "D_fixed_face": self.D_fixed,

@@ -1,4 +1,4 @@
-"""Force closure and fourth-finger placement (SPEC §3, §3.1; paper 001): four frictionless fingers on
+"""Force closure and fourth-finger placement (docs/theory.md §3, §3.1; paper 001): four frictionless fingers on
 edges, any subset free, maximising the Ferrari–Canny L1 ε through one compiled epigraph NLP.
 
 Pipeline: fingers → closure sign test per orientation (LP witness = start) → NLP → cross-checks:
@@ -127,7 +127,7 @@ def _result(problem: Problem, a: search.Assignment, check: Check, info: SolverIn
 
 
 def _lambda_report(problem: Problem) -> TorqueWeight:
-    """The λ used and its units (SPEC §1), for the result."""
+    """The λ used and its units (docs/theory.md §1), for the result."""
     mode = "auto" if problem.spec.torque_weight == "auto" else "given"
     units = "none (raw wrench form)" if problem.raw_form else "1/length (length: the unit of object.vertices)"
     rho = problem.polygon.radius_about(problem.center) if mode == "auto" and not problem.raw_form else None

@@ -1,5 +1,5 @@
 """Planar contacts in numbers: points, inward normals, tangents, per-contact friction, and the primitive
-wrenches of their friction cones (SPEC §1: ``ω = (d, λ·cross(p − G, d))``, cone edges ``d = n ± μ t``;
+wrenches of their friction cones (docs/theory.md §1: ``ω = (d, λ·cross(p − G, d))``, cone edges ``d = n ± μ t``;
 one wrench ``n`` at μ = 0).
 
 A contact's ``friction`` is its own coefficient, or None when it takes the problem's μ (the one

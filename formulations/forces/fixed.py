@@ -1,6 +1,6 @@
 """``friction-requirement`` for fixed contacts: μ* by bisection (and Nguyen's closed form for two
 contacts), the lifted NLP by Ipopt from the LP's internal force, the certificate, the ε curve, and the
-result (SPEC §7)."""
+result (docs/theory.md §7)."""
 from __future__ import annotations
 
 import numpy as np

@@ -1,6 +1,6 @@
 """``contact-forces`` solved: Ipopt on the force NLP (stacked over many loads and over the polar's
 directions, through the backend), cross-checked by HiGHS on the LP and by its dual; infeasibility only
-from the Farkas direction, never from Ipopt (SPEC §7)."""
+from the Farkas direction, never from Ipopt (docs/theory.md §7)."""
 from __future__ import annotations
 
 import numpy as np

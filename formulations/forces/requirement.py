@@ -1,5 +1,5 @@
 """The least friction coefficient that closes fixed contacts: exact closure tests, bisection, Nguyen's
-closed form for two contacts, and the certificate (SPEC §7).
+closed form for two contacts, and the certificate (docs/theory.md §7).
 
 **Finite or not.**  Over all finite μ the cones of the contacts taking μ sweep their open half-planes
 ``{f : f·n > 0}``; closure at some finite μ is an open condition, so it holds iff the *limit generators*

@@ -1,5 +1,5 @@
 """The ``friction-requirement`` and ``contact-forces`` problems as written (strict pydantic models) and
-their meaning checks (SPEC §1 conventions, §7).
+their meaning checks (docs/theory.md §1 conventions, §7).
 
 Both take contacts on edges (``fingers``: ``edge``, ``at``, optionally their own ``friction``; 0 is a
 frictionless finger).  ``friction-requirement`` may leave ``at`` out to search the placement that needs

@@ -1,4 +1,4 @@
-"""The bisection certificate of SPEC §3 for two frictional contacts (L1), jaw limit included.
+"""The bisection certificate of docs/theory.md §3 for two frictional contacts (L1), jaw limit included.
 
 The four primitive wrenches form a tetrahedron whose face normals and signed determinants are affine in
 the torques (:func:`optigrip.formulations.force_closure.certificate.affine_faces`), hence affine in the

@@ -18,7 +18,7 @@ def search_limit(data: dict) -> int | None:
 
 
 def placement(problem) -> Placement:
-    """Placement error (SPEC §5): the grasp's ε (its ``quality``) with its friction; the tolerance moves the
+    """Placement error (docs/theory.md §5): the grasp's ε (its ``quality``) with its friction; the tolerance moves the
     free contacts (never one fixed by ``at``)."""
     spec = problem.spec
     lam = torque_weight(spec, problem.polygon, problem.center)

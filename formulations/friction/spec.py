@@ -1,6 +1,6 @@
 """The ``friction-grasp`` problem as written (strict pydantic model) and its meaning checks.
 
-Keys (SPEC §1 conventions; issue 12): ``contacts`` (2, 3 or 4), ``friction`` μ ≥ 0, ``quality``
+Keys (docs/theory.md §1 conventions; issue 12): ``contacts`` (2, 3 or 4), ``friction`` μ ≥ 0, ``quality``
 ``l1 | linf``, ``torque_weight`` (``auto`` = 1/ρ by default, ρ the largest distance from G to a vertex),
 optional fixed or edge-bound contacts in ``fingers`` (``edge`` and optional ``at``), ``margin`` and, for
 two contacts, ``max_width`` (the jaw opening: the distance between the contacts).
@@ -60,7 +60,7 @@ class FrictionGraspSpec(BaseProblemSpec):
 
 
 def auto_torque_weight(poly: Polygon, center) -> float:
-    """``λ = 1/ρ``, ρ the largest distance from G to a vertex (SPEC §1)."""
+    """``λ = 1/ρ``, ρ the largest distance from G to a vertex (docs/theory.md §1)."""
     return 1.0 / float(np.max(np.linalg.norm(poly.vertices - np.asarray(center, dtype=float), axis=1)))
 
 

@@ -1,11 +1,11 @@
-"""Three-finger prehension (SPEC §2): fixed contacts, or the whole-polygon search with certified bounds.
+"""Three-finger prehension (docs/theory.md §2): fixed contacts, or the whole-polygon search with certified bounds.
 
 The package is light on purpose: the registry imports :mod:`.family` (the declarations) whenever it
 lists the families, which imports this package; the solver (:mod:`.solver`) is imported only when a
 problem of this family is solved or compiled.
 
 Public surface (what :mod:`optigrip.references` uses), loaded on first access: the prehension frame and
-an edge's feature in it (``frame_for``, ``edge_feature``), SPEC §2's analytic optimum of three edges
+an edge's feature in it (``frame_for``, ``edge_feature``), docs/theory.md §2's analytic optimum of three edges
 (``edge_triple``) and its closed form alone (``edge_closed_form``).
 """
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Independent analytic and sampling solutions of three-finger prehension (SPEC §2), in numpy.
+"""Independent analytic and sampling solutions of three-finger prehension (docs/theory.md §2), in numpy.
 
 Written apart from :mod:`nlp` (no shared formula code): barycentric coordinates by Cramer's rule on
 3x3 determinants, cone membership by solving in the cone's basis, the closed form ``H*`` in plain

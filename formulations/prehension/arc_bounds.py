@@ -1,7 +1,7 @@
 """Certified lower bounds, vectorised over many triples, for prehension triples with reflex vertices.
 
-A reflex vertex's force direction is not fixed but it always lies in the vertex's normal cone (SPEC
-§2: whichever of ``+-(H - V)`` lies in the cone), an arc of angles ``[theta_a, theta_a + w]`` with
+A reflex vertex's force direction is not fixed but it always lies in the vertex's normal cone
+(docs/theory.md §2: whichever of ``+-(H - V)`` lies in the cone), an arc of angles ``[theta_a, theta_a + w]`` with
 ``w < pi``; an edge's direction is its normal (an arc of width 0).  The shares ``sigma`` depend on the
 directions only, so bounds over the product of the arcs hold for every admissible grip.
 

@@ -1,4 +1,4 @@
-"""Vectorised bounds of the prehension search (SPEC §2): closed forms over all edge triples at once,
+"""Vectorised bounds of the prehension search (docs/theory.md §2): closed forms over all edge triples at once,
 certified lower bounds on the force of every candidate, and proofs that a candidate has no grip.
 
 Everything here is numpy over arrays of candidates, in the local frame of :mod:`geometry` (G at the
@@ -74,7 +74,7 @@ class EdgeTriples:
 
 
 def edge_triples(E: EdgeArrays, idx: np.ndarray, sharpen: bool = True) -> EdgeTriples:
-    """The closed form ``H* = M^-1 (G - sum sigma_i n_i n_i^T a_i)`` (SPEC §2) over all triples.
+    """The closed form ``H* = M^-1 (G - sum sigma_i n_i n_i^T a_i)`` (docs/theory.md §2) over all triples.
 
     Only the triples whose normals span are carried through the closed form (plain array arithmetic,
     no einsum: this runs over ~1.3 million triples of a 200-gon).  With ``sharpen`` the triples whose

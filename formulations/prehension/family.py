@@ -29,7 +29,7 @@ class ContactSpec(SpecModel):
 
 
 class PrehensionSpec(BaseProblemSpec):
-    """Three-finger prehension of a plate held by friction (SPEC §2)."""
+    """Three-finger prehension of a plate held by friction (docs/theory.md §2)."""
 
     problem: Literal["prehension"]
     object: ObjectSpec | None = None

@@ -1,4 +1,4 @@
-"""Symbolic NLPs of three-finger prehension (SPEC §2), one per structure.
+"""Symbolic NLPs of three-finger prehension (docs/theory.md §2), one per structure.
 
 *Triples* of features (edges ``E`` and reflex vertices ``V``, edges first): variables the common point
 ``H`` of the lines of action and the epigraph variable ``t``.  *Anti-parallel pairs* (``AP``): variables
@@ -15,7 +15,7 @@ For pairs the factor ``s3 - s2`` common to ``A`` and ``sum S`` is cleared as wel
 :func:`antiparallel_nlp`).
 
 ``sA`` (sign of A), the orientation ``o`` of the directions and each vertex's ``side`` (+1 ahead:
-H - V in the normal cone; -1 behind, SPEC's Departure) are parameters, so one compiled solver serves
+H - V in the normal cone; -1 behind, the Departure of docs/theory.md §2) are parameters, so one compiled solver serves
 every sign pattern.  Structure keys depend only on feature kinds and the objective.
 """
 from __future__ import annotations

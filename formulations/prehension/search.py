@@ -1,5 +1,5 @@
 """Solving a candidate (multi-start NLP + independent check) and the whole-polygon search with
-pruning and ranking (SPEC §2).
+pruning and ranking (docs/theory.md §2).
 
 The search (:func:`search`) is best-first over certified lower bounds: exact values first (edge
 triples whose closed-form ``H*`` lands on its edges, anti-parallel pairs), then the other candidates in
@@ -149,7 +149,7 @@ def compare(cand: Candidate, grip: Grip | None, ref: analytic.Analytic, ctx: Ctx
     if bound_hit:
         details["bound_attained"] = True
     if bound_hit and cand_has_vertex(cand):
-        # total >= W/mu always (SPEC §2), and the independent evaluator confirms this grip reaches it:
+        # total >= W/mu always (docs/theory.md §2), and the independent evaluator confirms this grip reaches it:
         # a certificate of global optimality that needs no sampling (which can miss needle-like peaks)
         return Check("bound-W/mu", bound, True, {**details, "sampling_value": ref_value})
     if ref_value is None:

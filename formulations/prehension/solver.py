@@ -1,4 +1,4 @@
-"""Three-finger prehension (SPEC §2, paper 000 Section 2): the optimum grip of a polygon whose weight
+"""Three-finger prehension (docs/theory.md §2, paper 000 Section 2): the optimum grip of a polygon whose weight
 is carried by friction at three fingertips.
 
 ``contacts`` fixes the features (three edges or reflex vertices, or an anti-parallel pair with one edge
@@ -10,7 +10,7 @@ the given W and mu, the user's finger order.
 Per finger, ``vertical_load`` is the share ``w_i = W lambda_i`` of the weight it carries by friction
 and ``friction_share = |w_i| / (mu F_i)`` the fraction of its friction capacity that uses (1 for the
 finger that limits the grip).  Vertex fingers report ``side``: ``"ahead"`` (H - V in the vertex's
-normal cone, as paper 000 requires) or ``"behind"`` (SPEC's Departure); ``extras.grip.far_side_used``
+normal cone, as paper 000 requires) or ``"behind"`` (the Departure of docs/theory.md §2); ``extras.grip.far_side_used``
 says whether any finger uses the far side (the records are in :mod:`.extras`).
 """
 from __future__ import annotations

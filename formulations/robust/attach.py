@@ -1,4 +1,4 @@
-"""The post-solve step that gives a result its ``robustness`` record (SPEC §5), for every family that
+"""The post-solve step that gives a result its ``robustness`` record (docs/theory.md §5), for every family that
 declares a ``placement`` hook in its registry entry.
 
 The record is exact (the two co-rotational corners of :mod:`.corners`) and is cross-checked here by

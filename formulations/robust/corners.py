@@ -1,4 +1,4 @@
-"""The corner theorem in numbers (SPEC §5): a grip's worst quality over a box of finger positions.
+"""The corner theorem in numbers (docs/theory.md §5): a grip's worst quality over a box of finger positions.
 
 Fingers on straight edges, finger ``c`` anywhere in ``[lo_c, hi_c]`` (fractions of its edge): the minimum
 of ε (L1 and L∞, with or without friction) and the maximum of the semiclosure F (total and largest force)
@@ -11,7 +11,7 @@ Evaluators (exact, vectorised over many grips):
 - ε: the candidate-normal evaluator of :mod:`optigrip.formulations.friction.geometry` (every facet
   normal of the hull or of the Minkowski sum is among the candidates), clipped at 0 (no closure);
 - F: ``1/F`` is the inradius of the zero-torque slice of ``conv{ω}`` (L1) or of the zonotope
-  ``Σ[0, ω_i]`` (L∞) — SPEC §3's general formula, which covers strict, flat and mixed grips. The slice
+  ``Σ[0, ω_i]`` (L∞) — docs/theory.md §3's general formula, which covers strict, flat and mixed grips. The slice
   is the 2-D hull of the zero-torque points and of every crossing of the plane ``τ = 0`` by a segment
   between a positive- and a negative-torque point (every edge crossing is among them, and every such
   point lies in the body).
@@ -101,7 +101,7 @@ def slice_inradius(W: np.ndarray, objective: str) -> float:
 
 
 def semiclosure_value(W: np.ndarray, objective: str) -> float:
-    """The semiclosure F of one grip (SPEC §3's general formula); ``inf`` without closure."""
+    """The semiclosure F of one grip (docs/theory.md §3's general formula); ``inf`` without closure."""
     r = slice_inradius(W, objective)
     return 1.0 / r if r > 0.0 else np.inf
 

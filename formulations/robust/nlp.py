@@ -1,4 +1,4 @@
-"""The robust epigraph NLP (SPEC §5, ``objective: robust``) for four primitive wrenches on fixed edges:
+"""The robust epigraph NLP (docs/theory.md §5, ``objective: robust``) for four primitive wrenches on fixed edges:
 maximise the worst ε over the box ``±δ`` around every finger, a max-min over the two co-rotational
 corners × the four tetrahedron faces, lifted by :func:`~optigrip.formulations.epigraph.lift`.
 

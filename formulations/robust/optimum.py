@@ -1,4 +1,4 @@
-"""The robust optimum on fixed edges (SPEC §5) for four primitive wrenches: the grip whose worst ε over
+"""The robust optimum on fixed edges (docs/theory.md §5) for four primitive wrenches: the grip whose worst ε over
 its box ``±δ`` along every edge is largest, certified.
 
 A box of half-width δ around every finger is a set of contact regions of length ``2δ`` each; by the corner

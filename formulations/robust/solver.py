@@ -1,4 +1,4 @@
-"""``objective: robust`` (SPEC §5): the grip whose worst ε over the box ``±δ`` around every free finger is
+"""``objective: robust`` (docs/theory.md §5): the grip whose worst ε over the box ``±δ`` around every free finger is
 largest, for any kind whose family declares ``placement`` (force-closure, fourth-finger, friction-grasp),
 with four primitive wrenches (four frictionless fingers, or two with friction).
 

@@ -12,7 +12,7 @@ sum x_i d_i = -f, sum x_i tau_i = 0, x >= 0}``.  Take ``f = -p / |p|`` and any f
 ``<= (sum x) max_i r_i^+`` and ``<= (max x) sum_i r_i^+``.  Hence ``LP_tau(f) >= |p| / g`` for every
 ``tau`` in the box, flat grips (fingers through G) and strict-closure grips alike.
 
-* :func:`f0`: ``alpha = beta = 0`` (the torque row dropped, SPEC §3): for the total force the best ``p``
+* :func:`f0`: ``alpha = beta = 0`` (the torque row dropped, docs/theory.md §3): for the total force the best ``p``
   is along the bisector of the largest gap between consecutive normals, ``F0 = sec(gap / 2)``.  For the
   largest force ``F0 = 1 / min_u sum_j (d_j . u)^+`` over unit ``u``; on an arc of ``u`` where the set
   ``S`` of positive ``d_j . u`` is fixed the sum is ``|s_S| cos(angle(u, s_S))`` with ``|angle| < pi/2``,
@@ -26,7 +26,7 @@ sum x_i d_i = -f, sum x_i tau_i = 0, x >= 0}``.  Take ``f = -p / |p|`` and any f
 * :func:`closure_possible`: not a dual point but the sign test's necessary condition, vectorised: a
   strict-closure grip in orientation ``s`` needs every ``s D_m`` (linear in the torques) positive somewhere
   in the box.  A quadruple failing it in both orientations has only flat or mixed grips, whose value is
-  ``F0`` of three or four fingers at G's projections (SPEC §3): never below the best flat grip.
+  ``F0`` of three or four fingers at G's projections (docs/theory.md §3): never below the best flat grip.
 * :func:`cell_bound`: the box split into ``k`` parts per finger (in the fractions); the quadruple's bound
   is the minimum over cells of their box bounds (each cell's grips obey its own bound).
 
@@ -212,7 +212,7 @@ def _det3(a, b, c) -> np.ndarray:
 
 
 def game_values(d, tau, objective: str) -> np.ndarray:
-    """The SPEC §3 game value of strict-closure grips, vectorised: ``d`` ``(..., 4, 2)``, torques
+    """The docs/theory.md §3 game value of strict-closure grips, vectorised: ``d`` ``(..., 4, 2)``, torques
     ``tau`` ``(..., 4)``; ``inf`` where neither orientation is in strict closure.  Used only to seed an
     incumbent that a solve then confirms (every value here is achieved by the grip it was computed at)."""
     w = np.concatenate([d, tau[..., None]], axis=-1)

@@ -1,4 +1,4 @@
-"""Global certificate for one edge quadruple: bisection on the quasiconvex game value (SPEC §3).
+"""Global certificate for one edge quadruple: bisection on the quasiconvex game value (docs/theory.md §3).
 
 With the edges fixed every face normal ``(n_m)_xy`` (L1), every pair cross product ``(w_i x w_j)_xy``
 (L-infinity) and every determinant ``D_m`` is *linear* in the torque vector ``tau``, so ``F(tau) <= t``
@@ -48,7 +48,7 @@ def _numerators(w, objective: str) -> list[tuple[np.ndarray, int]]:
 
 
 def game_value(directions, torques, orientation: int, objective: str = "total") -> float:
-    """The game value of the SPEC §3 formulas evaluated with numpy; ``inf`` outside closure."""
+    """The game value of the docs/theory.md §3 formulas evaluated with numpy; ``inf`` outside closure."""
     w = _wrenches(directions, torques)
     dens = [orientation * signed_det(w, m) for m in range(4)]
     if min(dens) <= 0:

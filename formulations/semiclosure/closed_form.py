@@ -5,11 +5,11 @@ scaled to unit inradius — the ``w = 0`` polygon of the dual (9).  Computed her
 
 When it holds (:func:`is_optimum`).  Every grip of a triangle uses the three inward normals (a
 fourth finger repeats one), whose consecutive gaps are ``pi - alpha_j``, so the torque-free bound gives
-``F >= F0 = sec((pi - alpha_min) / 2) = 1 / sin(alpha_min / 2)`` for every grip and every G (SPEC §3:
+``F >= F0 = sec((pi - alpha_min) / 2) = 1 / sin(alpha_min / 2)`` for every grip and every G (docs/theory.md §3:
 dropping the torque row relaxes the inner LP).  The bound is attained when three fingers can push
 through G, i.e. when G's orthogonal projection onto each side lies in that side's admissible part
 (within ``margin`` of neither end): then the three forces balance every force through G with zero
-torque and cost exactly ``F0`` (the flat grip of SPEC §3).  That is the hypothesis checked here; it
+torque and cost exactly ``F0`` (the flat grip of docs/theory.md §3).  That is the hypothesis checked here; it
 holds for every acute triangle with G inside, and fails e.g. for G = (5, 5) outside the triangle
 (0, 0), (2, 0), (1, 1.7), where the optimum is 15.19786 and the formula's 2.01419 is only the bound.
 Outside the hypothesis the formula is reported as a lower bound, never as the optimum.

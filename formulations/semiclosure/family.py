@@ -20,7 +20,7 @@ from optigrip.models.spec import (
 
 
 class SemiclosureSpec(BaseProblemSpec):
-    """Four-finger form semiclosure: the worst-case force against a unit push through G (SPEC §3.2)."""
+    """Four-finger form semiclosure: the worst-case force against a unit push through G (docs/theory.md §3.2)."""
 
     problem: Literal["semiclosure"]
     object: ObjectSpec | None = None
@@ -55,7 +55,7 @@ def search_limit(data: dict) -> int | None:
 
 
 def placement(problem) -> Placement:
-    """Placement error (SPEC §5): the worst-case force F (its objective), every finger moved."""
+    """Placement error (docs/theory.md §5): the worst-case force F (its objective), every finger moved."""
     lam = 1.0 / problem.polygon.radius_about(problem.center)  # F does not depend on λ; this keeps |λτ| ≤ 1
     return Placement(problem.spec.objective, 0.0, lam, problem.spec.placement_tolerance)
 

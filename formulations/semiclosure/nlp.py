@@ -1,4 +1,4 @@
-"""The symbolic semiclosure NLP: paper 000's min-max-min game after the LP dual (SPEC §3, §3.2).
+"""The symbolic semiclosure NLP: paper 000's min-max-min game after the LP dual (docs/theory.md §3, §3.2).
 
 For fixed edges the inner ``min sum x`` (or ``min max x``) is dualised and its worst unit force is
 taken at the polar vertices, so the game value of a grip is a max of ratios ``num / den``:

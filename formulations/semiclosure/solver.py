@@ -1,4 +1,4 @@
-"""Form semiclosure (paper 000 §3; SPEC §3.2): four frictionless fingers on edges minimising the
+"""Form semiclosure (paper 000 §3; docs/theory.md §3.2): four frictionless fingers on edges minimising the
 worst-case total (L1) or largest (L-infinity) finger force against a unit force through G.
 
 Pipeline: sign-test LP per quadruple and orientation -> epigraph NLP (``nlp``) -> best grip mapped back
@@ -168,7 +168,7 @@ def solve(problem, settings) -> Result:
         room = admissible(poly, spec.margin)
         check = Check("margin", None, True,
                       {"proof": f"margin {spec.margin} leaves room on {len(room)} edge(s) {room}; four fingers "
-                                "need at least three distinct edges (SPEC §3.2)", "admissible_edges": room})
+                                "need at least three distinct edges (docs/theory.md §3.2)", "admissible_edges": room})
         stats = SearchStats(0, 0, 0, seconds=time.perf_counter() - t_start, exhaustive=pr is None)
         return Result(problem.name, "semiclosure", "infeasible", Objective(name, sense, None), (), check, info,
                       SemiclosureExtras(counts, ranking=()), search=stats)

@@ -4,7 +4,7 @@ When three (or all four) of the edges let a finger sit at G's projection (torque
 positively span the plane, those fingers balance every force through G on their own, so the grip is a
 form semiclosure whatever the remaining finger does (paper 000 §3.4's criterion: a positive solution
 of (6) with alpha = beta = 0).  Its wrench tetrahedron is flat (``n_xy = 0`` and ``D = 0`` on the face
-of the zero-torque fingers), so the ratio formulas of SPEC §3 read 0/0 there and the NLP, whose rows
+of the zero-torque fingers), so the ratio formulas of docs/theory.md §3 read 0/0 there and the NLP, whose rows
 need every face in strict closure, can only approach it, slowly and often not at all.  Yet it is
 often the optimum: with all four through G the value is the ``w = 0`` bound ``F0`` that no grip on
 those edges can beat (paper 000 §3.3: ``F(c) >= F0``), e.g. on every regular polygon.

@@ -1,4 +1,4 @@
-"""Placement error on the grip panel (SPEC §5): each finger's ``±δ`` interval as a band along its edge and
+"""Placement error on the grip panel (docs/theory.md §5): each finger's ``±δ`` interval as a band along its edge and
 the worst corner's finger positions, for any result carrying a ``robustness`` record."""
 from __future__ import annotations
 
@@ -31,4 +31,4 @@ def draw(ax, result, panel) -> None:
     worst = "∞ (closure lost)" if rb.worst_case is None else panel.fmt(rb.worst_case)
     panel.notes.append(f"Placement error ±{panel.fmt(rb.tolerance)}: worst {rb.quality} = {worst} "
                        f"({100 * rb.relative_loss:.3g} % lost), exact at the {rb.worst_corner} corner "
-                       "(SPEC §5: one of the two corners where every finger slides the same way round).")
+                       "(docs/theory.md §5: one of the two corners where every finger slides the same way round).")

@@ -38,7 +38,7 @@ def test_the_same_problem_from_every_source_gives_the_same_answer(tmp_path):
         r = optigrip.solve(p)
         assert isinstance(r, optigrip.Result) and r.status == "optimal" and r.check.agrees
         values.append(r.objective.value)
-    # W/μ = 2 is the prehension bound (SPEC §2) and this triangle attains it
+    # W/μ = 2 is the prehension bound (docs/theory.md §2) and this triangle attains it
     assert values == pytest.approx([1.0 / 0.5] * len(values), rel=1e-7)
 
 

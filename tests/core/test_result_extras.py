@@ -1,5 +1,5 @@
 """Typed per-family extras: every family declares frozen records, results carry them, and the JSON keys
-are the records' (checked against SPEC §4's key lists and against the records' own attributes)."""
+are the records' (checked against docs/theory.md §4's key lists and against the records' own attributes)."""
 from __future__ import annotations
 
 import dataclasses
@@ -40,7 +40,7 @@ def test_results_carry_their_familys_declared_record(solved):
             r.extras.__setattr__(dataclasses.fields(r.extras)[0].name, None)
 
 
-#: The top-level keys SPEC §4 gives each kind's result beyond the core ones (as written before issue 10's
+#: The top-level keys docs/theory.md §4 gives each kind's result beyond the core ones (as written before issue 10's
 #: typed extras; a bundled problem's outline/warnings/search are common keys, listed apart).
 SPEC_KEYS = {
     "fourth-finger-case3": ["free_finger", "torque_range", "R_fc", "tau_opt", "tau_nlp", "torque_weight",

@@ -1,1 +1,1 @@
-"""Four-finger force closure and the fourth finger (SPEC §3.1). Needs CasADi."""
+"""Four-finger force closure and the fourth finger (docs/theory.md §3.1). Needs CasADi."""

@@ -79,7 +79,7 @@ def test_case3_tau_within_input_rounding():
 
 
 def test_raw_form_result_shape():
-    """SPEC §4: raw-form fingers carry angle + torque and null geometry; plot data in the top level."""
+    """docs/theory.md §4: raw-form fingers carry angle + torque and null geometry; plot data in the top level."""
     problem, res = solve_file(CASE1["file"])
     d = res.to_json()
     for f, w in zip(d["fingers"], [*problem.spec.wrenches, problem.spec.free]):

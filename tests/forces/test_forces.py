@@ -30,7 +30,7 @@ def cs237b(c: float, h: float) -> Contacts:
 
 
 def primitive(points, normals, mus, center):
-    """Primitive wrenches written here from SPEC §1 (cone edges n ± μ t, torque about G)."""
+    """Primitive wrenches written here from docs/theory.md §1 (cone edges n ± μ t, torque about G)."""
     rows = []
     for p, n, mu in zip(np.asarray(points, float), np.asarray(normals, float), mus):
         t = np.array([-n[1], n[0]])

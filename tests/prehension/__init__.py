@@ -1,1 +1,1 @@
-"""Three-finger prehension (SPEC §2): closed forms, the NLP, the certified search. Needs CasADi."""
+"""Three-finger prehension (docs/theory.md §2): closed forms, the NLP, the certified search. Needs CasADi."""

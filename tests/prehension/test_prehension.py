@@ -95,7 +95,7 @@ def test_random_triangles_nlp_matches_enumeration_with_one_compiled_solver():
 
 
 def test_enumeration_agrees_with_independent_dense_sampling():
-    """The boundary enumeration (SPEC's claim that the optimum leaves H* for the region's boundary)
+    """The boundary enumeration (docs/theory.md §2's claim that the optimum leaves H* for the region's boundary)
     against dense sampling + refinement, which assumes nothing about where the optimum is."""
     rng = np.random.default_rng(11)
     for V, G in _random_triangle_cases(rng, 24):

@@ -1,4 +1,4 @@
-"""Contact regions (SPEC §5, issue 21 part 3): the closed form on a rectangle, monotonicity in the level,
+"""Contact regions (docs/theory.md §5, issue 21 part 3): the closed form on a rectangle, monotonicity in the level,
 and every grip of the answer checked by an evaluator written here (qhull over rebuilt wrenches)."""
 from __future__ import annotations
 

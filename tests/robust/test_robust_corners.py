@@ -1,4 +1,4 @@
-"""Placement error (SPEC §5, issue 21 part 1): the two co-rotational corners give the exact worst case.
+"""Placement error (docs/theory.md §5, issue 21 part 1): the two co-rotational corners give the exact worst case.
 
 The references here share no code with ``formulations/robust``: the wrenches are rebuilt from the raw
 vertices, ε is qhull's facet distance of the wrench hull (L1) or of the Minkowski sum (L∞), and the
@@ -145,9 +145,9 @@ def test_semiclosure_worst_force_is_a_co_rotational_corner():
 def test_slice_formula_matches_the_primal_game_on_flat_and_strict_grips():
     V = regular_polygon(8, 1.0, 0.1)
     G = np.zeros(2)
-    flat = ref_wrenches(V, G, 1.0, 0.0, [0, 2, 4, 6], [0.5] * 4)  # every finger through G (SPEC §3)
+    flat = ref_wrenches(V, G, 1.0, 0.0, [0, 2, 4, 6], [0.5] * 4)  # every finger through G (docs/theory.md §3)
     assert corners.semiclosure_value(flat, "total") == pytest.approx(np.sqrt(2), rel=1e-12)
-    # the closed form of a flat grip (SPEC §3): F0 = sec(largest gap between normals / 2) = sec(45°)
+    # the closed form of a flat grip (docs/theory.md §3): F0 = sec(largest gap between normals / 2) = sec(45°)
     strict = ref_wrenches(V, G, 1.0, 0.0, [0, 2, 4, 5], [0.2, 0.7, 0.4, 0.6])
     assert corners.semiclosure_value(strict, "total") == pytest.approx(ref_semiclosure_vertices(strict), rel=1e-9)
     assert corners.semiclosure_value(strict, "max") == pytest.approx(ref_semiclosure_vertices(strict, "max"),

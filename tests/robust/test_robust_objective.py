@@ -1,4 +1,4 @@
-"""``objective: robust`` (SPEC §5, issue 21 part 2): never above the nominal optimum, equal at δ = 0, and
+"""``objective: robust`` (docs/theory.md §5, issue 21 part 2): never above the nominal optimum, equal at δ = 0, and
 its value is the exact worst case of its own box — checked with qhull over rebuilt wrenches, and no
 sampled centre's box does better."""
 from __future__ import annotations

@@ -1,1 +1,1 @@
-"""Four-finger form semiclosure (SPEC §3.2). Needs CasADi."""
+"""Four-finger form semiclosure (docs/theory.md §3.2). Needs CasADi."""

@@ -132,7 +132,7 @@ def test_concave_part_with_G_outside_is_certified():
 @pytest.mark.parametrize("objective", ["total", "max"])
 def test_bounds_never_exceed_achieved_values(objective):
     """For random quadruples and torque boxes: F0 <= box bound <= cell bound <= the value of every
-    sampled grip (by the SPEC §3 formulas) and of a few grips priced by the primal game (LPs)."""
+    sampled grip (by the docs/theory.md §3 formulas) and of a few grips priced by the primal game (LPs)."""
     rng = np.random.default_rng(7)
     checked = 0
     for trial in range(24):

@@ -33,3 +33,11 @@ def test_non_editable_install_ships_one_namespace_and_the_demos(tmp_path):
     demo = subprocess.run([env_dir / "bin" / "optigrip"], cwd=tmp_path, capture_output=True, text=True)
     assert demo.returncode == 0, demo.stderr[-2000:]
     assert "fourth-finger-case3" in demo.stdout and "Traceback" not in demo.stderr
+    assert (site / "optigrip" / "py.typed").is_file()  # type checkers read the typed results
+    copied = subprocess.run([py, "-m", "optigrip", "demos", tmp_path / "demos"], cwd=tmp_path, capture_output=True,
+                            text=True)
+    assert copied.returncode == 0, copied.stderr[-2000:]
+    solved = subprocess.run([env_dir / "bin" / "optigrip", "solve", "-q", tmp_path / "demos" / "l-bracket-dxf.yaml",
+                             tmp_path / "demos" / "fourth-finger-case3.yaml"], cwd=tmp_path, capture_output=True,
+                            text=True)
+    assert solved.returncode == 0, solved.stderr[-2000:]

@@ -33,23 +33,39 @@ class ObjectSpec(SpecModel):
     """The part: exactly one of ``vertices`` (open or closed ring), ``wkt``, ``geojson`` or ``file``
     (.dxf, .svg, .wkt, .geojson), with the unit, flattening and simplification tolerances."""
 
-    vertices: tuple[tuple[Num, Num], ...] | None = None
-    holes: tuple[tuple[Point, ...], ...] | None = None
-    wkt: str | None = None
-    geojson: Any = None  # mapping or JSON text; checked by the reader (models/outlines/text.py)
-    file: str | None = None
-    units: str | None = None
-    tolerance: Num | None = None
-    simplify: Num | None = None
-    layer: str | None = None
-    id: str | None = None
-    center_of_mass: Point | None = None
+    vertices: tuple[tuple[Num, Num], ...] | None = Field(None, description=(
+        "The outline as [[x, y], ...]: a simple polygon in either orientation (open or closed ring)."
+    ))
+    holes: tuple[tuple[Point, ...], ...] | None = Field(None, description=(
+        "Holes inside the outline, each a ring [[x, y], ...]; they move G."
+    ))
+    wkt: str | None = Field(None, description="The outline as WKT text (a POLYGON, holes included).")
+    geojson: Any = Field(None, description=(  # checked by the reader (models/outlines/text.py)
+        "The outline as a GeoJSON Polygon (a mapping or JSON text)."
+    ))
+    file: str | None = Field(None, description=(
+        "An outline file (.dxf, .svg, .wkt, .geojson), relative to the problem file's folder."
+    ))
+    units: str | None = Field(None, description="The unit of length of the outline (e.g. mm), carried to the results.")
+    tolerance: Num | None = Field(None, description=(
+        "Chordal tolerance (a length) for flattening arcs and curves into straight edges."
+    ))
+    simplify: Num | None = Field(None, description="Drop vertices that move the outline by less than this length.")
+    layer: str | None = Field(None, description="DXF: read only the entities on this layer.")
+    id: str | None = Field(None, description="SVG: read the element with this id.")
+    center_of_mass: Point | None = Field(None, description=(
+        "The centre of mass G as [x, y]; default: the area centroid (holes included)."
+    ))
 
 
 class ExpectSpec(SpecModel):
-    value: Num | None = None
-    tolerance: Annotated[Num, Field(gt=0.0)] = 1e-4
-    status: Literal["optimal", "infeasible"] | None = None
+    value: Num | None = Field(None, description="The expected objective value.")
+    tolerance: Annotated[Num, Field(gt=0.0)] = Field(1e-4, description=(
+        "The largest accepted difference from `value` (> 0, default 1e-4)."
+    ))
+    status: Literal["optimal", "infeasible"] | None = Field(None, description=(
+        "The expected status: optimal or infeasible."
+    ))
 
 
 class SolverSpec(SpecModel):
@@ -58,17 +74,27 @@ class SolverSpec(SpecModel):
     ``docs/solver-options.md``): names, types, finite ranges, enumerations; nothing that compiles code or
     names a file or a library."""
 
-    name: str = "ipopt"
-    options: dict[str, Any] = Field(default_factory=dict)
+    name: str = Field("ipopt", description=(
+        "The NLP plugin (default ipopt; `optigrip compare` lists those that load here)."
+    ))
+    options: dict[str, Any] = Field(default_factory=dict, description=(
+        "Options per plugin, e.g. {ipopt: {tol: 1.0e-10}}; the allowed ones are in "
+        "docs/solver-options.md."
+    ))
 
 
 class BaseProblemSpec(SpecModel):
     """The keys every problem kind takes. A family's spec model adds ``problem: Literal[kind]`` and its own
     keys; the user's problem is kept exactly as written (after type checks), with defaults filled in."""
 
-    name: str
-    expect: ExpectSpec | None = None
-    solver: SolverSpec = Field(default_factory=SolverSpec)
+    name: str = Field(description="The problem's name in results and tables; default: the file's stem.")
+    expect: ExpectSpec | None = Field(None, description=(
+        "Optional regression expectation for `optigrip check`: `value` (with `tolerance`) or `status`."
+    ))
+    solver: SolverSpec = Field(default_factory=SolverSpec, description=(
+        "The NLP plugin and its options, checked against the plugin's allow-list "
+        "(docs/solver-options.md)."
+    ))
 
 
 @dataclass(frozen=True, eq=False)

@@ -28,22 +28,41 @@ class QualitySpec(SpecModel):
     """The level every grip of the regions must reach: ``at_least`` ε = t, or a ``fraction`` φ of the best
     ε of the edges (one key)."""
 
-    at_least: Annotated[Num, Field(gt=0.0)] | None = None
-    fraction: Annotated[Num, Field(gt=0.0, lt=1.0)] | None = None
+    at_least: Annotated[Num, Field(gt=0.0)] | None = Field(None, description=(
+        "The least ε t every choice of one point per interval must keep (> 0)."
+    ))
+    fraction: Annotated[Num, Field(gt=0.0, lt=1.0)] | None = Field(None, description=(
+        "t as a fraction φ in (0, 1) of the edge assignment's optimal ε."
+    ))
 
 
 class ContactRegionsSpec(BaseProblemSpec):
     """Contact regions exactly as written (after type checks), with defaults filled in."""
 
-    problem: Literal["contact-regions"]
-    object: ObjectSpec | None = None
-    contacts: Int = 2
-    friction: Num = 0.5
-    edges: tuple[Int, ...] | None = None
-    quality: QualitySpec = Field(default_factory=QualitySpec)
-    objective: Literal["min_length", "sum_length"] = "min_length"
-    torque_weight: Num | Literal["auto"] = "auto"
-    margin: Num = 0.0
+    problem: Literal["contact-regions"] = Field(description=(
+        "contact-regions: one interval per finger on which every grip keeps ε >= t (docs/theory.md §5)."
+    ))
+    object: ObjectSpec | None = Field(None, description=(
+        "The part: its outline (`vertices`, `wkt`, `geojson` or `file`), holes, units and centre of mass."
+    ))
+    contacts: Int = Field(2, description="Number of fingers, 2-4 (default 2; frictionless needs 4).")
+    friction: Num = Field(0.5, description="Coulomb friction coefficient μ >= 0 (default 0.5; 0 needs four contacts).")
+    edges: tuple[Int, ...] | None = Field(None, description=(
+        "Optional: each finger's edge; default: search the edge assignments."
+    ))
+    quality: QualitySpec = Field(default_factory=QualitySpec, description=(
+        "The quality every choice of points must keep: {at_least: t} or {fraction: φ} of the assignment's "
+        "optimal ε (default φ = 0.5)."
+    ))
+    objective: Literal["min_length", "sum_length"] = Field("min_length", description=(
+        "min_length: maximise the common length of all intervals (default); sum_length: maximise the sum "
+        "of their lengths."
+    ))
+    torque_weight: Num | Literal["auto"] = Field("auto", description=(
+        "λ, the weight of torque against force in a wrench: 'auto' (1/ρ, ρ the largest distance from G to "
+        "a vertex; the default) or a number > 0 (docs/theory.md §1)."
+    ))
+    margin: Num = Field(0.0, description="A length kept free at both ends of every edge (>= 0; default 0).")
 
     @property
     def level(self) -> tuple[str, float]:

@@ -26,44 +26,84 @@ from optigrip.models.spec import (
 
 
 class FingerSpec(SpecModel):
-    edge: Int
-    at: Annotated[Num, Field(ge=0.0, le=1.0)] | None = None
+    edge: Int = Field(description="The edge's index (edge i runs from vertex i to vertex i+1).")
+    at: Annotated[Num, Field(ge=0.0, le=1.0)] | None = Field(None, description=(
+        "Fraction along the edge in [0, 1] (0 at vertex i): the finger is fixed there; omitted: free."
+    ))
 
 
 class WrenchSpec(SpecModel):
-    angle: Num
-    torque: Num
+    angle: Num = Field(description="Direction of the finger's unit force, in radians.")
+    torque: Num = Field(description="The finger's torque (λ = 1 in the raw wrench form).")
 
 
 class FreeSpec(SpecModel):
-    angle: Num
-    torque_range: tuple[Num, Num]
+    angle: Num = Field(description="Direction of the free finger's unit force, in radians.")
+    torque_range: tuple[Num, Num] = Field(description=(
+        "[low, high]: the torques the free finger reaches along its edge."
+    ))
 
 
 class ForceClosureSpec(BaseProblemSpec):
     """Four frictionless fingers maximising the Ferrari–Canny ε (docs/theory.md §3.1); fingers with ``at`` are fixed."""
 
-    problem: Literal["force-closure"]
-    object: ObjectSpec | None = None
-    torque_weight: Num | Literal["auto"] = "auto"
-    fingers: tuple[FingerSpec, ...] | None = None
-    margin: Num = 0.0
-    placement_tolerance: Tolerance = "auto"
-    objective: Literal["epsilon", "robust"] = "epsilon"
+    problem: Literal["force-closure"] = Field(description=(
+        "force-closure: four frictionless fingers maximising ε (docs/theory.md §3.1)."
+    ))
+    object: ObjectSpec | None = Field(None, description=(
+        "The part: its outline (`vertices`, `wkt`, `geojson` or `file`), holes, units and centre of mass."
+    ))
+    torque_weight: Num | Literal["auto"] = Field("auto", description=(
+        "λ, the weight of torque against force in a wrench: 'auto' (1/ρ, ρ the largest distance from G to "
+        "a vertex; the default) or a number > 0 (docs/theory.md §1)."
+    ))
+    fingers: tuple[FingerSpec, ...] | None = Field(None, description=(
+        "Four fingers, each {edge: i, at: fraction} (fixed) or {edge: i} (free on its edge); default: "
+        "search every 4-multiset of edges."
+    ))
+    margin: Num = Field(0.0, description="A length kept free at both ends of every edge (>= 0; default 0).")
+    placement_tolerance: Tolerance = Field("auto", description=(
+        "δ, how far (a length) a finger may land from where it was sent: 'auto' (0.01·ρ, the default), a "
+        "length, or 0 (off). The result's robustness is the worst quality over ±δ (docs/theory.md §5)."
+    ))
+    objective: Literal["epsilon", "robust"] = Field("epsilon", description=(
+        "epsilon: maximise the quality ε (default); robust: maximise the worst ε over "
+        "±placement_tolerance."
+    ))
 
 
 class FourthFingerSpec(BaseProblemSpec):
     """Where to put a fourth finger given three fixed ones: polygon form or paper 001's raw wrench form."""
 
-    problem: Literal["fourth-finger"]
-    object: ObjectSpec | None = None
-    torque_weight: Num | Literal["auto"] = "auto"
-    fingers: tuple[FingerSpec, ...] | None = None
-    margin: Num = 0.0
-    placement_tolerance: Tolerance = "auto"
-    objective: Literal["epsilon", "robust"] = "epsilon"
-    wrenches: tuple[WrenchSpec, ...] | None = None
-    free: FreeSpec | None = None
+    problem: Literal["fourth-finger"] = Field(description=(
+        "fourth-finger: where to put a fourth frictionless finger given three (docs/theory.md §3.1)."
+    ))
+    object: ObjectSpec | None = Field(None, description=(
+        "The part: its outline (`vertices`, `wkt`, `geojson` or `file`), holes, units and centre of mass."
+    ))
+    torque_weight: Num | Literal["auto"] = Field("auto", description=(
+        "λ, the weight of torque against force in a wrench: 'auto' (1/ρ, ρ the largest distance from G to "
+        "a vertex; the default) or a number > 0 (docs/theory.md §1)."
+    ))
+    fingers: tuple[FingerSpec, ...] | None = Field(None, description=(
+        "Three fixed fingers {edge: i, at: fraction} and one free {edge: i}."
+    ))
+    margin: Num = Field(0.0, description="A length kept free at both ends of every edge (>= 0; default 0).")
+    placement_tolerance: Tolerance = Field("auto", description=(
+        "δ, how far (a length) a finger may land from where it was sent: 'auto' (0.01·ρ, the default), a "
+        "length, or 0 (off). The result's robustness is the worst quality over ±δ (docs/theory.md §5)."
+    ))
+    objective: Literal["epsilon", "robust"] = Field("epsilon", description=(
+        "epsilon: maximise the quality ε (default); robust: maximise the worst ε over "
+        "±placement_tolerance."
+    ))
+    wrenches: tuple[WrenchSpec, ...] | None = Field(None, description=(
+        "Raw wrench form (instead of object and fingers): the three fixed fingers as {angle, torque}, as "
+        "in paper 001's tables."
+    ))
+    free: FreeSpec | None = Field(None, description=(
+        "Raw wrench form: the free finger's force angle and the range of its torque."
+    ))
 
 
 def check_fingers(spec, poly: Polygon) -> None:

@@ -35,39 +35,66 @@ class FingerSpec(SpecModel):
     """A contact on an edge at fraction ``at`` (free on its edge when missing, searches only), with its own
     friction coefficient if given (0: frictionless); otherwise it takes the problem's μ."""
 
-    edge: Int
-    at: Annotated[Num, Field(ge=0.0, le=1.0)] | None = None
-    friction: NonNeg | None = None
+    edge: Int = Field(description="The edge's index (edge i runs from vertex i to vertex i+1).")
+    at: Annotated[Num, Field(ge=0.0, le=1.0)] | None = Field(None, description=(
+        "Fraction along the edge in [0, 1] (0 at vertex i): the finger is fixed there; omitted: free."
+    ))
+    friction: NonNeg | None = Field(None, description=(
+        "This contact's own friction coefficient μ >= 0 (0: frictionless), instead of the problem's."
+    ))
 
 
 class LoadSpec(SpecModel):
     """A load on the part: a force ``[fx, fy]`` applied at ``at`` (default G), or a wrench
     ``[fx, fy, torque]`` with the torque about G."""
 
-    force: Point | None = None
-    at: Point | None = None
-    wrench: tuple[Num, Num, Num] | None = None
+    force: Point | None = Field(None, description="A point load's force [fx, fy].")
+    at: Point | None = Field(None, description="Where the point load acts, [x, y] (default G).")
+    wrench: tuple[Num, Num, Num] | None = Field(None, description=(
+        "The load as a wrench [fx, fy, torque], the torque about G (instead of force and at)."
+    ))
 
 
 class PolarSpec(SpecModel):
     """The resistance polar: the largest load held per direction when no normal force exceeds
     ``force_limit``, over ``directions`` equally spaced directions of the load's force."""
 
-    directions: Annotated[Int, Field(ge=4, le=720)] = 72
-    force_limit: Annotated[Num, Field(gt=0.0)] = 1.0
+    directions: Annotated[Int, Field(ge=4, le=720)] = Field(72, description=(
+        "Number of equally spaced load directions (4-720, default 72)."
+    ))
+    force_limit: Annotated[Num, Field(gt=0.0)] = Field(1.0, description=(
+        "The largest normal force a contact may carry (> 0, default 1)."
+    ))
 
 
 class FrictionRequirementSpec(BaseProblemSpec):
     """The least friction coefficient μ* for force closure of fixed contacts, or the placement needing least."""
 
-    problem: Literal["friction-requirement"]
-    object: ObjectSpec | None = None
-    contacts: Int | None = None
-    fingers: tuple[FingerSpec, ...] | None = None
-    friction: NonNeg = 0.5
-    torque_weight: Num | Literal["auto"] = "auto"
-    margin: Num = 0.0
-    max_width: Annotated[Num, Field(gt=0.0)] | None = None
+    problem: Literal["friction-requirement"] = Field(description=(
+        "friction-requirement: the least friction coefficient for force closure (docs/theory.md §7)."
+    ))
+    object: ObjectSpec | None = Field(None, description=(
+        "The part: its outline (`vertices`, `wkt`, `geojson` or `file`), holes, units and centre of mass."
+    ))
+    contacts: Int | None = Field(None, description=(
+        "Number of contacts (2-4) to place when searching the placement that needs the least friction."
+    ))
+    fingers: tuple[FingerSpec, ...] | None = Field(None, description=(
+        "The contacts, each {edge: i, at: fraction, friction: μ (optional, its own)}; without `at` the "
+        "placement is searched."
+    ))
+    friction: NonNeg = Field(0.5, description=(
+        "The friction μ >= 0 the hand has (default 0.5): the result says whether the least μ* is below it "
+        "(`holds`) and gives ε up to it."
+    ))
+    torque_weight: Num | Literal["auto"] = Field("auto", description=(
+        "λ, the weight of torque against force in a wrench: 'auto' (1/ρ, ρ the largest distance from G to "
+        "a vertex; the default) or a number > 0 (docs/theory.md §1)."
+    ))
+    margin: Num = Field(0.0, description="A length kept free at both ends of every edge (>= 0; default 0).")
+    max_width: Annotated[Num, Field(gt=0.0)] | None = Field(None, description=(
+        "Two contacts: the jaw's largest opening (a length), the greatest distance between the contacts."
+    ))
 
     @property
     def objective(self) -> None:
@@ -87,14 +114,32 @@ class FrictionRequirementSpec(BaseProblemSpec):
 class ContactForcesSpec(BaseProblemSpec):
     """Optimal contact forces of a fixed grasp for a load (or many loads), and its resistance polar."""
 
-    problem: Literal["contact-forces"]
-    object: ObjectSpec | None = None
-    fingers: tuple[FingerSpec, ...]
-    friction: NonNeg = 0.5
-    load: LoadSpec | None = None
-    loads: tuple[LoadSpec, ...] | None = None
-    objective: Literal["total", "max"] = "total"
-    polar: PolarSpec | None = None
+    problem: Literal["contact-forces"] = Field(description=(
+        "contact-forces: the least contact forces of a fixed grasp that balance a load (docs/theory.md "
+        "§7)."
+    ))
+    object: ObjectSpec | None = Field(None, description=(
+        "The part: its outline (`vertices`, `wkt`, `geojson` or `file`), holes, units and centre of mass."
+    ))
+    fingers: tuple[FingerSpec, ...] = Field(description=(
+        "The fixed grasp: contacts {edge: i, at: fraction, friction: μ (optional, its own)}."
+    ))
+    friction: NonNeg = Field(0.5, description=(
+        "Coulomb friction coefficient μ >= 0 of the contacts that do not give their own (default 0.5)."
+    ))
+    load: LoadSpec | None = Field(None, description=(
+        "The load to balance: {force: [fx, fy], at: [x, y]} or {wrench: [fx, fy, torque]} (torque about "
+        "G)."
+    ))
+    loads: tuple[LoadSpec, ...] | None = Field(None, description=(
+        "Several loads, each as `load`, solved one by one (instead of `load`)."
+    ))
+    objective: Literal["total", "max"] = Field("total", description=(
+        "total: least sum of normal forces (default); max: least largest normal force."
+    ))
+    polar: PolarSpec | None = Field(None, description=(
+        "Optional resistance polar: the largest load held per direction of its force."
+    ))
 
 
 def _check_fingers(fingers, poly, margin: float, need_at: bool) -> None:

@@ -33,24 +33,51 @@ KIND = "friction-grasp"
 class ContactSpec(SpecModel):
     """A contact on an edge: fixed at fraction ``at``, or free on its edge."""
 
-    edge: Int
-    at: Annotated[Num, Field(ge=0.0, le=1.0)] | None = None
+    edge: Int = Field(description="The edge's index (edge i runs from vertex i to vertex i+1).")
+    at: Annotated[Num, Field(ge=0.0, le=1.0)] | None = Field(None, description=(
+        "Fraction along the edge in [0, 1] (0 at vertex i): the contact is fixed there; omitted: free."
+    ))
 
 
 class FrictionGraspSpec(BaseProblemSpec):
     """A friction-grasp problem exactly as written (after type checks), with defaults filled in."""
 
-    problem: Literal["friction-grasp"]
-    object: ObjectSpec | None = None
-    contacts: Int | None = None
-    friction: Num = 0.5
-    quality: Literal["l1", "linf"] = "l1"
-    torque_weight: Num | Literal["auto"] = "auto"
-    fingers: tuple[ContactSpec, ...] | None = None
-    margin: Num = 0.0
-    max_width: Annotated[Num, Field(gt=0.0)] | None = None
-    placement_tolerance: Tolerance = "auto"
-    objective: Literal["epsilon", "robust"] = "epsilon"  #: ``robust``: the worst ε over ±placement_tolerance
+    problem: Literal["friction-grasp"] = Field(description=(
+        "friction-grasp: 2, 3 or 4 contacts with Coulomb friction maximising ε (docs/theory.md §6)."
+    ))
+    object: ObjectSpec | None = Field(None, description=(
+        "The part: its outline (`vertices`, `wkt`, `geojson` or `file`), holes, units and centre of mass."
+    ))
+    contacts: Int | None = Field(None, description=(
+        "Number of contacts: 2 (a parallel jaw), 3 or 4; default: the number of `fingers`."
+    ))
+    friction: Num = Field(0.5, description=(
+        "Coulomb friction coefficient μ >= 0 of every contact (default 0.5; 0 needs four contacts)."
+    ))
+    quality: Literal["l1", "linf"] = Field("l1", description=(
+        "l1: ε of the convex hull of the unit wrenches (default); linf: of their zonotope (each force <= "
+        "1)."
+    ))
+    torque_weight: Num | Literal["auto"] = Field("auto", description=(
+        "λ, the weight of torque against force in a wrench: 'auto' (1/ρ, ρ the largest distance from G to "
+        "a vertex; the default) or a number > 0 (docs/theory.md §1)."
+    ))
+    fingers: tuple[ContactSpec, ...] | None = Field(None, description=(
+        "Optional contacts, each {edge: i, at: fraction} (fixed) or {edge: i} (free on its edge); "
+        "default: search every edge tuple."
+    ))
+    margin: Num = Field(0.0, description="A length kept free at both ends of every edge (>= 0; default 0).")
+    max_width: Annotated[Num, Field(gt=0.0)] | None = Field(None, description=(
+        "Two contacts: the jaw's largest opening (a length), the greatest distance between the contacts."
+    ))
+    placement_tolerance: Tolerance = Field("auto", description=(
+        "δ, how far (a length) a finger may land from where it was sent: 'auto' (0.01·ρ, the default), a "
+        "length, or 0 (off). The result's robustness is the worst quality over ±δ (docs/theory.md §5)."
+    ))
+    objective: Literal["epsilon", "robust"] = Field("epsilon", description=(
+        "epsilon: maximise the quality ε (default); robust: maximise the worst ε over "
+        "±placement_tolerance."
+    ))
 
     @property
     def n_contacts(self) -> int:

@@ -4,6 +4,7 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
+from pydantic import Field
 
 from optigrip.formulations.prehension import extras
 from optigrip.models.errors import InputError
@@ -24,20 +25,33 @@ from optigrip.models.spec import (
 
 
 class ContactSpec(SpecModel):
-    edge: Int | None = None
-    vertex: Int | None = None
+    edge: Int | None = Field(None, description="The edge's index (edge i runs from vertex i to vertex i+1).")
+    vertex: Int | None = Field(None, description="A reflex (concave) vertex's index: the finger pushes at that vertex.")
 
 
 class PrehensionSpec(BaseProblemSpec):
     """Three-finger prehension of a plate held by friction (docs/theory.md §2)."""
 
-    problem: Literal["prehension"]
-    object: ObjectSpec | None = None
-    friction: Num = 1.0
-    weight: Num = 1.0
-    objective: Literal["total", "max"] = "total"
-    contacts: tuple[ContactSpec, ...] | None = None
-    margin: Num = 0.0
+    problem: Literal["prehension"] = Field(description=(
+        "prehension: three fingers hold a plate by friction (docs/theory.md §2)."
+    ))
+    object: ObjectSpec | None = Field(None, description=(
+        "The part: its outline (`vertices`, `wkt`, `geojson` or `file`), holes, units and centre of mass."
+    ))
+    friction: Num = Field(1.0, description=(
+        "μ > 0, the fingertips' friction coefficient that carries the weight (default 1)."
+    ))
+    weight: Num = Field(1.0, description=(
+        "W > 0, the plate's weight, vertical at G (default 1); forces come out in its units."
+    ))
+    objective: Literal["total", "max"] = Field("total", description=(
+        "total: least total finger force (default); max: least largest finger force."
+    ))
+    contacts: tuple[ContactSpec, ...] | None = Field(None, description=(
+        "Optional: the three features, each {edge: i} or {vertex: k} (k a reflex vertex); an edge given "
+        "twice is an anti-parallel pair. Default: search the whole polygon."
+    ))
+    margin: Num = Field(0.0, description="A length kept free at both ends of every edge (>= 0; default 0).")
 
 
 def check_contacts(spec: PrehensionSpec, poly: Polygon) -> None:

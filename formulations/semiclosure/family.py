@@ -3,6 +3,8 @@ from __future__ import annotations
 
 from typing import Literal
 
+from pydantic import Field
+
 from optigrip.formulations.robust.model import Placement, Tolerance
 from optigrip.formulations.semiclosure import extras
 from optigrip.models.errors import InputError
@@ -22,12 +24,24 @@ from optigrip.models.spec import (
 class SemiclosureSpec(BaseProblemSpec):
     """Four-finger form semiclosure: the worst-case force against a unit push through G (docs/theory.md §3.2)."""
 
-    problem: Literal["semiclosure"]
-    object: ObjectSpec | None = None
-    objective: Literal["total", "max"] = "total"
-    edges: tuple[Int, ...] | None = None
-    margin: Num = 0.0
-    placement_tolerance: Tolerance = "auto"
+    problem: Literal["semiclosure"] = Field(description=(
+        "semiclosure: four frictionless fingers against any push through G (docs/theory.md §3.2)."
+    ))
+    object: ObjectSpec | None = Field(None, description=(
+        "The part: its outline (`vertices`, `wkt`, `geojson` or `file`), holes, units and centre of mass."
+    ))
+    objective: Literal["total", "max"] = Field("total", description=(
+        "total: least worst-case total force (L1, default); max: least worst-case largest force (L∞)."
+    ))
+    edges: tuple[Int, ...] | None = Field(None, description=(
+        "Optional: the four fingers' edges [i, j, k, l] (an edge may repeat); default: search every "
+        "4-multiset with at least 3 distinct edges."
+    ))
+    margin: Num = Field(0.0, description="A length kept free at both ends of every edge (>= 0; default 0).")
+    placement_tolerance: Tolerance = Field("auto", description=(
+        "δ, how far (a length) a finger may land from where it was sent: 'auto' (0.01·ρ, the default), a "
+        "length, or 0 (off). The result's robustness is the worst quality over ±δ (docs/theory.md §5)."
+    ))
 
 
 def validate(spec: SemiclosureSpec, data: dict, geometry: Geometry | None) -> Geometry:

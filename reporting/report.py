@@ -85,21 +85,22 @@ def cell_text(row: Row | None) -> str:
     return f"{'ok' if row.success else 'FAIL'} {row.status}, {gap}, {t}"
 
 
-def _num(value, digits: int = 6) -> str:
-    if value is None:
-        return "—"
+def _num(value, digits: int = 6, scale: float | None = None) -> str:
+    """As the text tables (:func:`optigrip.reporting.text.number`): never ``-0``, round-off below ``scale``'s
+    precision ``0``; booleans yes/NO."""
+    from optigrip.reporting.text import number
+
     if isinstance(value, bool):
         return "yes" if value else "NO"
-    if isinstance(value, int):
-        return str(value)
-    return f"{value:.{digits}g}"
+    return number(value, digits, scale)
 
 
-def cells(row: Row) -> list[str]:
-    """A row as display strings, in :data:`COLUMNS` order."""
+def cells(row: Row, scale: float | None = None) -> list[str]:
+    """A row as display strings, in :data:`COLUMNS` order; ``scale``: the size of the problem's objective
+    (its reference value), below whose precision a value prints 0."""
     gap = "—" if row.gap is None else f"{row.gap:+.2e}"
-    return [row.solver, row.status, _num(row.objective), gap, _num(row.iterations), _num(row.time, 3),
-            _num(row.wall, 3), _num(row.success), _num(row.worst_case), row.note]
+    return [row.solver, row.status, _num(row.objective, 6, scale), gap, _num(row.iterations), _num(row.time, 3),
+            _num(row.wall, 3), _num(row.success), _num(row.worst_case, 6, scale), row.note]
 
 
 def rich_tables(reports: Sequence[ProblemReport]) -> list[Table]:
@@ -113,7 +114,7 @@ def rich_tables(reports: Sequence[ProblemReport]) -> list[Table]:
     for rep in reports:
         rows = []
         for row in rep.rows:
-            c = [escape(x) for x in cells(row)]  # plugin messages may hold [brackets]
+            c = [escape(x) for x in cells(row, rep.reference)]  # plugin messages may hold [brackets]
             c[7] = "[green]yes[/green]" if row.success else "[red]NO[/red]"
             rows.append(c)
         title = f"{rep.name} ({rep.kind}) — reference {rep.reference_method}: {_num(rep.reference)}"

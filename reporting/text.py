@@ -40,14 +40,18 @@ def safe(text, limit: int = MAX_SHOWN) -> str:
     return escape(s)
 
 
-def _num(value, digits: int = 6) -> str:
-    """A number to ``digits`` significant digits; yes/no for booleans; ``—`` for none; never ``-0``."""
+def number(value, digits: int = 6, scale: float | None = None) -> str:
+    """A number to ``digits`` significant digits; yes/no for booleans; ``—`` for none; never ``-0``.
+
+    ``scale``: the size of the column's quantity (1 for fractions and unit directions, the part's size for
+    lengths and torques); a value below ``scale·10^-digits`` is round-off at the table's precision and
+    prints ``0`` (``-2.4553e-15`` beside values of order 1)."""
     if value is None:
         return "—"
     if isinstance(value, bool):
         return "yes" if value else "no"
     if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(_num(v, digits) for v in value) + "]"
+        return "[" + ", ".join(number(v, digits, scale) for v in value) + "]"
     if isinstance(value, Mapping):
         return "{" + ", ".join(f"{safe(k)}: {_num(v, digits)}" for k, v in value.items()) + "}"
     if isinstance(value, int):
@@ -60,8 +64,22 @@ def _num(value, digits: int = 6) -> str:
         return "nan"
     if math.isinf(x):
         return "inf" if x > 0 else "-inf"
+    if scale is not None and abs(x) < abs(scale) * 10.0 ** -digits:
+        return "0"
     text = f"{x:.{digits}g}"
     return "0" if text in ("-0", "0") else text
+
+
+_num = number  # the short name this module's tables use
+
+
+def length_scale(points) -> float | None:
+    """The size of a grip for its table: the largest distance between two of its points (a torque of a unit
+    force about G is of this order); None without two points."""
+    pts = [p for p in points if p is not None]
+    if len(pts) < 2:
+        return None
+    return max(math.dist(a, b) for a in pts for b in pts) or None
 
 
 #: The page width tables are laid out for (a wider terminal only adds room).
@@ -151,17 +169,21 @@ def summary_table(results: Sequence[Result], errors: Sequence[tuple[str, str]] =
                                      ("s", "num"), ("status", "text", 10)], rows)
 
 
-def _pair(p, digits: int = 5) -> str:
-    return "—" if p is None else f"({_num(p[0], digits)}, {_num(p[1], digits)})"
+def _pair(p, digits: int = 5, scale: float | None = None) -> str:
+    return "—" if p is None else f"({_num(p[0], digits, scale)}, {_num(p[1], digits, scale)})"
 
 
 def finger_table(r: Result) -> Table:
     """The fingers of one grip in the user's terms."""
-    rows = []
+    rows, size = [], length_scale([f.point for f in r.fingers])  # round-off below the part's size prints 0
+    torques = max((abs(f.torque) for f in r.fingers if f.torque is not None), default=None)
+    size = size or torques  # raw wrench form: no points, the torques' own size
+    coords = max((abs(c) for f in r.fingers if f.point is not None for c in f.point), default=None)
+    forces = max((abs(f.force) for f in r.fingers if f.force is not None), default=None)
     for i, f in enumerate(r.fingers):
         on = f"edge {f.edge}" if f.edge is not None else (f"vertex {f.vertex}" if f.vertex is not None else "—")
-        rows.append([str(i + 1), on, _num(f.at, 5), _pair(f.point), _pair(f.direction, 4), _num(f.torque, 5),
-                     _num(f.force, 5)])
+        rows.append([str(i + 1), on, _num(f.at, 5, 1.0), _pair(f.point, 5, coords), _pair(f.direction, 4, 1.0),
+                     _num(f.torque, 5, size), _num(f.force, 5, forces)])
     return fit_table(f"{safe(r.name)}: fingers", [("#", "num"), ("on", "num"), ("at", "num"), ("point", "text"),
                                                 ("direction", "text"), ("torque", "num"), ("force", "num")], rows)
 
@@ -178,7 +200,8 @@ def ranking_table(r: Result) -> Table | None:
         return "num" if all(isinstance(v, (int, float)) or v is None for v in sample) else "text"
 
     cells = [[_method(v) if isinstance(v, str) and k == "check" else safe(v, 200) if isinstance(v, str) else
-              _num(v, _DIGITS.get(k, 6)) for k, v in ((k, getattr(row, k)) for k in keys)] for row in rows]
+              _num(v, _DIGITS.get(k, 6), 1.0 if k == "at" else None)
+              for k, v in ((k, getattr(row, k)) for k in keys)] for row in rows]
     return fit_table(f"{safe(r.name)}: best grips", [(safe(_SHORT.get(k, str(k)), 20), kind(k)) for k in keys], cells)
 
 

@@ -242,15 +242,17 @@ def test_check_json_reports_every_file_input_errors_included(tmp_path, capsys):
     assert err.strip() == "input error: " + data[0]["error"]  # also on stderr, whole, one line
 
 
-def test_folders_take_yaml_and_yml_only(tmp_path, capsys):
+def test_folders_take_yaml_yml_and_json(tmp_path, capsys):
     (tmp_path / "a.yaml").write_text(CASE1.read_text())
     (tmp_path / "b.yml").write_text(CASE3.read_text())
     code, out, _ = main(["solve", tmp_path, "--json"], capsys)
     assert code == 0
-    (tmp_path / "out.json").write_text(out)  # `solve dir --json > dir/out.json`
+    (tmp_path / "out.json").write_text(out)  # `solve dir --json > dir/out.json`: an array, not a problem
     (tmp_path / "notes.txt").write_text("not a problem")
-    code, again, _ = main(["solve", tmp_path, "--json"], capsys)
-    assert code == 0 and [Path(d["file"]).name for d in json.loads(again)] == ["a.yaml", "b.yml"]
+    code, again, err = main(["solve", tmp_path, "--json"], capsys)
+    rows = {Path(d["file"]).name: d["status"] for d in json.loads(again)}
+    assert code == 2 and rows == {"a.yaml": "optimal", "b.yml": "optimal", "out.json": "error"}
+    assert "out.json" in err and "notes.txt" not in again
     problem_json = tmp_path / "problem.json"  # a JSON problem file given by name is read
     problem_json.write_text(json.dumps(yaml.safe_load(CASE1.read_text())))
     code, out, _ = main(["solve", problem_json, "--json"], capsys)

@@ -63,7 +63,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"optigrip {__version__}")
     _common(parser, top=True)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    p = sub.add_parser("solve", help="solve problem files (YAML) and cross-check the answers")
+    p = sub.add_parser("solve", help="solve problem files (YAML or JSON) and cross-check the answers")
     p.add_argument("files", nargs="+", help="problem files, or directories of them; '-' reads one from stdin")
     p.add_argument("--json", action="store_true", help="print one JSON array on stdout and nothing else there")
     p.add_argument("--solver", help="NLP plugin (overrides the files' solver.name), e.g. ipopt, sqpmethod")
@@ -87,7 +87,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_allow_outside(p)
 
     p = sub.add_parser("check", help="regression run: solve files and compare with their expect blocks")
-    p.add_argument("files", nargs="+", metavar="DIR", help="directories (or files) of YAML problems")
+    p.add_argument("files", nargs="+", metavar="DIR", help="directories (or files) of YAML or JSON problems")
     p.add_argument("--solver", help="NLP plugin (overrides the files' solver.name)")
     p.add_argument("--workers", type=_positive, default=1,
                    help="solve files in N processes (default 1; at most one per file and per processor)")

@@ -49,10 +49,10 @@ class FrictionGraspSpec(BaseProblemSpec):
         "The part: its outline (`vertices`, `wkt`, `geojson` or `file`), holes, units and centre of mass."
     ))
     contacts: Int | None = Field(None, description=(
-        "Number of contacts: 2 (a parallel jaw), 3 or 4; default: the number of `fingers`."
+        "Number of contacts: 2 (a parallel jaw), 3 or 4; default: the number of `fingers`, else 2."
     ))
     friction: Num = Field(0.5, description=(
-        "Coulomb friction coefficient μ >= 0 of every contact (default 0.5; 0 needs four contacts)."
+        "Coulomb friction coefficient μ >= 0 of every contact (default 0.5; frictionless needs four to close)."
     ))
     quality: Literal["l1", "linf"] = Field("l1", description=(
         "l1: ε of the convex hull of the unit wrenches (default); linf: of their zonotope (each force <= "

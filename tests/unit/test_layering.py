@@ -35,7 +35,8 @@ LAYERS = (
     ("result: the solve pipeline", ("optigrip.pipeline", "optigrip.flags")),
     ("reporting", ("optigrip.reporting",)),
     ("optigrip: API, CLI, runners", ("optigrip.api", "optigrip.backends", "optigrip.references", "optigrip.parser",
-                                     "optigrip.cli", "optigrip.batch", "optigrip.executors", "optigrip.compare",
+                                     "optigrip.cli", "optigrip.__main__", "optigrip.batch", "optigrip.executors",
+                                     "optigrip.compare",
                                      "optigrip.runner", "optigrip.outputs",
                                      "optigrip.problems")),  # the demos, and the script solving one to draw it
 )

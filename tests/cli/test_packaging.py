@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import shutil
 import subprocess
+import sysconfig
 import venv
 from pathlib import Path
 
@@ -19,6 +20,11 @@ def test_non_editable_install_ships_one_namespace_and_the_demos(tmp_path):
     py = env_dir / "bin" / "python"
     site = Path(subprocess.run([py, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
                                capture_output=True, text=True, check=True).stdout.strip())
+    # the dependencies come from the environment running the tests (CI's fresh venv, not the system
+    # python): its site folders go on the new venv's path after the venv's own, and a plain path entry in a
+    # .pth file does not run the .pth files there, so the checkout's editable install stays invisible
+    deps = {sysconfig.get_paths()[k] for k in ("purelib", "platlib")}
+    (site / "_test_dependencies.pth").write_text("".join(f"{d}\n" for d in sorted(deps)))
     before = {p.name for p in site.iterdir()}
     src = tmp_path / "src"  # a copy, so the build leaves nothing in the checkout
     shutil.copytree(ROOT, src, ignore=shutil.ignore_patterns(".git", "build", "*.egg-info", "__pycache__", ".*cache*"))

@@ -250,7 +250,7 @@ def growth_rows(sizes=GROWTH_SIZES, objectives=("total", "max")) -> list[dict]:
     for kind, n, V in growth_polygons(sizes):
         for objective in objectives:
             t, res = _one_search(V, objective, False)
-            d = res.extra["search_details"]
+            d = res.to_dict()["search_details"]
             # predicted exhaustive CPU: ~1 ms per edge-triple enumeration, ~20 ms per vertex-triple NLP
             predicted = 1e-3 * d["edge_triples"] + 2e-2 * d["vertex_triples"]
             ex = _exhaustive_child(V, objective) if n <= EXHAUSTIVE_UP_TO and predicted <= 60 else None

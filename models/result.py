@@ -218,6 +218,57 @@ class Expectation:
                           "met": self.met, "reason": self.reason})
 
 
+#: How many fingers :meth:`Result.__str__` lists one a line (the rest are counted).
+SHOWN_FINGERS = 6
+
+
+def _g(x) -> str:
+    """A number to 6 significant digits, never ``-0``; ``—`` for none."""
+    if x is None:
+        return "—"
+    x = float(x)
+    if not math.isfinite(x):
+        return str(x)
+    text = f"{x:.6g}"
+    return "0" if float(text) == 0 else text
+
+
+def _finger_line(i: int, f: Finger) -> str:
+    where = (f"vertex {f.vertex}" if f.vertex is not None
+             else f"edge {f.edge} at {_g(f.at)}" if f.edge is not None else "free")
+    point = "" if f.point is None else f"  ({_g(f.point[0])}, {_g(f.point[1])})"
+    force = "" if f.force is None else f"  force {_g(f.force)}"
+    return f"  {i}: {where}{point}{force}"
+
+
+def summary_lines(result: Result) -> list[str]:
+    """The lines of :meth:`Result.__str__`: what a person reads first, short enough for a notebook cell."""
+    lines = [f"{result.problem} {result.name!r}: {result.status}"]
+    obj = result.objective
+    if result.status == Status.OPTIMAL:
+        bound = "" if obj.bound is None else f" (bound {_g(obj.bound)})"
+        lines.append(f"{obj.sense} {obj.name} = {_g(obj.value)}{bound}")
+    if result.error:
+        lines.append(f"error: {result.error[:200]}")
+    why = result.check.details.get("reason") or result.check.details.get("proof")
+    if result.status == Status.INFEASIBLE and isinstance(why, str):
+        lines.append(f"why: {why[:160]}")
+    shown = result.fingers[:SHOWN_FINGERS]
+    if shown:
+        lines.append("fingers:")
+        lines += [_finger_line(i, f) for i, f in enumerate(shown, 1)]
+        if len(result.fingers) > len(shown):
+            lines.append(f"  … {len(result.fingers) - len(shown)} more (to_dict()['fingers'])")
+    chk = result.check
+    bracket = ("" if chk.lower is None and chk.upper is None
+               else f", bracket [{_g(chk.lower)}, {_g(chk.upper)}]")
+    lines.append(f"check: {chk.method[:60]} {'agrees' if chk.agrees else 'DISAGREES'}"
+                 f" (value {_g(chk.value)}{bracket})")
+    if result.expect is not None:
+        lines.append(f"expect: {'met' if result.expect.met else 'NOT met: ' + result.expect.reason[:120]}")
+    return lines
+
+
 @dataclass(frozen=True)
 class Result:
     """The answer to one problem, as the JSON of SPEC §4 reports it."""
@@ -242,13 +293,30 @@ class Result:
         if type(self.status) is not Status:
             object.__setattr__(self, "status", Status(self.status))
 
-    @property
-    def extra(self) -> dict:
-        """Every top-level JSON key beyond the core ones (extras, warnings, outline, search), as JSON data:
-        a read-only view for code written against format 2's dict; new code reads :attr:`extras`."""
-        core = {"optigrip_version", "format_version", "name", "problem", "status", "objective", "fingers", "check",
-                "solver", "expect", "file", "error"}
-        return {k: v for k, v in self.to_json().items() if k not in core}
+    def __str__(self) -> str:
+        """A short summary a person reads: kind and name, status, the objective with its proven bound, one
+        line a finger (at most :data:`SHOWN_FINGERS`), the check's verdict; everything else is in
+        :meth:`to_dict`."""
+        return "\n".join(summary_lines(self))
+
+    def _repr_html_(self) -> str:
+        """The summary and the figure (an embedded PNG), for notebooks; the figure needs the problem's
+        geometry, read from :attr:`source` (see ``optigrip.plot``), and is left out when that is not a file."""
+        import html
+
+        head = f"<pre>{html.escape(str(self))}</pre>"
+        try:
+            import base64
+            import io
+
+            import optigrip  # the public namespace's plot (the figure lives in the reporting layer)
+
+            buf = io.BytesIO()
+            optigrip.plot(self).savefig(buf, format="png", dpi=80)
+        except Exception as exc:  # noqa: BLE001 - a summary without its figure beats no summary at all
+            return f"{head}<p><i>no figure: {html.escape(str(exc))}</i></p>"
+        data = base64.b64encode(buf.getvalue()).decode("ascii")
+        return f'{head}<img alt="{html.escape(self.name)}" src="data:image/png;base64,{data}"/>'
 
     @property
     def ok(self) -> bool:
@@ -271,7 +339,14 @@ class Result:
         exp = Expectation(expect_spec.value, expect_spec.tolerance, want_status, not reasons, "; ".join(reasons))
         return replace(self, expect=exp)
 
-    def to_json(self) -> dict:
+    def to_json(self, indent: int | None = 2) -> str:
+        """The JSON document (SPEC §4) as text, the same bytes the CLI's ``--json`` writes for one result."""
+        import json
+
+        return json.dumps(self.to_dict(), indent=indent, allow_nan=False)
+
+    def to_dict(self) -> dict:
+        """The JSON document (SPEC §4) as plain data: dicts, lists, strings, finite floats and ``None``."""
         from optigrip import __version__
 
         out = {"optigrip_version": __version__, "format_version": FORMAT_VERSION,

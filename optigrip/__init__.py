@@ -51,7 +51,7 @@ _API = {
     "solve": "optigrip.api", "available_solvers": "optigrip.api", "problem_kinds": "optigrip.api",
     "schema": "optigrip.api", "families": "optigrip.models.registry", "run_batch": "optigrip.executors",
     "Problem": "optigrip.models.spec", "Result": "optigrip.models.result", "Settings": "optigrip.pipeline",
-    "InputError": "optigrip.models.errors",
+    "InputError": "optigrip.models.errors", "plot": "optigrip.reporting.plot",
 }
 #: Sub-modules of the public API, imported on first access (``backends`` loads CasADi; ``references`` the
 #: families' geometry): the surface below the problem level.

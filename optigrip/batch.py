@@ -61,7 +61,7 @@ class Outcome:
     def to_json(self) -> dict:
         """The JSON row: the result's, or ``status`` ``error`` (input error) / ``failed`` without one."""
         if self.result is not None:
-            return self.result.to_json()
+            return self.result.to_dict()
         status, message = ("error", self.error) if self.error is not None else ("failed", self.failure)
         return {"file": self.path, "name": Path(self.path).stem, "status": status, "error": message}
 

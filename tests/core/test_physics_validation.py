@@ -111,7 +111,7 @@ def test_absurd_epsilon_is_never_optimal(monkeypatch, bad):
     monkeypatch.setattr(search, "solve_assignment", broken)
     res = solve_problem(make_problem("fourth-finger", HEXAGON, fingers=HEX_FINGERS), QUIET)
     assert res.status == "failed" and not res.check.agrees and not res.ok
-    assert res.to_json()["objective"]["value"] is None
+    assert res.to_dict()["objective"]["value"] is None
 
 
 def test_refuse_absurd_any_kind():
@@ -130,7 +130,7 @@ CORNER_FINGERS = [{"edge": 0, "at": 0.8}, {"edge": 6, "at": 0.8}, {"edge": 3, "a
 def test_finger_on_a_vertex_is_flagged():
     res = solve_problem(make_problem("fourth-finger", C_SHAPE, fingers=CORNER_FINGERS), QUIET)
     assert res.status == "optimal"
-    data = res.to_json()
+    data = res.to_dict()
     assert data["fingers"][2]["near_vertex"] is True and data["fingers"][2]["near_vertex_index"] == 3
     assert "near_vertex" not in data["fingers"][0]
     assert any("finger 3" in w and "margin" in w for w in data["warnings"])
@@ -142,7 +142,7 @@ def test_finger_on_a_vertex_is_flagged():
 
 def test_finger_off_the_vertices_is_not_flagged():
     res = solve_problem(make_problem("fourth-finger", HEXAGON, fingers=HEX_FINGERS), QUIET)
-    assert "warnings" not in res.to_json()
+    assert "warnings" not in res.to_dict()
 
 
 def test_relative_corner_threshold():
@@ -152,7 +152,7 @@ def test_relative_corner_threshold():
         fingers = [*CORNER_FINGERS[:2], {"edge": 3, "at": at}, {"edge": 7}]
         res = solve_problem(make_problem("fourth-finger", v, fingers=fingers), QUIET)
         assert res.status == "optimal"
-        assert bool(res.to_json()["fingers"][2].get("near_vertex")) is flagged
+        assert bool(res.to_dict()["fingers"][2].get("near_vertex")) is flagged
 
 
 # --- torque_weight auto ---------------------------------------------------------------------------
@@ -160,7 +160,7 @@ def test_auto_torque_weight_is_one_over_rho():
     res = solve_problem(make_problem("fourth-finger", HEXAGON, fingers=HEX_FINGERS), QUIET)
     shape = ShapelyPolygon(HEXAGON)
     rho = float(np.linalg.norm(np.asarray(HEXAGON) - [shape.centroid.x, shape.centroid.y], axis=1).max())
-    data = res.to_json()
+    data = res.to_dict()
     assert data["torque_weight"] == pytest.approx(1 / rho, rel=1e-12)
     assert data["torque_weight_mode"] == "auto" and "length" in data["torque_weight_units"]
 
@@ -171,7 +171,7 @@ def test_raw_form_keeps_lambda_one():
     res = solve_problem(make_problem(**{"kind": "fourth-finger", **{k: v for k, v in data.items()
                                                                      if k not in ("problem", "name")}}),
                         QUIET)
-    assert res.to_json()["torque_weight"] == 1.0
+    assert res.to_dict()["torque_weight"] == 1.0
 
 
 @pytest.mark.parametrize("factor", [1e-3, 1e3, 25.4])

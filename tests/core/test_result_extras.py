@@ -61,38 +61,38 @@ def test_json_keys_are_the_spec_keys_in_order(solved):
     for name, r in solved.items():
         keys = [k for k in r.extras.to_json()]
         assert keys == SPEC_KEYS[name], name
-        doc = json.loads(json.dumps(r.to_json()))
+        doc = json.loads(json.dumps(r.to_dict()))
         extra = [k for k in doc if k in set(SPEC_KEYS[name]) | COMMON]
         assert [k for k in extra if k not in COMMON] == SPEC_KEYS[name]
 
 
 def test_attributes_and_json_say_the_same(solved):
     ff = solved["fourth-finger-case3"]
-    doc = ff.to_json()
+    doc = ff.to_dict()
     free = ff.extras.free
     assert doc["free_finger"] == free.free_finger and doc["tau_opt"] == free.tau_opt
     lo, hi = free.torque_range
     assert doc["torque_range"] == {"lower": lo, "upper": hi}
     assert doc["wrenches"] == [list(w) for w in ff.extras.wrenches]
     pre = solved["prehension-triangle"]
-    assert pre.to_json()["H"] == list(pre.extras.H) and pre.extras.grip.kind == pre.to_json()["grip"]
-    assert [row["total_force"] for row in pre.to_json()["ranking"]] == [g.total_force for g in pre.extras.ranking]
-    for f, fj in zip(pre.fingers, pre.to_json()["fingers"]):
+    assert pre.to_dict()["H"] == list(pre.extras.H) and pre.extras.grip.kind == pre.to_dict()["grip"]
+    assert [row["total_force"] for row in pre.to_dict()["ranking"]] == [g.total_force for g in pre.extras.ranking]
+    for f, fj in zip(pre.fingers, pre.to_dict()["fingers"]):
         assert fj["vertical_load"] == f.extras.vertical_load and fj["friction_share"] == f.extras.friction_share
     semi = solved["semiclosure-equilateral"]
-    assert semi.to_json()["quadruples"]["candidates"] == semi.extras.quadruples.candidates
-    assert semi.to_json()["worst_direction"] == list(semi.extras.worst_direction)
+    assert semi.to_dict()["quadruples"]["candidates"] == semi.extras.quadruples.candidates
+    assert semi.to_dict()["worst_direction"] == list(semi.extras.worst_direction)
     jaw = solved["friction-l-bracket-jaw"]
     b = jaw.extras.bracket
     assert b.lower <= jaw.objective.value * (1 + 1e-12) and b.lower <= b.upper
-    assert jaw.to_json()["bracket"] == {"lower": b.lower, "upper": b.upper, "gap": b.gap}
+    assert jaw.to_dict()["bracket"] == {"lower": b.lower, "upper": b.upper, "gap": b.gap}
     assert all(len(f.extras.cone_edges) == 2 for f in jaw.fingers)
 
 
 def test_the_json_view_for_older_callers_matches_the_document(solved):
     for r in solved.values():
-        doc = r.to_json()
-        for key, value in r.extra.items():
+        doc = r.to_dict()
+        for key, value in r.extras.to_json().items():
             assert doc[key] == value
         for f, fj in zip(r.fingers, doc["fingers"]):
             for key in f.extras.to_json():
@@ -103,7 +103,7 @@ def test_a_finger_on_a_corner_is_flagged_in_its_record(solved):
     r = solved["force-closure-hexagon"]
     flagged = [f for f in r.fingers if f.near_vertex is not None]
     assert flagged, "the bundled hexagon has a finger on a corner"
-    assert len(flagged) == sum("near_vertex" in fj for fj in r.to_json()["fingers"])
+    assert len(flagged) == sum("near_vertex" in fj for fj in r.to_dict()["fingers"])
     assert len(r.warnings) >= len(flagged)
     for f in flagged:
         assert min(f.at, 1 - f.at) <= 1e-6
@@ -117,7 +117,7 @@ def test_status_is_an_enum_that_reads_and_writes_as_its_string():
     r = Result("n", "toy", "infeasible", Objective("q", "max", None), (), Check("lp", None, True),
                SolverInfo("ipopt", "x", 0, 0.0))
     assert r.status is Status.INFEASIBLE and r.status == "infeasible" and f"{r.status}" == "infeasible"
-    assert json.loads(json.dumps(r.to_json()))["status"] == "infeasible"
+    assert json.loads(json.dumps(r.to_dict()))["status"] == "infeasible"
     with pytest.raises(ValueError):
         Result("n", "toy", "optimal-ish", Objective("q", "max", None), (), Check("lp", None, True),
                SolverInfo("ipopt", "x", 0, 0.0))

@@ -29,7 +29,7 @@ def _digits4(x, paper) -> bool:
 @pytest.mark.parametrize("paper", [CASE1, CASE3], ids=["case1", "case3"])
 def test_paper_table(paper, solver):
     _, res = solve_file(paper["file"], solver)
-    d = res.to_json()
+    d = res.to_dict()
     chk = d["check"]
     assert res.ok and d["status"] == "optimal" and chk["agrees"] and d["expect"]["met"]
     assert chk["case"] == paper["case"]
@@ -81,7 +81,7 @@ def test_case3_tau_within_input_rounding():
 def test_raw_form_result_shape():
     """SPEC §4: raw-form fingers carry angle + torque and null geometry; plot data in the top level."""
     problem, res = solve_file(CASE1["file"])
-    d = res.to_json()
+    d = res.to_dict()
     for f, w in zip(d["fingers"], [*problem.spec.wrenches, problem.spec.free]):
         assert f["edge"] is None and f["at"] is None and f["point"] is None and f["direction"] is None
         assert f["angle"] == w.angle

@@ -39,7 +39,7 @@ def polygon_instance(rng: np.random.Generator):
 
 
 def _assert_consistent(res, where):
-    d = res.to_json()
+    d = res.to_dict()
     chk = d["check"]
     assert chk["method"] == "proposition3+qhull", where
     assert res.check.agrees, (where, d["objective"], chk)

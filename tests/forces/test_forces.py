@@ -88,7 +88,7 @@ def test_cs237b_through_the_api():
     curve = np.asarray(r.extras.epsilon_curve)
     assert curve[0, 0] == pytest.approx(0.5, rel=1e-8) and curve[-1, 0] == pytest.approx(0.8)
     assert np.all(np.diff(curve[:, 1]) >= -1e-12) and curve[-1, 1] > 0  # more friction, no worse quality
-    assert r.to_json()["friction_required"] == pytest.approx(0.5, rel=1e-8)
+    assert r.to_dict()["friction_required"] == pytest.approx(0.5, rel=1e-8)
 
 
 def nguyen_reference(p1, n1, p2, n2) -> float:
@@ -328,7 +328,7 @@ def test_friction_grasp_result_carries_the_grips_friction_requirement():
     f1, f2 = r.fingers
     ref = nguyen_reference(f1.point, f1.direction, f2.point, f2.direction)
     assert r.extras.friction_required == pytest.approx(ref, rel=1e-8) and ref < 0.5
-    assert r.to_json()["friction_required"] == pytest.approx(ref, rel=1e-8)
+    assert r.to_dict()["friction_required"] == pytest.approx(ref, rel=1e-8)
 
 
 def test_prehension_fingers_carry_their_cone_slack():

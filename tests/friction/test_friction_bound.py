@@ -129,9 +129,9 @@ def test_bound_is_second_order_at_a_kink():
     v = np.c_[1.3 * np.cos(a), np.sin(a)]
     r = solve_problem(make_problem("friction-grasp", v, contacts=3, friction=0.5))
     assert r.check.agrees
-    edges = np.array(r.extra["edges"])
+    edges = np.array(r.to_dict()["edges"])
     at = np.array([f.at for f in r.fingers])
-    lam = r.extra["torque_weight"]
+    lam = r.to_dict()["torque_weight"]
     g = np.zeros(2)
     eps = eps_independent(grip_wrenches(v, edges, at, 0.5, lam, g)[0], "l1")
     poly = Polygon.from_vertices(v.tolist())
@@ -167,7 +167,7 @@ def test_three_contact_search_closes_its_bracket(quality):
     d = r.check.details
     assert r.status == "optimal" and r.check.agrees and d["gap"] <= 1e-6
     g = np.array(ShapelyPolygon(PENTAGON).centroid.coords[0])
-    lam = r.extra["torque_weight"]
+    lam = r.to_dict()["torque_weight"]
     edges = [f.edge for f in r.fingers]
     at = np.array([f.at for f in r.fingers])
     mine = eps_independent(grip_wrenches(PENTAGON, edges, at, mu, lam, g)[0], quality)

@@ -117,5 +117,5 @@ def test_far_from_origin_reproducer_is_certified():
                         Settings(top=1, progress=False))
     assert res.status == "optimal" and res.check.agrees and res.search.failed == 0
     assert res.objective.value == pytest.approx(_base("T", "max").objective.value, rel=1e-7)
-    details = res.extra["search_details"]
+    details = res.to_dict()["search_details"]
     assert details["proofs_within_input_precision"] > 0 and details["normal_uncertainty"] > 1e-9

@@ -127,7 +127,7 @@ def test_a_new_family_brings_its_extras_and_plot_hook_and_nothing_else_changes(m
                                       extras=(WidthExtras, Row), plot="toy_width_plot"))
     problem = parse_problem({"problem": "toy-width", "object": {"vertices": TRIANGLE}}, "toy.yaml")
     result = solve_problem(problem)
-    doc = result.to_json()
+    doc = result.to_dict()
     assert doc["width"] == result.objective.value and doc["ranking"][1] == {"rank": 2, "edges": [1, 2],
                                                                            "value": 0.5 * result.objective.value}
     console = Console(file=io.StringIO(), width=100, color_system=None)

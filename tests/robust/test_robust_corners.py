@@ -192,7 +192,7 @@ def test_force_closure_result_reports_its_exact_worst_case_and_schema():
     assert rb.nominal == pytest.approx(r.objective.value, rel=1e-6)
     assert rb.relative_loss == pytest.approx(1 - rb.worst_case / rb.nominal, rel=1e-9)
     assert rb.check.agrees
-    doc = r.to_json()
+    doc = r.to_dict()
     jsonschema.validate(doc, result_schema())
     assert doc["robustness"]["worst_corner"]["side"] in ("low", "high")
 

@@ -67,7 +67,7 @@ def test_infeasible_quadruple_is_reported_as_such():
     r = solve_problem(make_problem("semiclosure", [[0, 0], [1, 0], [1, 1], [0, 1]], edges=[0, 1, 2, 2]), SETTINGS)
     assert r.status == "infeasible" and r.objective.value is None
     assert r.check.method == "closure-sign-test-lp" and r.check.agrees
-    assert r.to_json()["objective"]["value"] is None
+    assert r.to_dict()["objective"]["value"] is None
 
 
 def _instances(n_total=100, seed=11):

@@ -233,10 +233,14 @@ def _g(x) -> str:
     return "0" if float(text) == 0 else text
 
 
-def _finger_line(i: int, f: Finger) -> str:
+def _finger_line(i: int, f: Finger, scale: float) -> str:
     where = (f"vertex {f.vertex}" if f.vertex is not None
              else f"edge {f.edge} at {_g(f.at)}" if f.edge is not None else "free")
-    point = "" if f.point is None else f"  ({_g(f.point[0])}, {_g(f.point[1])})"
+    if f.point is None:
+        point = ""
+    else:  # a coordinate at round-off of the grip's size is 0 (not -1.5e-16)
+        x, y = (0.0 if abs(float(c)) <= 1e-12 * scale else c for c in f.point)
+        point = f"  ({_g(x)}, {_g(y)})"
     force = "" if f.force is None else f"  force {_g(f.force)}"
     return f"  {i}: {where}{point}{force}"
 
@@ -256,7 +260,8 @@ def summary_lines(result: Result) -> list[str]:
     shown = result.fingers[:SHOWN_FINGERS]
     if shown:
         lines.append("fingers:")
-        lines += [_finger_line(i, f) for i, f in enumerate(shown, 1)]
+        scale = max((abs(float(c)) for f in result.fingers if f.point is not None for c in f.point), default=0.0)
+        lines += [_finger_line(i, f, scale) for i, f in enumerate(shown, 1)]
         if len(result.fingers) > len(shown):
             lines.append(f"  … {len(result.fingers) - len(shown)} more (to_dict()['fingers'])")
     chk = result.check

@@ -82,3 +82,57 @@ def _fourth(ax, problem, result, panel) -> None:
     panel.handle("free finger: closure range on its edge", color="black", lw=5)
     panel.notes.append(f"The free finger {k + 1} closes the grip anywhere on the black bar (edge {edge}, "
                        f"fractions {ats[0]:.3g}–{ats[1]:.3g}); ε is largest at the drawn position.")
+
+
+def why_no_grip(result) -> str | None:
+    """Why a fourth finger cannot close the grip, from Proposition 3's check details (paper 001): the
+    fixed wrenches' face through the origin, the force-space side the four normals leave open (Q_f = 0),
+    or a closing torque range R_fc that misses the free edge's range R_4."""
+    if result.problem != "fourth-finger" or result.status != "infeasible":
+        return None
+    d = dict(result.check.details or {})
+    rfc, r4 = d.get("R_fc"), d.get("R_4") or {}
+    q_f, side = d.get("Q_f"), d.get("Q_f_side")
+    if d.get("D_fixed_face") is not None and rfc is None and float(d["D_fixed_face"]) <= 1e-12:
+        return ("the face of the three fixed wrenches ω1ω2ω3 passes through the origin (D_123 = 0): "
+                "no fourth finger closes it")
+    if q_f is not None and float(q_f) <= 1e-12 and side:
+        return (f"the four inward normals leave a half-plane empty: the force polygon's side {side} passes "
+                f"through the origin (Q_f = 0), so no finger pushes the other way")
+    if rfc is None:
+        return "no torque of the free finger closes the grip (R_fc is empty)"
+    return (f"the closing torques R_fc = [{_num(rfc.get('lower'))}, {_num(rfc.get('upper'))}] miss the free "
+            f"edge's torques R_4 = [{_num(r4.get('lower'))}, {_num(r4.get('upper'))}]")
+
+
+def _num(x) -> str:
+    return "-∞/+∞" if x is None else f"{float(x):.4g}"
+
+
+def draw_no_grip(ax, problem, result, panel) -> None:
+    """A fourth finger with no closing position: the three fixed fingers (along their inward normals) and
+    the free finger's edge, so the picture shows what cannot be closed."""
+    fingers = getattr(problem.spec, "fingers", None)
+    if result.problem != "fourth-finger" or fingers is None or problem.polygon is None:
+        return
+    poly, size = problem.polygon, panel.size
+    for k, f in enumerate(fingers):
+        a, b = np.asarray(poly.point(f.edge, 0.0), float), np.asarray(poly.point(f.edge, 1.0), float)
+        if f.at is None:  # the free finger: its whole edge
+            ax.plot([a[0], b[0]], [a[1], b[1]], color=panel.colours["push"], lw=4, alpha=0.6, zorder=3,
+                    gid="free-edge")
+            panel.obstacles.segment(a, b)
+            panel.label(f"{k + 1}: free (e{f.edge})", 0.5 * (a + b), panel.colours["push"], 8,
+                        tuple(-np.asarray(poly.inward_normal(f.edge), float)), gid="finger-label")
+            continue
+        p = np.asarray(poly.point(f.edge, float(f.at)), float)
+        d = np.asarray(poly.inward_normal(f.edge), float)
+        tail = p - d * panel.arrow_length * size * 0.6
+        panel.arrow(tail, p, panel.colours["force"])
+        panel.keep_in_view(tail)
+        ax.plot(*p, marker="o", color=panel.colours["force"], markersize=5, zorder=7, linestyle="none",
+                gid="point")
+        panel.obstacles.point(p)
+        panel.label(f"{k + 1}", 0.5 * (tail + p), panel.colours["force"], 8, tuple(-d), gid="finger-label")
+    panel.handle("fixed finger (along its inward normal)", color=panel.colours["force"], lw=2, marker=">")
+    panel.handle("free finger's edge (no position closes)", color=panel.colours["push"], lw=4, alpha=0.6)

@@ -101,15 +101,28 @@ def draw(ax, problem: Problem, result: Result) -> Panel:
     ax.fill(v[:, 0], v[:, 1], facecolor="#dde6f0", edgecolor="#34495e", linewidth=1.5, zorder=1)
     panel.handles.append(Patch(facecolor="#dde6f0", edgecolor="#34495e", label="part (vertex numbers grey, "
                                "edges e0, e1, … blue)"))
+    holes = [np.asarray(h, dtype=float) for h in getattr(poly, "holes", ())]
+    for h in holes:  # holes move G (the area centroid with them subtracted), so they are drawn
+        ax.fill(h[:, 0], h[:, 1], facecolor="white", edgecolor="#34495e", linewidth=1.2, zorder=1.5, gid="hole")
+        for a, b in zip(h, np.roll(h, -1, axis=0)):
+            obs.segment(a, b, soft=True)
+    if holes:
+        panel.handles.append(Patch(facecolor="white", edgecolor="#34495e", label="hole"))
     centre = v.mean(axis=0)
+    labelled = labelled_edges(v, {f.edge for f in result.fingers if f.edge is not None}, size)
     for i in range(poly.n):
         a, b = v[i], v[(i + 1) % poly.n]
         obs.segment(a, b, soft=True)
+        if i not in labelled:
+            continue
         out = -np.asarray(poly.inward_normal(i), float)
         panel.labels.append(Label(f"e{i}", tuple(0.5 * (a + b)), EDGE, 7, tuple(out), gid="edge-label"))
         radial = a - centre
         panel.labels.append(Label(str(i), tuple(a), "#7f8c8d", 7, tuple(radial / (np.linalg.norm(radial) or 1)),
                                   gid="vertex-label"))
+    if len(labelled) < poly.n:
+        panel.notes.append(f"Short edges (a flattened arc) are labelled sparsely: {len(labelled)} of {poly.n} "
+                           "edges carry their number (every edge with a finger does).")
     bounds = panel.bounds
     bounds.append(v)
     # a result without its family's record (objective: robust) gets no family decorations
@@ -121,7 +134,9 @@ def draw(ax, problem: Problem, result: Result) -> Panel:
         panel.handles.append(Line2D([], [], marker="o", color="black", linestyle="none", label="G: centre of mass"))
 
     if result.status != "optimal" or not result.fingers:
-        _no_grip(ax, result, panel)
+        _no_grip(ax, result, panel, hook)
+        if hook is not None and hasattr(hook, "draw_no_grip"):  # what the problem fixed, and why it fails
+            hook.draw_no_grip(ax, problem, result, panel)
     else:
         _fingers(ax, problem, result, panel, size, bounds, hook)
         if hook is not None:
@@ -148,10 +163,38 @@ def _title(result: Result) -> str:
     return f"{result.name}: NO GRIP ({result.status})"
 
 
-def _no_grip(ax, result: Result, panel: Panel) -> None:
-    """Say that there is no grip and why, in the cross-check's own words (title and notes, not over the part)."""
+#: Edges at least this fraction of the part's size always carry their label; shorter ones (a flattened
+#: arc) only once this much boundary has passed since the last label.
+LABEL_EDGE = 0.08
+
+
+def labelled_edges(v: np.ndarray, keep: set[int], size: float) -> set[int]:
+    """The edges whose ``e<i>`` (and vertex) labels are drawn: every edge of at least :data:`LABEL_EDGE`
+    of the part's size, every edge in ``keep`` (those with a finger), and of the runs of shorter edges
+    one every :data:`LABEL_EDGE` of boundary, so a flattened arc's labels do not pile up."""
+    lengths = np.linalg.norm(np.roll(v, -1, axis=0) - v, axis=1)
+    long = lengths >= LABEL_EDGE * size
+    out, since = set(), np.inf
+    for i, length in enumerate(lengths):
+        if long[i] or i in keep or since >= LABEL_EDGE * size:
+            out.add(i)
+            since = 0.0
+        since += length
+    return out
+
+
+def why_no_grip(result: Result, hook=None) -> str:
+    """Why there is no grip: the family's own explanation (its hook's ``why_no_grip``), else the check's
+    words (``proof``, ``error``, ``reason``), else the solver's status."""
+    own = getattr(hook, "why_no_grip", lambda r: None)(result) if hook is not None else None
     details = dict(result.check.details or {})
-    why = details.get("proof") or details.get("error") or details.get("reason") or result.solver.status
+    return (own or details.get("proof") or details.get("error") or details.get("reason")
+            or getattr(result.extras, "reason", None) or result.solver.status)
+
+
+def _no_grip(ax, result: Result, panel: Panel, hook=None) -> None:
+    """Say that there is no grip and why, in the cross-check's own words (title and notes, not over the part)."""
+    why = why_no_grip(result, hook)
     panel.notes.append(f"{result.status.upper()}: no grip to draw. Why ({result.check.method}): {why}")
     if panel.obstacles.points:  # G, drawn before
         panel.labels.append(Label("G", panel.obstacles.points[0], "black", 9, (-1, -1), gid="g-label"))

@@ -159,8 +159,6 @@ def _finite(value):
 
 def _figures(rep: ProblemReport) -> list[tuple[str, bytes]]:
     """(caption, PNG bytes) for one problem: its grip and the solvers' times."""
-    from matplotlib.figure import Figure
-
     from optigrip.reporting import plot
 
     out = []
@@ -171,16 +169,36 @@ def _figures(rep: ProblemReport) -> list[tuple[str, bytes]]:
             out.append((f"{rep.name}: grip not drawn ({type(exc).__name__}: {exc})", b""))
     timed = [r for r in rep.rows if r.time is not None]
     if timed:
-        fig = Figure(figsize=(6, 0.45 * len(timed) + 1.2), layout="constrained")
-        ax = fig.add_subplot()
-        ax.barh([r.solver for r in timed], [max(r.time, 1e-6) for r in timed],
-                color=["#27ae60" if r.success else "#c0392b" for r in timed])
-        ax.set_xscale("log")
-        ax.invert_yaxis()
-        ax.set_xlabel("median time in NLP solves [s] (green: success)")
-        ax.set_title(f"{rep.name}: solver times", fontsize=10)
-        out.append((f"{rep.name}: solver times", plot.to_bytes(fig)))
+        out.append((f"{rep.name}: solver times", plot.to_bytes(timing_figure(rep.name, timed))))
     return out
+
+
+def timing_figure(name: str, timed: Sequence[Row]):
+    """The solvers' median times as horizontal bars on a log axis, each bar labelled with its value; the
+    axis spans whole decades and labels only them (no minor-tick labels to overlap), with room on the
+    right for the values."""
+    import math
+
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from matplotlib.ticker import LogLocator, NullFormatter
+
+    times = [max(float(r.time), 1e-6) for r in timed]
+    fig = Figure(figsize=(6, 0.45 * len(timed) + 1.2), layout="constrained")
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
+    bars = ax.barh([r.solver for r in timed], times, color=["#27ae60" if r.success else "#c0392b" for r in timed])
+    ax.set_xscale("log")
+    lo = 10.0 ** math.floor(math.log10(min(times)))
+    hi = 10.0 ** (math.ceil(math.log10(max(times))) + 1)  # a decade of room for the values
+    ax.set_xlim(lo, hi)
+    ax.xaxis.set_major_locator(LogLocator(base=10, numticks=8))
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.bar_label(bars, labels=[f"{t:.3g} s" for t in times], padding=3, fontsize=8)
+    ax.invert_yaxis()
+    ax.set_xlabel("median time in NLP solves [s] (green: success)")
+    ax.set_title(f"{name}: solver times", fontsize=10)
+    return fig
 
 
 SHORT = 90  # characters of a note shown before it is folded
@@ -231,7 +249,7 @@ def write_reports(reports: Sequence[ProblemReport], out: str | Path, repeat: int
                f"{_num(rep.reference)}", "", _md_table(rep.rows), ""]
         section = [f'<h2 id="{_safe(rep.name)}">{html.escape(rep.name)} ({html.escape(rep.kind)})</h2>',
                    f"<p>File <code>{html.escape(rep.source)}</code>; reference "
-                   f"({html.escape(str(rep.reference_method))}): {_num(rep.reference)}</p>", _html_table(rep.rows)]
+                   f"({html.escape(str(rep.reference_method))}): {_num(rep.reference)}</p>", f'<div class="wide">{_html_table(rep.rows)}</div>']
         for i, (caption, png) in enumerate(figs):
             if not png:
                 md += [f"*{caption}*", ""]
@@ -307,8 +325,9 @@ th, td {{ border: 1px solid #ccc; padding: 0.25em 0.6em; text-align: right; vert
 td:first-child, td:nth-child(2), td:last-child {{ text-align: left; }}
 tr.ok td:nth-child(8) {{ color: #1e8449; }} tr.bad td:nth-child(8) {{ color: #c0392b; font-weight: bold; }}
 table.env th, table.matrix th {{ text-align: left; background: #f4f6f7; }}
-table.matrix {{ font-size: 0.8em; }} table.matrix td {{ text-align: left; white-space: nowrap; }}
-table.matrix th {{ white-space: nowrap; }} th:last-child {{ text-align: left; }}
+table.matrix {{ font-size: 0.8em; }} table.matrix td {{ text-align: left; }}
+table.matrix th {{ overflow-wrap: anywhere; }} th:last-child {{ text-align: left; }}
+div.wide {{ max-width: 100%; overflow-x: auto; }}
 table.matrix td.ok {{ background: #e9f7ef; }} table.matrix td.bad {{ background: #fdedec; color: #922b21; }}
 details pre {{ white-space: pre-wrap; max-width: 60em; font-size: 0.85em; }}
 figure {{ display: inline-block; margin: 0.5em; }} img {{ max-width: 100%; }}
@@ -317,7 +336,7 @@ figure {{ display: inline-block; margin: 0.5em; }} img {{ max-width: 100%; }}
 {env}
 <h2>Summary</h2>
 <p>{intro}</p>
-{summary}
+<div class="wide">{summary}</div>
 {body}
 </body></html>
 """

@@ -50,12 +50,36 @@ def draw_hull(ax, problem: Problem, result: Result) -> list[str]:
             "inside it."]
 
 
+def touch_point(points: np.ndarray, eps: float) -> np.ndarray | None:
+    """Where the ball of radius ε touches the hull of ``points``: ε times the unit normal of the nearest
+    facet (qhull), None when the origin is not inside."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    if not eps > 0:
+        return None
+    try:
+        eq = ConvexHull(points).equations
+    except QhullError:
+        return None
+    return eps * eq[int(np.argmin(-eq[:, 3])), :3]
+
+
 def _ball_and_axes(ax, points: np.ndarray, eps: float) -> None:
-    """The ball of radius ε about the origin, and the cube of axes that holds ``points``."""
+    """The ball of radius ε about the origin, and the cube of axes that holds ``points``; the radius to
+    where the ball touches the hull is drawn, its end marked and labelled, so a small ball stays visible."""
     if eps > 0:
         uu, vv = np.mgrid[0:2 * np.pi:24j, 0:np.pi:13j]
         ax.plot_surface(eps * np.cos(uu) * np.sin(vv), eps * np.sin(uu) * np.sin(vv), eps * np.cos(vv),
                         color="#f5b041", alpha=0.55, linewidth=0)
+        touch = touch_point(points, eps)
+        if touch is not None:
+            ax.plot(*zip(np.zeros(3), touch), color="#d35400", lw=2.5, gid="eps-radius")
+            ax.scatter(*touch, color="#f5b041", edgecolor="black", s=36, depthshade=False, zorder=10,
+                       gid="eps-touch")
+            r = float(np.abs(points).max())
+            at = touch + 0.12 * r * touch / np.linalg.norm(touch)  # a little outside, so it is not covered
+            ax.text(*at, f"ε = {eps:.3g}", fontsize=8, color="#a04000", gid="eps-label",
+                    bbox={"facecolor": "white", "alpha": 0.75, "edgecolor": "none", "pad": 1})
     ax.scatter([0], [0], [0], color="black", s=10)
     r = float(np.abs(points).max()) * 1.15
     for set_lim in (ax.set_xlim, ax.set_ylim, ax.set_zlim):

@@ -38,6 +38,7 @@ def test_short_edges_are_labelled_sparsely_long_ones_and_fingered_ones_always():
     assert labelled_edges(square, set(), 1.0) == {0, 1, 2, 3}
 
 
+@pytest.mark.slow  # draws the canvas (fonts, text extents)
 def test_timing_bars_carry_their_values_on_decade_ticks_that_do_not_overlap():
     from optigrip.reporting.comparison import Row
     from optigrip.reporting.report import timing_figure
@@ -136,3 +137,27 @@ def test_the_report_page_fits_1400_px_with_many_solvers(tmp_path):
                            (tmp_path / "p.html").as_uri()], capture_output=True, text=True, timeout=120)
     width = int(re.search(r'data-width="(\d+)"', proc.stdout).group(1))
     assert width <= 1400
+
+
+def test_a_small_ball_is_marked_where_it_touches_the_hull_and_labelled():
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from optigrip.reporting.plots.wrench import _ball_and_axes, touch_point
+
+    # a regular tetrahedron (inradius 1/sqrt(3), the face v2v3v4 opposite v1 touching at -v1/3) with v1
+    # pushed out: that face stays the nearest, its distance and touching point unchanged
+    pts = np.array([[2, 2, 2], [1, -1, -1], [-1, 1, -1], [-1, -1, 1]], float)
+    eps = 1 / np.sqrt(3)
+    assert touch_point(pts, eps) == pytest.approx(np.full(3, -1 / 3))
+    small = pts * 40  # at this scale the ball is a speck: the radius, its end and the value still show
+    fig = Figure()
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot(projection="3d")
+    _ball_and_axes(ax, small, eps)
+    radius = [ln for ln in ax.get_lines() if ln.get_gid() == "eps-radius"]
+    assert len(radius) == 1
+    xs, ys, zs = radius[0].get_data_3d()
+    assert np.array([xs[1], ys[1], zs[1]]) == pytest.approx(np.full(3, -1 / 3))
+    assert [t.get_text() for t in ax.texts if t.get_gid() == "eps-label"] == [f"ε = {eps:.3g}"]
+    assert touch_point(small, 0.0) is None

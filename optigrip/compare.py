@@ -170,6 +170,7 @@ def compare_problem(problem: Problem, solvers: Sequence[str], repeat: int = 3, t
                     on_cell=None) -> ProblemReport:
     """Rows for one problem: the reference first, then one per solver (in the order given)."""
     from optigrip.batch import preload
+    from optigrip.reporting.report import representative
 
     preload([problem.kind])  # the forked cells inherit the family instead of importing it (and cvxpy) each
     cells = {}
@@ -182,7 +183,8 @@ def compare_problem(problem: Problem, solvers: Sequence[str], repeat: int = 3, t
                 ref is not None else None, None, None, None, ref is not None or ref_status == "infeasible",
                 note="the family's independent cross-check")]
     rows += [_row(problem.name, problem.kind, s, cells[s], ref) for s in solvers]
-    best = next((r for s in solvers for r, _ in cells[s].get("runs", [])[:1] if r.ok), rep)
+    first = {s: next((r for r, _ in cells[s].get("runs", [])[:1]), None) for s in solvers}
+    best = representative(problem, first, rep)  # the grip ``solve`` draws, where optima tie
     return ProblemReport(problem.name, problem.kind, problem.source, method, ref, tuple(rows), best, problem)
 
 

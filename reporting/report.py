@@ -25,13 +25,14 @@ import json
 import os
 import platform
 import re
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
 from rich.markup import escape
 from rich.table import Table
 
+from optigrip.models.result import Result
 from optigrip.reporting.comparison import ProblemReport, Row
 
 COLUMNS = ("solver", "status", "objective", "gap", "iter", "time [s]", "wall [s]", "success", "worst case", "note")
@@ -155,6 +156,18 @@ def write_json(reports: Sequence[ProblemReport], path: Path, env: dict[str, str]
 
 def _finite(value):
     return None if isinstance(value, float) and not np.isfinite(value) else str(value)
+
+
+def representative(problem, first_runs: Mapping[str, Result | None], fallback: Result | None = None):
+    """The result whose grip the report draws: the run of the solver ``solve`` uses for ``problem`` (its
+    ``solver`` block, default ipopt) when that run is ok, so ``compare`` and ``solve`` draw the same grip
+    where optima tie; else the first ok run in the order given; else ``fallback``.
+
+    ``first_runs`` maps each solver to its first run's result (None: the cell gave none)."""
+    own = first_runs.get(problem.spec.solver.name)
+    if own is not None and own.ok:
+        return own
+    return next((r for r in first_runs.values() if r is not None and r.ok), fallback)
 
 
 def _figures(rep: ProblemReport) -> list[tuple[str, bytes]]:

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from optigrip.reporting.plots.grip import LABEL_EDGE, labelled_edges
+from optigrip.models.result import Check, Objective, Result, SolverInfo
 from tests.conftest import write_yaml
 
 
@@ -161,3 +162,25 @@ def test_a_small_ball_is_marked_where_it_touches_the_hull_and_labelled():
     assert np.array([xs[1], ys[1], zs[1]]) == pytest.approx(np.full(3, -1 / 3))
     assert [t.get_text() for t in ax.texts if t.get_gid() == "eps-label"] == [f"ε = {eps:.3g}"]
     assert touch_point(small, 0.0) is None
+
+
+def test_compare_draws_the_grip_solve_draws_where_optima_tie():
+    """Two solvers reach tied optima at different grips: the report draws the run of the solver ``solve``
+    uses (the problem's solver block), whatever the order ``--solvers`` lists them in."""
+    from dataclasses import replace
+
+    from optigrip.models.spec import parse_problem
+    from optigrip.reporting.report import representative
+
+    problem = parse_problem({"name": "sq", "problem": "force-closure",
+                             "object": {"vertices": [[0, 0], [1, 0], [1, 1], [0, 1]]},
+                             "solver": {"name": "sqpmethod"}})
+    base = Result("sq", "force-closure", "optimal", Objective("epsilon", "max", 0.3), (), Check("qhull", 0.3, True),
+                  SolverInfo("ipopt", "ok", 1, 0.0))
+    by_ipopt, by_sqp = replace(base, name="ipopt-grip"), replace(base, name="sqp-grip")
+    for order in (("ipopt", "sqpmethod"), ("sqpmethod", "ipopt")):
+        runs = {s: {"ipopt": by_ipopt, "sqpmethod": by_sqp}[s] for s in order}
+        assert representative(problem, runs).name == "sqp-grip"
+    failed = replace(by_sqp, check=replace(by_sqp.check, agrees=False))
+    assert representative(problem, {"sqpmethod": failed, "ipopt": by_ipopt}).name == "ipopt-grip"
+    assert representative(problem, {"sqpmethod": None}, fallback=base) is base

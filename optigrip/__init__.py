@@ -7,6 +7,11 @@ verified independently::
     problem = optigrip.load("problems/fourth-finger-case3.yaml")
     result = optigrip.solve(problem)
     print(result.status, result.objective.value, result.check.method, result.check.agrees)
+    print(result)                         # a short summary; in a notebook the result shows its figure too
+    fig = optigrip.plot(result, "grip.png")   # the matplotlib figure, also saved
+    text = result.to_json()               # the JSON document as text; result.to_dict() as data
+
+``docs/example.ipynb`` walks through this on the bundled demos.
 
 Importing this package is cheap: the solver stack (CasADi, SciPy, the certificates) loads when first used.
 """

@@ -16,7 +16,7 @@ from itertools import combinations, combinations_with_replacement
 
 import numpy as np
 
-from optigrip.formulations.agreement import BISECTION_SCALE, BRACKET_RTOL, EPSILON_UNIT, above, agree
+from optigrip.formulations.agreement import BISECTION_SCALE, BRACKET_RTOL, EPSILON_UNIT, above, agree, below
 from optigrip.formulations.backend import Instance, Solution
 from optigrip.formulations.backend import solve as nlp_solve
 from optigrip.formulations.epigraph import SymbolicNLP
@@ -121,21 +121,28 @@ def instance(grip: Grip, quality: str, max_width: float | None, at0) -> Instance
 def polish(grip: Grip, quality: str, max_width: float | None, at0, solver: str, options=None,
            max_updates: int = 8) -> tuple[Solution | None, np.ndarray, tuple[Solution, ...], int]:
     """Ipopt from ``at0``; for the facet-row NLP, re-choose the support points at the answer and re-solve
-    until they are stable.  Returns (last solution, fractions, all solves, facet updates)."""
+    until they are stable.  Returns (the answer of best qhull ε, its fractions, all solves, facet updates):
+    a re-solve whose answer is worse than the previous one (a stale choice can walk the NLP off to a
+    flat grip, ε = 0) ends the updates, and the better answer is kept."""
     nlp = structure(grip, quality)
     at, sols = np.asarray(at0, dtype=float), []
+    best: tuple[float, Solution, np.ndarray, int] | None = None
     for update in range(max_updates):
         inst = instance(grip, quality, max_width, at)
         sol = nlp_solve(nlp, inst, solver, options)
         sols.append(sol)
         if not sol.ok:
-            return sol, at, tuple(sols), update
+            return (sol, at, tuple(sols), update) if best is None else (best[1], best[2], tuple(sols), best[3])
         at = np.clip(sol.x[:grip.k], grip.lo, grip.hi)
+        q = epsilon_qhull(grip.wrenches(at), quality, grip.per) if _width_ok(grip, at, max_width) else -np.inf
+        if best is not None and below(q, best[0], GAP_TOL, EPSILON_UNIT):  # round-off is no step back
+            return best[1], best[2], tuple(sols), best[3]
+        best = (q, sol, at, update)
         if nlp is tetra_nlp() or np.array_equal(support_choice(grip.wrenches(at), quality, grip.per),
                                                 inst.p[4 * grip.m:4 * grip.m + inst.p.size - 4 * grip.m
                                                        - (N_WIDTH if grip.k == 2 else 0)].reshape(-1, grip.m)):
             return sol, at, tuple(sols), update
-    return sols[-1], at, tuple(sols), max_updates
+    return best[1], best[2], tuple(sols), max_updates
 
 
 # --- solve ---------------------------------------------------------------------------------------------
@@ -241,13 +248,27 @@ def solve(problem: Problem, settings) -> Result:
     # breaks the jaw limit, whose ε may exceed the upper bound)
     lower = q if ok else float(state.best_value)
     nlp_value = float(sol.x[-1]) if ok else None
+    # never report worse than the certified incumbent: when every NLP answer lies below the best grip the
+    # branch and bound evaluated (a start at a box corner can fall to a flat grip, ε = 0), that grip is the
+    # answer, valued by qhull and checked against the branch and bound's own exact ε there
+    from_centre = state.best_at is not None and state.best_value > closure_floor and (
+        not ok or above(state.best_value, q, GAP_TOL, EPSILON_UNIT))
+    if from_centre:
+        cid, at = state.best_cid, np.asarray(state.best_at, dtype=float)
+        grip = grip_of(problem, st, cid)
+        q = epsilon_qhull(grip.wrenches(at), st.quality, grip.per)
+        ok = _width_ok(grip, at, st.max_width) and q > closure_floor
+        lower = q if ok else float(state.best_value)
+        nlp_value, updates = None, 0
     gap = (upper - lower) / max(abs(lower), 1e-12)
     details = {"lower": lower, "upper": upper, "gap": gap, "qhull": q, "nlp": nlp_value, "facet_updates": updates,
                "pairs_certified_by_bisection": len(certified),
                "bnb_nodes": state.evaluated, "bnb_rounds": state.rounds, "bnb_best_centre": state.best_value,
                "bnb_bound": f"{BOUND}-order"}
+    details["grip_from"] = "branch-and-bound centre" if from_centre else "nlp"
     method = "qhull+branch-and-bound"
-    agrees = ok and agree(nlp_value, q, BRACKET_RTOL, EPSILON_UNIT) and gap <= GAP_TOL
+    agrees = ok and agree(float(state.best_value) if from_centre else nlp_value, q, BRACKET_RTOL,
+                          EPSILON_UNIT) and gap <= GAP_TOL
     if k == 2:
         ng = nguyen_closure(grip, at)
         details["nguyen_closure"] = ng
@@ -271,7 +292,8 @@ def solve(problem: Problem, settings) -> Result:
     extra = replace(base_extra, edges=tuple(st.edges[cid].tolist()), wrenches=tuple(tuple(map(float, w)) for w in W),
                     bracket=Bracket(lower, upper, gap), ranking=ranking)
     n_solves = len(solves)
-    info = SolverInfo(settings.solver, sol.raw_status if sol is not None else "not solved",
+    last = sol if sol is not None and not from_centre else (solves[-1] if solves else None)
+    info = SolverInfo(settings.solver, last.raw_status if last is not None else "not solved",
                       sum(s.iterations for s in solves), sum(s.seconds for s in solves), n_solves)
     stats = SearchStats(candidates=len(st.edges), pruned_by_bound=len(st.edges) - len(tried), solved=len(tried),
                         failed=sum(not v[5] for v in tried.values()), bound_gap=upper - lower)

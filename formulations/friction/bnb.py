@@ -130,6 +130,7 @@ class State:
     best_at: np.ndarray | None
     evaluated: int
     rounds: int
+    best_at_each: np.ndarray | None = None  # per candidate (C×k): where its ``best_lb`` was found (nan: nowhere)
 
     def upper(self) -> float:
         """A rigorous upper bound of ε over every candidate."""
@@ -146,11 +147,20 @@ class State:
 def _record(state: State, cid, lo, hi, lb) -> State:
     best_lb = state.best_lb.copy()
     np.maximum.at(best_lb, cid, lb)
+    centres = 0.5 * (lo + hi)
+    each = state.best_at_each
+    if each is not None and len(lb):
+        up = np.flatnonzero(lb > state.best_lb[cid])
+        if len(up):
+            order = up[np.lexsort((lb[up], cid[up]))]  # by candidate, then value: the last of a run is its best
+            last = order[np.r_[cid[order][1:] != cid[order][:-1], True]]
+            each = each.copy()
+            each[cid[last]] = centres[last]
     value, bc, at = state.best_value, state.best_cid, state.best_at
     if len(lb) and lb.max() > value:
         i = int(np.argmax(lb))
-        value, bc, at = float(lb[i]), int(cid[i]), 0.5 * (lo[i] + hi[i])
-    return replace(state, best_lb=best_lb, best_value=value, best_cid=bc, best_at=at)
+        value, bc, at = float(lb[i]), int(cid[i]), centres[i]
+    return replace(state, best_lb=best_lb, best_value=value, best_cid=bc, best_at=at, best_at_each=each)
 
 
 def start(b: Batch) -> State:
@@ -161,7 +171,8 @@ def start(b: Batch) -> State:
     k = b.LO.shape[1]
     parked = (np.zeros(0, int), np.zeros((0, k)), np.zeros((0, k)), np.zeros(0))
     s = State(cid=cid, lo=b.LO.copy(), hi=b.HI.copy(), ub=ub, closed_ub=np.full(n, -np.inf), parked=parked,
-              best_lb=np.full(n, -np.inf), best_value=-np.inf, best_cid=-1, best_at=None, evaluated=n, rounds=0)
+              best_lb=np.full(n, -np.inf), best_value=-np.inf, best_cid=-1, best_at=None, evaluated=n, rounds=0,
+              best_at_each=np.full((n, k), np.nan))
     return _record(s, cid, b.LO, b.HI, lb)
 
 
@@ -169,9 +180,13 @@ def with_incumbent(state: State, value: float, cid: int, at) -> State:
     """Offer an externally found grip (e.g. the NLP's, valued by qhull) as the incumbent."""
     if value > state.best_value:
         best_lb = state.best_lb.copy()
+        each = state.best_at_each
+        if value > best_lb[cid] and each is not None:
+            each = each.copy()
+            each[cid] = np.asarray(at, float)
         best_lb[cid] = max(best_lb[cid], value)
         return replace(state, best_value=float(value), best_cid=int(cid), best_at=np.asarray(at, float),
-                       best_lb=best_lb)
+                       best_lb=best_lb, best_at_each=each)
     return state
 
 

@@ -282,11 +282,25 @@ def solve(problem: Problem, settings) -> Result:
                 agrees = agrees and not above(cert["lower"], lower, BRACKET_RTOL, BISECTION_SCALE) and not above(
                     lower, cert["upper"], BRACKET_RTOL, BISECTION_SCALE)
             method += "+bisection"
-    rows, rstats, ranked_ok = ranked_tuples(state.best_lb, state.candidate_upper(),
-                                            SearchContext.from_settings(settings, label="friction ranking"))
+    ctx = SearchContext.from_settings(settings, label="friction ranking", rtol=GAP_TOL)
+    cand_up = state.candidate_upper()
+    best = (int(cid), float(lower), float(max(cand_up[cid], lower))) if ok else None
+
+    def polish_tuple(c: int, at0):
+        g = grip_of(problem, st, c)
+        s_, a_, sols_, _ = polish(g, st.quality, st.max_width, at0, settings.solver, settings.options)
+        if s_ is None or not s_.ok or not _width_ok(g, a_, st.max_width):
+            return None
+        return epsilon_qhull(g.wrenches(a_), st.quality, g.per), a_, len(sols_)
+
+    rows, rstats, ranked_ok, spent = ranked_tuples(batch, state, best, ctx, rtol=RTOL_PROOF, budget=budget,
+                                                   floor=closure_floor, second=BOUND == "second",
+                                                   polish=polish_tuple)
     ranking = tuple(RankedTuple(r + 1, tuple(st.edges[x.cid].tolist()), x.value, x.upper) for r, x in enumerate(rows))
     details["ranking"] = {"top": max(settings.top, 1), "kth": rstats.kth, "best_discarded_bound": rstats.best_discarded,
-                          "certified": ranked_ok}
+                          "certified": ranked_ok, "exhaustive": rstats.exhaustive, "tuples_certified": rstats.solved,
+                          "tuples_proved_out": rstats.proved, "tuples_pruned": rstats.pruned,
+                          "tuples_refined": rstats.refined, **spent}
     check = Check(method, lower, bool(agrees), details)
     W = grip.wrenches(at)
     extra = replace(base_extra, edges=tuple(st.edges[cid].tolist()), wrenches=tuple(tuple(map(float, w)) for w in W),

@@ -79,7 +79,7 @@ def make_batch(poly: Polygon, center, edges, lo, hi, mu: float, torque_weight: f
 def evaluate(b: Batch, cid: np.ndarray, lo: np.ndarray, hi: np.ndarray,
              level: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(lower, upper) bounds of the nodes ``(cid, [lo, hi])``; −inf marks infeasible.  With ``level`` (the
-    pruning threshold), nodes the first-order bound keeps above it are bounded again by the second-order
+    pruning threshold, one or one per node), nodes the first-order bound keeps above it are bounded again by the second-order
     bound of :mod:`.second_order` (the smaller of two rigorous bounds is rigorous)."""
     c = 0.5 * (lo + hi)
     D, Z0, Z1 = b.D[cid], b.Z0[cid], b.Z1[cid]
@@ -108,9 +108,10 @@ def evaluate(b: Batch, cid: np.ndarray, lo: np.ndarray, hi: np.ndarray,
         v1, v2 = (hi - lo)[:, :1] * V[:, 0], (hi - lo)[:, 1:2] * V[:, 1]
         ub = np.where(segment_distance_min(s1, v1, s2, v2) <= b.max_width, ub, -np.inf)
     if level is not None and b.rows is not None:
-        redo = np.flatnonzero(ub > level)
+        lv = np.broadcast_to(np.asarray(level, dtype=float), ub.shape)
+        redo = np.flatnonzero(ub > lv)
         if len(redo):
-            ub[redo] = np.minimum(ub[redo], box_bound(b.rows, cid[redo], lo[redo], hi[redo], level))
+            ub[redo] = np.minimum(ub[redo], box_bound(b.rows, cid[redo], lo[redo], hi[redo], lv[redo]))
     return lb, np.maximum(ub, lb)
 
 
@@ -176,6 +177,22 @@ def start(b: Batch) -> State:
     return _record(s, cid, b.LO, b.HI, lb)
 
 
+def candidate_roots(b: Batch, cids: np.ndarray, bounds: np.ndarray, values: np.ndarray, at: np.ndarray) -> State:
+    """The root boxes of candidates ``cids``, bounded by ``bounds`` (valid bounds of each, e.g. a proof's),
+    with incumbents ``values`` found at fractions ``at`` (rows of nan: none), for :func:`refine` with
+    ``each=True``; the centres are evaluated."""
+    n, k = b.LO.shape
+    lo, hi = b.LO[cids].copy(), b.HI[cids].copy()
+    empty = (np.zeros(0, int), np.zeros((0, k)), np.zeros((0, k)), np.zeros(0))
+    lb, _ = evaluate(b, cids, lo, hi)
+    best_lb, each = np.full(n, -np.inf), np.full((n, k), np.nan)
+    best_lb[cids], each[cids] = values, at
+    s = State(cid=np.asarray(cids), lo=lo, hi=hi, ub=np.maximum(bounds, lb), closed_ub=np.full(n, -np.inf),
+              parked=empty, best_lb=best_lb, best_value=-np.inf, best_cid=-1, best_at=None, evaluated=len(cids),
+              rounds=0, best_at_each=each)
+    return _record(s, np.asarray(cids), lo, hi, lb)
+
+
 def with_incumbent(state: State, value: float, cid: int, at) -> State:
     """Offer an externally found grip (e.g. the NLP's, valued by qhull) as the incumbent."""
     if value > state.best_value:
@@ -191,22 +208,25 @@ def with_incumbent(state: State, value: float, cid: int, at) -> State:
 
 
 def refine(b: Batch, state: State, rtol: float, max_nodes: int = 2_000_000, max_rounds: int = 400,
-           second: bool = False, floor: float = -np.inf) -> State:
+           second: bool = False, floor: float = -np.inf, each: bool = False) -> State:
     """Split open nodes (widest fraction first) until every node's bound is within ``rtol`` of the
     incumbent or the budget is spent.  ``second``: also use the second-order bound (``False`` is the
     first-order branch and bound as built before, kept for comparison).  ``floor``: a node bounded at or
     below it is settled whatever the incumbent (ε at or below the closure floor is no closure: a part
-    whose best grip only touches closure, sup ε = 0, is proven in a few rounds instead of the budget)."""
+    whose best grip only touches closure, sup ε = 0, is proven in a few rounds instead of the budget).
+    ``each``: every candidate against its own incumbent (its ``best_lb``) instead of the best of all: the
+    candidates' own maxima are bracketed to ``rtol`` together (the ranked runners-up)."""
     pc, pl, ph, pu = state.parked
     s = replace(state, cid=np.r_[state.cid, pc], lo=np.r_[state.lo, pl], hi=np.r_[state.hi, ph], ub=np.r_[state.ub, pu],
                 parked=(pc[:0], pl[:0], ph[:0], pu[:0]))
     while True:
         # no feasible centre yet (a jaw limit can rule out the root's): split everything (-inf, not nan)
-        thr = s.best_value + rtol * max(abs(s.best_value), 1e-12) if np.isfinite(s.best_value) else -np.inf
-        thr = max(thr, floor)
+        inc = s.best_lb[s.cid] if each else s.best_value
+        with np.errstate(invalid="ignore"):  # -inf + inf where there is no incumbent yet: replaced by -inf
+            thr = np.maximum(np.where(np.isfinite(inc), inc + rtol * np.maximum(np.abs(inc), 1e-12), -np.inf), floor)
         width = s.hi - s.lo
         keep = (s.ub > thr) & (width.max(-1, initial=0.0) > 1e-13)
-        dead = ~keep & ((s.ub <= s.best_value) | (s.ub <= floor))
+        dead = ~keep & ((s.ub <= inc) | (s.ub <= floor))
         park = ~keep & ~dead
         closed = s.closed_ub.copy()
         np.maximum.at(closed, s.cid[dead], s.ub[dead])
@@ -225,7 +245,12 @@ def refine(b: Batch, state: State, rtol: float, max_nodes: int = 2_000_000, max_
         cid = np.concatenate([s.cid, s.cid])
         lo = np.concatenate([s.lo, lo2])
         hi = np.concatenate([hi1, s.hi])
-        lb, ub = evaluate(b, cid, lo, hi, thr if second and s.best_value > 0 else None)
+        if each:
+            lv = np.where(inc > 0, thr, np.inf)[keep]
+            level = np.r_[lv, lv] if second else None
+        else:
+            level = float(thr) if second and s.best_value > 0 else None
+        lb, ub = evaluate(b, cid, lo, hi, level)
         ub = np.maximum(np.minimum(ub, np.r_[s.ub, s.ub]), lb)  # a sub-box never exceeds its parent's bound
         s = replace(s, cid=cid, lo=lo, hi=hi, ub=ub, evaluated=s.evaluated + len(cid), rounds=s.rounds + 1)
         s = _record(s, cid, lo, hi, lb)

@@ -38,6 +38,8 @@ GAP_TOL = BRACKET_RTOL
 #: Branch-and-bound tolerances: a coarse pass to find the basin, then the proof.
 RTOL_COARSE, RTOL_PROOF = 1e-3, 8e-7
 MAX_NODES = 400_000
+#: The relative bracket every ranked runner-up is certified to (the optimum keeps ``GAP_TOL``).
+RANK_RTOL = 1e-4
 #: Two contacts, L1: the exact bisection certificate takes over from the bound after this many nodes.
 MAX_NODES_PAIR = 40_000
 #: Which bound proves the answer: "second" (:mod:`.second_order`, the default) or "first" (the first-order
@@ -293,7 +295,7 @@ def solve(problem: Problem, settings) -> Result:
             return None
         return epsilon_qhull(g.wrenches(a_), st.quality, g.per), a_, len(sols_)
 
-    rows, rstats, ranked_ok, spent = ranked_tuples(batch, state, best, ctx, rtol=RTOL_PROOF, budget=budget,
+    rows, rstats, ranked_ok, spent = ranked_tuples(batch, state, best, ctx, rtol=RANK_RTOL, budget=budget,
                                                    floor=closure_floor, second=BOUND == "second",
                                                    polish=polish_tuple)
     ranking = tuple(RankedTuple(r + 1, tuple(st.edges[x.cid].tolist()), x.value, x.upper) for r, x in enumerate(rows))

@@ -204,6 +204,26 @@ class SearchStats:
 
 
 @dataclass(frozen=True)
+class Units:
+    """The units a result's numbers are in: ``length`` from ``object.units``, ``force`` from the unit of
+    ``weight`` when one is given; None where the problem names none (then numbers are in the input's own
+    unit).  Torques are force × length; the torque weight λ is 1/length."""
+
+    length: str | None = None
+    force: str | None = None
+
+    @property
+    def torque(self) -> str | None:
+        """The unit of a torque: force·length (``force`` standing for the forces' own unit when unnamed)."""
+        if self.length is None and self.force is None:
+            return None
+        return f"{self.force or 'force'}·{self.length or 'length'}"
+
+    def to_json(self) -> dict:
+        return {"length": self.length, "force": self.force, "torque": self.torque}
+
+
+@dataclass(frozen=True)
 class Expectation:
     """Outcome of a problem's ``expect`` block."""
 
@@ -237,6 +257,8 @@ class Result:
     warnings: tuple[str, ...] = ()  #: e.g. a finger on a corner, with the margin that avoids it
     outline: Mapping[str, Any] | None = None  #: how the part's outline was read (format, unit, counts)
     robustness: Robustness | None = None  #: the worst case under placement error (models/robustness.py)
+    seconds: float | None = None  #: wall time of the whole problem (search, NLPs, checks), set by the pipeline
+    units: Units | None = None  #: the units of lengths, forces and torques (set by the pipeline)
 
     def __post_init__(self):
         if type(self.status) is not Status:
@@ -247,7 +269,7 @@ class Result:
         """Every top-level JSON key beyond the core ones (extras, warnings, outline, search), as JSON data:
         a read-only view for code written against format 2's dict; new code reads :attr:`extras`."""
         core = {"optigrip_version", "format_version", "name", "problem", "status", "objective", "fingers", "check",
-                "solver", "expect", "file", "error"}
+                "solver", "expect", "file", "error", "seconds", "units"}
         return {k: v for k, v in self.to_json().items() if k not in core}
 
     @property
@@ -293,6 +315,10 @@ class Result:
             out["search"] = self.search.to_json()
         if self.expect is not None:
             out["expect"] = self.expect.to_json()
+        if self.seconds is not None:
+            out["seconds"] = self.seconds
+        if self.units is not None:
+            out["units"] = self.units.to_json()
         if self.source is not None:
             out["file"] = self.source
         if self.error is not None:

@@ -67,6 +67,14 @@ _ROBUSTNESS = {  # SPEC §5: the worst case under placement error (models/robust
                    "check": _CHECK},
 }
 
+_UNIT = {"type": ["string", "null"]}
+_UNITS = {  # the units of the result's numbers (None: the input's own, unnamed unit)
+    "type": "object",
+    "required": ["length", "force", "torque"],
+    "properties": {"length": _UNIT, "force": _UNIT, "torque": _UNIT},
+    "additionalProperties": False,
+}
+
 _RESULT = {
     "type": "object",
     "required": ["optigrip_version", "format_version", "name", "problem", "status", "objective", "fingers",
@@ -89,6 +97,8 @@ _RESULT = {
         "expect": _EXPECT,
         "file": {"type": "string"},
         "error": {"type": "string"},
+        "seconds": {"type": "number", "minimum": 0, "description": "wall time of the whole problem"},
+        "units": _UNITS,
     },
 }
 

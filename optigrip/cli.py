@@ -83,10 +83,18 @@ class _Console(Console):
         raise BrokenPipeError
 
 
-def console(stderr: bool = False, width: int = 80) -> Console:
-    """A rich console: a terminal's own width, else ``width`` columns (optigrip's tables fit 80)."""
+#: The page of piped or redirected output: wide enough that no table has to wrap (lines are as long as
+#: their content; nothing is padded to this width).
+UNWRAPPED = 10_000
+
+
+def console(stderr: bool = False, width: int | None = None) -> Console:
+    """A rich console: ``width`` columns when given (``--width``), else a terminal's own width, else (piped
+    or redirected) :data:`UNWRAPPED`, so tables keep each row on one line."""
+    if width is not None:
+        return _Console(stderr=stderr, width=width)
     c = _Console(stderr=stderr)
-    return c if c.is_terminal else _Console(stderr=stderr, width=width)
+    return c if c.is_terminal else _Console(stderr=stderr, width=UNWRAPPED)
 
 
 def _err(message: str, label: str = "input error") -> None:
@@ -118,12 +126,13 @@ def _output(args, data, render, outcomes=(), tables_with_json: bool = False) -> 
             _err(o.error)
         elif o.failure is not None:
             _err(f"{o.path}: {o.failure}", label="failed")
+    width = getattr(args, "width", None)
     if args.json:
         if tables_with_json:
-            render(console(stderr=True))
+            render(console(stderr=True, width=width))
         write_json(data)
     else:
-        render(console())
+        render(console(width=width))
 
 
 def _errors(outcomes) -> list[tuple[str, str]]:
@@ -216,7 +225,7 @@ def cmd_solve(args) -> int:
 
         if not args.quiet:
             for r in results:
-                print_detail(out, r)
+                print_detail(out, r, verbose=args.verbose)
         if len(outcomes) > 1 or args.quiet:
             out.print(summary_table(results, _errors(outcomes)))
 
@@ -327,7 +336,7 @@ def cmd_compile(args) -> int:
             _err(str(err))
             return 2
     nlps = family_module(problem.kind).nlps(problem)
-    out = console()
+    out = console(width=getattr(args, "width", None))
     out.print(f"[bold]{problem.name}[/bold] ({problem.kind}): {len(nlps)} compiled structure(s)")
     for i, (nlp, inst) in enumerate(nlps):
         print_structure(out, nlp, inst, i)
@@ -359,7 +368,8 @@ def cmd_demo(args) -> int:
     jobs = [Job(p, verbose=args.verbose, progress=_progress(args)) for p in expand_paths([str(demo_dir())])]
     outcomes = solve_many(jobs, progress=_progress(args))
     results = [o.result for o in outcomes if o.result is not None]
-    console().print(summary_table(results, _errors(outcomes), title="optigrip: the bundled demo problems"))
+    console(width=getattr(args, "width", None)).print(
+        summary_table(results, _errors(outcomes), title="optigrip: the bundled demo problems"))
     return exit_code(outcomes)
 
 

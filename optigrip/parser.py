@@ -5,7 +5,8 @@ import argparse
 
 EXIT_CODES = """exit codes:
   0    every problem solved (a proven infeasible problem is solved), checks agree, expectations met
-  1    a solver failure, a disagreeing cross-check or a missed expectation
+  1    a solver failure, a disagreeing cross-check or a missed expectation; compare: a solver that was
+       run fails where the reference succeeds (unless --allow-failures)
   2    an input error (bad file, key or option); the other files are still solved and reported
   130  interrupted (Ctrl-C)
   141  stdout closed early (e.g. piped into head); output stops quietly"""
@@ -49,6 +50,9 @@ def _common(parser: argparse.ArgumentParser, top: bool) -> None:
                        help="only the summary (or the JSON) on stdout and errors on stderr; no progress bar")
     parser.add_argument("--no-progress", action="store_true", default=default(False),
                         help="no progress bar (it is drawn only when stderr is a terminal anyway)")
+    parser.add_argument("--width", type=_positive, metavar="N", default=default(None),
+                        help="lay tables out for N columns (default: the terminal's width; piped or "
+                        "redirected: each table at its full width, unwrapped)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -78,7 +82,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("compare", help="solver comparison report: every solver against the reference")
     p.add_argument("files", nargs="+", help="problem files, or directories of them")
-    p.add_argument("--solvers", help="comma-separated plugins (default: every plugin that loads here, + slsqp)")
+    p.add_argument("--solvers", help="comma-separated plugins (default: every plugin that loads here and applies "
+                   "to the problem's kind; the others are listed as skipped, with why)")
+    p.add_argument("--allow-failures", action="store_true",
+                   help="exit 0 even when a solver asked for fails where the reference succeeds")
     p.add_argument("--repeat", type=_positive, default=3, help="solves per solver; times are medians (default 3)")
     p.add_argument("--out", metavar="DIR", help="write report.md, report.html, results.csv, results.json to DIR")
     p.add_argument("--timeout", type=float, default=60.0,

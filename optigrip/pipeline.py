@@ -9,13 +9,14 @@ module loads no solver code, so loading and validating problems stays cheap.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import replace
 
 from optigrip.flags import flag_near_vertices, refuse_absurd
 from optigrip.formulations.settings import DEFAULT_SOLVER, Settings
 from optigrip.models import registry
 from optigrip.models.line_view import line_view
-from optigrip.models.result import Check, Objective, Result, SolverInfo, Status
+from optigrip.models.result import Check, Objective, Result, SolverInfo, Status, Units
 from optigrip.models.spec import Problem
 
 __all__ = ["Settings", "chord_fingers", "failed_result", "family_module", "outline_block", "solve_problem", "with_bound",
@@ -31,6 +32,7 @@ def solve_problem(problem: Problem, settings: Settings | None = None) -> Result:
     """Solve a validated problem, cross-check it and evaluate its ``expect`` block."""
     from optigrip.formulations.backend import check_solver
 
+    started = time.perf_counter()
     settings = settings or Settings.for_problem(problem)
     check_solver(settings.solver)
     view = line_view(problem)  # collinear edges are one line: the family sees the polygon of corners
@@ -43,7 +45,17 @@ def solve_problem(problem: Problem, settings: Settings | None = None) -> Result:
     outline = outline_block(problem, view)
     if outline is not None:  # how the outline was read (vertex counts, units, tolerances, lines)
         result = replace(result, outline=outline)
-    return chord_fingers(problem, result).with_expect(problem.spec.expect)
+    result = replace(chord_fingers(problem, result), units=units_of(problem))
+    return replace(result.with_expect(problem.spec.expect), seconds=time.perf_counter() - started)
+
+
+def units_of(problem: Problem) -> Units:
+    """The units of a problem's numbers: lengths in ``object.units`` (when given), forces in the unit of
+    ``weight`` (``weight_units``, when a kind has one)."""
+    obj = getattr(problem.spec, "object", None)
+    length = getattr(obj, "units", None) or (problem.outline or {}).get("units")
+    force = getattr(problem.spec, "weight_units", None)
+    return Units(str(length) if length else None, str(force) if force else None)
 
 
 def _solve_family(problem: Problem, settings: Settings) -> Result:

@@ -1,7 +1,8 @@
 """Readable terminal output: one summary table for many results, a detail block for one.
 
-Every table fits 80 columns: short headers that never fold, numbers to 6 significant digits (no
-``-0``), booleans as yes/no, long text cells wrapped at spaces.  Names and paths come from the user
+Every table fits the console it is printed on (laid out when printed, at the console's width; 80
+columns still fit): short headers that never fold, numbers to 6 significant digits (no ``-0``),
+booleans as yes/no, long text cells wrapped at spaces only when the page is too narrow.  Names and paths come from the user
 and are shown through :func:`safe`: control characters escaped, length bounded, rich markup inert.
 """
 from __future__ import annotations
@@ -14,12 +15,12 @@ from pathlib import Path
 
 from rich import box
 from rich.cells import cell_len
-from rich.console import Console
+from rich.console import Console, ConsoleOptions, RenderResult
 from rich.markup import escape
 from rich.table import Table
 from rich.text import Text
 
-from optigrip.models.result import Result
+from optigrip.models.result import Result, Units
 
 #: Longest name or path shown in a table cell; longer ones keep their start and end.
 MAX_SHOWN = 60
@@ -64,7 +65,7 @@ def _num(value, digits: int = 6) -> str:
     return "0" if text in ("-0", "0") else text
 
 
-#: The page width tables are laid out for (a wider terminal only adds room).
+#: The page width a table is laid out for when it is not printed on a console (its natural size up to this).
 PAGE = 80
 
 
@@ -73,8 +74,35 @@ def _longest_word(cells: Sequence[str]) -> int:
     return max((cell_len(w) for w in words), default=1)
 
 
-def fit_table(title: str, columns: Sequence[tuple], rows: Sequence[Sequence[str]]) -> Table:
-    """A compact table that fits :data:`PAGE` columns.
+class FitTable:
+    """A compact table laid out when printed, to the console's width (:func:`layout`).
+
+    A rich renderable: ``console.print(fit_table(...))`` uses the whole page of that console, so a wide
+    terminal or a wide ``--width`` keeps rows on one line; :meth:`table` lays it out for a given page.
+    """
+
+    def __init__(self, title: str, columns: Sequence[tuple], rows: Sequence[Sequence[str]]):
+        self.title, self.columns, self.rows = title, tuple(columns), tuple(tuple(r) for r in rows)
+
+    def table(self, page: int = PAGE) -> Table:
+        """The rich Table laid out for ``page`` columns."""
+        return layout(self.title, self.columns, self.rows, page)
+
+    def __rich_console__(self, console: Console, options: ConsoleOptions) -> RenderResult:
+        yield self.table(options.max_width)
+
+    @property
+    def row_count(self) -> int:
+        return len(self.rows)
+
+
+def fit_table(title: str, columns: Sequence[tuple], rows: Sequence[Sequence[str]]) -> FitTable:
+    """A compact table that fits the page it is printed on (see :func:`layout`)."""
+    return FitTable(title, columns, rows)
+
+
+def layout(title: str, columns: Sequence[tuple], rows: Sequence[Sequence[str]], page: int = PAGE) -> Table:
+    """A compact table that fits ``page`` columns.
 
     Each column is (header, kind) or (header, kind, floor): ``num`` (right-aligned, never wrapped) or
     ``text`` (wrapped at spaces).  A text column is kept as wide as its longest word while the page has
@@ -84,7 +112,7 @@ def fit_table(title: str, columns: Sequence[tuple], rows: Sequence[Sequence[str]
                   padding=(0, 1, 0, 0))
     natural = [max([cell_len(header)] + [cell_len(Text.from_markup(r[i]).plain) for r in rows])
                for i, (header, *_) in enumerate(columns)]
-    room = PAGE - 2 * (len(columns) - 1) - sum(w for w, (_, k, *_) in zip(natural, columns) if k == "num")
+    room = page - 2 * (len(columns) - 1) - sum(w for w, (_, k, *_) in zip(natural, columns) if k == "num")
     text = [i for i, (_, k, *_) in enumerate(columns) if k == "text"]
     # a text column may narrow down to its longest word (words stay whole), and below that to 10
     floor = {i: max(cell_len(columns[i][0]), min(_longest_word([r[i] for r in rows]), 10),
@@ -134,9 +162,9 @@ def _method(text: str) -> str:
 
 
 def summary_table(results: Sequence[Result], errors: Sequence[tuple[str, str]] = (), title: str = "optigrip"
-                  ) -> Table:
-    """One row per problem: kind, objective value, whether the independent check agrees, the solve time,
-    and the status (red, with the reasons — solver failed, check disagrees, expect missed — unless all
+                  ) -> FitTable:
+    """One row per problem: kind, objective value, whether the independent check agrees, the wall time of
+    the whole problem (:attr:`Result.seconds`: search, NLPs and checks), and the status (red, with the reasons — solver failed, check disagrees, expect missed — unless all
     is well).
 
     Input errors are rows too; their messages are on stderr, whole.
@@ -144,29 +172,41 @@ def summary_table(results: Sequence[Result], errors: Sequence[tuple[str, str]] =
     rows = []
     for r in results:
         rows.append([safe(r.name), r.problem, _num(r.objective.value), _num(r.check.agrees),
-                     f"{r.solver.seconds:.2f}", _status(r)])
+                     f"{wall_seconds(r):.2f}", _status(r)])
     for source, _message in errors:
         rows.append([safe(Path(source).name), "—", "—", "—", "—", "[red]input error[/red]"])
     return fit_table(safe(title, 200), [("problem", "text"), ("kind", "num"), ("value", "num"), ("check", "num"),
                                      ("s", "num"), ("status", "text", 10)], rows)
 
 
+def wall_seconds(r: Result) -> float:
+    """The whole problem's wall time; a result made without the pipeline has only its NLP solver's time."""
+    return r.seconds if r.seconds is not None else r.solver.seconds
+
+
+def _in(unit: str | None) -> str:
+    return f" [{safe(unit, 20)}]" if unit else ""
+
+
 def _pair(p, digits: int = 5) -> str:
     return "—" if p is None else f"({_num(p[0], digits)}, {_num(p[1], digits)})"
 
 
-def finger_table(r: Result) -> Table:
-    """The fingers of one grip in the user's terms."""
+def finger_table(r: Result) -> FitTable:
+    """The fingers of one grip in the user's terms (headers carry the result's units, when it has any)."""
     rows = []
     for i, f in enumerate(r.fingers):
         on = f"edge {f.edge}" if f.edge is not None else (f"vertex {f.vertex}" if f.vertex is not None else "—")
         rows.append([str(i + 1), on, _num(f.at, 5), _pair(f.point), _pair(f.direction, 4), _num(f.torque, 5),
                      _num(f.force, 5)])
-    return fit_table(f"{safe(r.name)}: fingers", [("#", "num"), ("on", "num"), ("at", "num"), ("point", "text"),
-                                                ("direction", "text"), ("torque", "num"), ("force", "num")], rows)
+    u = r.units or Units()
+    return fit_table(f"{safe(r.name)}: fingers", [("#", "num"), ("on", "num"), ("at", "num"),
+                                                (f"point{_in(u.length)}", "text"), ("direction", "text"),
+                                                (f"torque{_in(u.torque)}", "num"), (f"force{_in(u.force)}", "num")],
+                     rows)
 
 
-def ranking_table(r: Result) -> Table | None:
+def ranking_table(r: Result) -> FitTable | None:
     """The ranked runners-up of a search, when the result has them."""
     rows = getattr(r.extras, "ranking", None)
     if not rows:
@@ -186,11 +226,40 @@ def _details(details: Mapping) -> str:
     return ", ".join(f"{safe(k)}={_num(v)}" for k, v in details.items())
 
 
-def print_detail(console: Console, r: Result) -> None:
-    """Everything a user wants to read about one result."""
+def check_line(r: Result) -> str:
+    """The check's verdict in one plain line: its method, whether it agrees, and the gap between the
+    solve's value and the check's (the details are in ``-v`` and in the JSON)."""
+    agree = "[green]agrees[/green]" if r.check.agrees else "[red]DISAGREES[/red]"
+    gap = None
+    if r.objective.value is not None and r.check.value is not None:
+        try:
+            gap = abs(float(r.objective.value) - float(r.check.value))
+        except (TypeError, ValueError):
+            gap = None
+    return (f"check: {safe(r.check.method, 200)} {agree}" + (f", gap {_num(gap, 3)}" if gap is not None else ""))
+
+
+def torque_weight_line(r: Result) -> str | None:
+    """``torque weight λ = …`` with how it was chosen and its units, for kinds that use one."""
+    lam = getattr(r.extras, "torque_weight", None)
+    if lam is None:
+        return None
+    value, mode, units = (getattr(lam, k, None) for k in ("value", "mode", "units"))
+    if value is None:  # a bare number (an extras record from outside optigrip)
+        value = lam
+    said = "; ".join(str(x) for x in (mode, units) if x)
+    return f"torque weight λ = {_num(value)}" + (f" ({safe(said, 200)})" if said else "")
+
+
+def print_detail(console: Console, r: Result, verbose: bool = False) -> None:
+    """Everything a user wants to read about one result (``verbose``: the check's details too)."""
+    u = r.units or Units()
     console.print(f"[bold]{safe(r.name)}[/bold] ({r.problem}): {r.status}, {r.objective.name} = "
-                  f"{_num(r.objective.value)}  [{safe(r.solver.name)}: {safe(r.solver.status, 200)}, "
-                  f"{r.solver.iterations} it, {r.solver.seconds:.3f} s]", highlight=False)
+                  f"{_num(r.objective.value)}  \\[{safe(r.solver.name)}: {safe(r.solver.status, 200)}, "
+                  f"{r.solver.iterations} it; {wall_seconds(r):.3f} s in all]", highlight=False)
+    if u.length or u.force:
+        console.print(f"units: length {safe(u.length or '(as given)', 20)}, force {safe(u.force or '(as given)', 20)}"
+                      + (f", torque {safe(u.torque, 40)}" if u.torque else ""), highlight=False)
     if r.error is not None:
         console.print(f"[red]error[/red]: {safe(r.error, 2000)}", highlight=False)
     if r.fingers:
@@ -198,14 +267,13 @@ def print_detail(console: Console, r: Result) -> None:
     ranking = ranking_table(r)
     if ranking is not None:
         console.print(ranking)
+    console.print(check_line(r), highlight=False)
     details = _details(r.check.details)
-    agree = "[green]agrees[/green]" if r.check.agrees else "[red]DISAGREES[/red]"
-    console.print(f"check: {safe(r.check.method, 200)} = {_num(r.check.value)} {agree}"
-                  + (f" ({details})" if details else ""), highlight=False)
-    lam = getattr(r.extras, "torque_weight", None)
-    if lam is not None:  # a record (value, mode, units) or a bare value
-        console.print(f"torque weight λ = {_num(getattr(lam, 'value', lam))} ({getattr(lam, 'mode', None)}; "
-                      f"units: {getattr(lam, 'units', None)})", highlight=False)
+    if verbose and details:
+        console.print(f"  value {_num(r.check.value)}; {details}", highlight=False)
+    lam = torque_weight_line(r)
+    if lam is not None:
+        console.print(lam, highlight=False)
     if r.robustness is not None:  # placement error (SPEC §5), one line
         console.print(safe(r.robustness.summary(), 400), highlight=False)
     for warning in r.warnings:
@@ -217,7 +285,7 @@ def print_detail(console: Console, r: Result) -> None:
 
 
 def check_table(results: Sequence[Result], errors: Sequence[tuple[str, str]] = (), title: str = "optigrip check"
-                ) -> Table:
+                ) -> FitTable:
     """Regression view: what each file got (its value, or its status when there is none), what it expects,
     and the verdict (pass, or why not: solver failed, check disagrees, expect missed and by how much)."""
     rows = []

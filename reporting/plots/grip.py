@@ -74,7 +74,8 @@ class Panel:
 def units(problem: Problem, result: Result) -> str:
     """The length unit to print: the result's or problem's ``units`` if either carries one, else "length"."""
     given = getattr(problem.spec, "model_extra", None) or {}
-    for unit in (getattr(result.extras, "units", None), given.get("units")):
+    carried = getattr(result, "units", None)
+    for unit in (getattr(carried, "length", None), getattr(result.extras, "units", None), given.get("units")):
         if unit:
             return str(unit)
     return "length"

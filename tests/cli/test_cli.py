@@ -371,7 +371,7 @@ def test_detail_block_rounds_check_details():
 
     c = Console(width=80, file=io.StringIO(), color_system=None)
     for r in _synthetic_results():
-        print_detail(c, r)
+        print_detail(c, r, verbose=True)
     text = c.file.getvalue()
     assert "R_fc=[-1.7568, 0.5]" in " ".join(text.split())
     assert "bound_attained=yes" in text and "1.756799056779794" not in text

@@ -70,7 +70,14 @@ class Extras:
     """
 
     def to_json(self) -> dict:
-        return jsonable({f.name: _plain(getattr(self, f.name)) for f in fields(self)})
+        out = {}
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if hasattr(value, "json_keys"):  # a record written as top-level keys (e.g. the torque weight)
+                out.update(value.json_keys())
+            else:
+                out[f.name] = _plain(value)
+        return jsonable(out)
 
     def __getitem__(self, key: str):
         """The JSON view by key, for code written against format 2's dicts; new code reads attributes."""

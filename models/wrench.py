@@ -28,6 +28,39 @@ def resolve_torque_weight(given, polygon: Polygon | None, center) -> float:
     return 1.0 / polygon.radius_about(center)
 
 
+@dataclass(frozen=True)
+class TorqueWeight:
+    """λ as a result reports it (SPEC §1), one record for every kind: its value, how it was chosen
+    (``auto``: 1/ρ; ``given``: the problem's number), its units and ρ when auto."""
+
+    value: float
+    mode: str
+    units: str
+    rho: float | None = None
+
+    @classmethod
+    def of(cls, given, polygon: Polygon | None, center, value: float | None = None) -> TorqueWeight:
+        """The record of a problem's ``torque_weight`` (``given``: ``auto`` or a number); ``value`` the λ the
+        family used when it resolved it itself (default :func:`resolve_torque_weight`)."""
+        lam = resolve_torque_weight(given, polygon, center) if value is None else float(value)
+        if polygon is None:
+            return cls(lam, "auto" if given == "auto" else "given", "none (raw wrench form)")
+        auto = given == "auto"
+        return cls(lam, "auto" if auto else "given", "1/length (length: the unit of object.vertices)",
+                   polygon.radius_about(center) if auto else None)
+
+    def __float__(self) -> float:
+        return float(self.value)
+
+    def json_keys(self) -> dict:
+        """The result document's keys: ``torque_weight`` (the number), ``torque_weight_mode``,
+        ``torque_weight_units`` and ``rho`` when auto."""
+        out = {"torque_weight": self.value, "torque_weight_mode": self.mode, "torque_weight_units": self.units}
+        if self.rho is not None:
+            out["rho"] = self.rho
+        return out
+
+
 def unit_wrench(direction, tau: float, torque_weight: float = 1.0) -> np.ndarray:
     """Wrench ``(d_x, d_y, lambda * tau)`` of a unit force."""
     return np.array([direction[0], direction[1], torque_weight * tau], dtype=float)

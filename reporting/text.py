@@ -185,7 +185,7 @@ def wall_seconds(r: Result) -> float:
 
 
 def _in(unit: str | None) -> str:
-    return f" [{safe(unit, 20)}]" if unit else ""
+    return f" \\[{safe(unit, 20)}]" if unit else ""
 
 
 def _pair(p, digits: int = 5) -> str:

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from optigrip.models.result import Extras
+from optigrip.models.wrench import TorqueWeight
 
 Vec2 = tuple[float, float]
 
@@ -40,7 +41,7 @@ class ContactRegionsExtras(Extras):
     """A contact-regions result's extras."""
 
     friction: float
-    torque_weight: float
+    torque_weight: TorqueWeight
     level: float                   #: t, the ε every grip of the regions reaches
     level_rule: str                #: "at_least" or "fraction"
     fraction: float | None         #: φ when the level is a fraction of the best ε

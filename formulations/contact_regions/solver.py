@@ -28,7 +28,7 @@ from optigrip.formulations.search import Block, SearchContext, Solved, best_firs
 from optigrip.models.closure import multisets
 from optigrip.models.registry import objective_for
 from optigrip.models.result import Check, Finger, Objective, Result, SearchStats, SolverInfo
-from optigrip.models.wrench import resolve_torque_weight
+from optigrip.models.wrench import TorqueWeight, resolve_torque_weight
 
 #: The corners' ε may fall short of ``t`` by this much relative to ``t`` (the SOCP's own tolerance).
 LEVEL_RTOL = 1e-6
@@ -49,6 +49,10 @@ class Candidate:
 
 def _lambda(problem) -> float:
     return resolve_torque_weight(problem.spec.torque_weight, problem.polygon, problem.center)
+
+
+def _lambda_record(problem, lam: float) -> TorqueWeight:
+    return TorqueWeight.of(problem.spec.torque_weight, problem.polygon, problem.center, lam)
 
 
 def assignments(problem) -> list[tuple[int, ...]]:
@@ -161,7 +165,7 @@ def solve(problem, settings) -> Result:
                                failed=stats.failed, seconds=time.perf_counter() - t0, bound_gap=stats.gap,
                                exhaustive=stats.exhaustive)
     lam = _lambda(problem)
-    base = ContactRegionsExtras(float(spec.friction), lam, given if rule == "at_least" else float("nan"), rule,
+    base = ContactRegionsExtras(float(spec.friction), _lambda_record(problem, lam), given if rule == "at_least" else float("nan"), rule,
                                 given if rule == "fraction" else None, None, None)
     info0 = SolverInfo(settings.solver, "not solved", 0, 0.0, 0)
     if not out.top:
@@ -198,7 +202,7 @@ def solve(problem, settings) -> Result:
     ranking = tuple(RankedAssignment(i + 1, s.payload.edges, float(s.value), float(s.payload.level),
                                      float("nan") if s.payload.best is None else float(s.payload.best.lower))
                     for i, (_, s) in enumerate(out.top))
-    extras = ContactRegionsExtras(float(spec.friction), lam, float(c.level), rule,
+    extras = ContactRegionsExtras(float(spec.friction), _lambda_record(problem, lam), float(c.level), rule,
                                   given if rule == "fraction" else None, c.best.lower, c.best.upper, c.edges,
                                   worst_side, worst, (corner["low"], corner["high"]), wpts, ranking)
     check = Check("SOCP certificate + corner ε (qhull, candidate normals)", socp, agrees and stats.certified, details)

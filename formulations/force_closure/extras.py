@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from optigrip.models.result import Extras, interval, jsonable
+from optigrip.models.wrench import TorqueWeight
 
 #: A torque range ``(lower, upper)``; an unbounded side is ``±inf`` (written ``null`` in JSON).
 Range = tuple[float, float]
@@ -32,16 +33,6 @@ class FreeFinger:
     R_fc: Range | None
     tau_opt: float | None
     tau_nlp: float | None = None
-
-
-@dataclass(frozen=True)
-class TorqueWeight:
-    """λ as used (SPEC §1): its value, ``auto`` (1/ρ) or ``given``, its units, and ρ when auto."""
-
-    value: float
-    mode: str
-    units: str
-    rho: float | None = None
 
 
 @dataclass(frozen=True)
@@ -81,10 +72,7 @@ class ForceClosureExtras(Extras):
             out["ranking"] = [r.to_json() for r in self.ranking]
         if self.reason is not None:
             out["reason"] = self.reason
-        lam = self.torque_weight
-        out.update({"torque_weight": lam.value, "torque_weight_mode": lam.mode, "torque_weight_units": lam.units})
-        if lam.rho is not None:
-            out["rho"] = lam.rho
+        out.update(self.torque_weight.json_keys())
         if self.orientation is not None:
             out.update({"orientation": self.orientation, "wrenches": self.wrenches})
         return jsonable(out)

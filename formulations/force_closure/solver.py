@@ -128,10 +128,8 @@ def _result(problem: Problem, a: search.Assignment, check: Check, info: SolverIn
 
 def _lambda_report(problem: Problem) -> TorqueWeight:
     """The λ used and its units (SPEC §1), for the result."""
-    mode = "auto" if problem.spec.torque_weight == "auto" else "given"
-    units = "none (raw wrench form)" if problem.raw_form else "1/length (length: the unit of object.vertices)"
-    rho = problem.polygon.radius_about(problem.center) if mode == "auto" and not problem.raw_form else None
-    return TorqueWeight(grip.torque_weight(problem), mode, units, rho)
+    poly = None if problem.raw_form else problem.polygon
+    return TorqueWeight.of(problem.spec.torque_weight, poly, problem.center, grip.torque_weight(problem))
 
 
 def _info(settings, chosen, solves) -> SolverInfo:

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from optigrip.models.result import Extras
+from optigrip.models.wrench import TorqueWeight
 
 Vec2 = tuple[float, float]
 
@@ -58,7 +59,7 @@ class RequirementExtras(Extras):
     μ*(1 − 1e-6); ``epsilon_curve`` ``(μ, ε)`` pairs from μ* to the problem's μ (L1 ε, weight λ)."""
 
     friction: float
-    torque_weight: float
+    torque_weight: TorqueWeight
     contacts: int
     friction_required: float | None
     holds: bool

@@ -78,7 +78,7 @@ def draw_panel(name: str, ax, problem, result) -> list:
         ax.plot(pts[:, 0], pts[:, 1], color="black", lw=2, label="ε(μ) of this grasp (L1, qhull)")
         ax.axvline(pts[0, 0], color="#c0392b", ls="--", lw=1, label=f"μ* = {pts[0, 0]:.4g}")
         ax.set_xlabel("friction coefficient μ")
-        ax.set_ylabel(f"ε (λ = {ex.torque_weight:.4g})")
+        ax.set_ylabel(f"ε (λ = {ex.torque_weight.value:.4g})")
         ax.set_title(f"{result.name}: quality against friction", fontsize=10)
         ax.grid(True, color="#eeeeee")
         return ax.get_legend_handles_labels()[0]

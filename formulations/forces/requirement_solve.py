@@ -25,6 +25,7 @@ from optigrip.formulations.forces.requirement import requirement
 from optigrip.formulations.search import Block, SearchContext, Solved, best_first
 from optigrip.models.registry import objective_for
 from optigrip.models.result import Check, Finger, Objective, Result, SearchStats, SolverInfo
+from optigrip.models.wrench import TorqueWeight
 
 NAME, SENSE = "friction_required", "min"
 
@@ -61,7 +62,8 @@ def _result(problem, contacts, req, sol, extras_kw, method_extra="", search=None
     lam = torque_weight(problem)
     mu_top = float(problem.spec.friction)
     ex = RequirementExtras(
-        friction=mu_top, torque_weight=lam, contacts=contacts.k, friction_required=req.mu if finite else None,
+        friction=mu_top, torque_weight=TorqueWeight.of(problem.spec.torque_weight, problem.polygon, problem.center, lam),
+        contacts=contacts.k, friction_required=req.mu if finite else None,
         holds=bool(finite and req.mu < mu_top), bracket=(req.lower, req.upper), closed_form=req.closed_form,
         certificate=req.certificate, epsilon_curve=epsilon_curve(contacts, req.mu, mu_top, lam), **extras_kw)
     if finite:  # the value is the certified μ* of the reported grip (closure holds there), the NLP's beside it
@@ -188,7 +190,8 @@ def solve_search(problem, settings) -> Result:
 
 def _no_placement(problem, tps, bounds, stats, base) -> Result:
     name, sense = objective_for(problem.kind)
-    ex = RequirementExtras(friction=float(problem.spec.friction), torque_weight=torque_weight(problem),
+    lam = TorqueWeight.of(problem.spec.torque_weight, problem.polygon, problem.center, torque_weight(problem))
+    ex = RequirementExtras(friction=float(problem.spec.friction), torque_weight=lam,
                            contacts=problem.spec.n_contacts, friction_required=None, holds=False,
                            bracket=(None, None), closed_form=None, certificate={}, **base)
     why = "every edge tuple's exact least μ is infinite (no placement closes for any μ)"

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from optigrip.models.result import Extras, jsonable
+from optigrip.models.wrench import TorqueWeight
 
 Vec2 = tuple[float, float]
 
@@ -46,7 +47,7 @@ class FrictionExtras(Extras):
     """A friction-grasp result's extras; the grip's fields are None when there is no grip."""
 
     friction: float
-    torque_weight: float
+    torque_weight: TorqueWeight
     quality: str
     contacts: int
     max_width: float | None
@@ -57,7 +58,7 @@ class FrictionExtras(Extras):
     friction_required: float | None = None  # μ* of the grip: the least μ at which it still closes
 
     def to_json(self) -> dict:
-        out: dict[str, Any] = {"friction": self.friction, "torque_weight": self.torque_weight,
+        out: dict[str, Any] = {"friction": self.friction, **self.torque_weight.json_keys(),
                                "quality": self.quality, "contacts": self.contacts, "max_width": self.max_width}
         if self.edges is not None:
             out.update({"edges": self.edges, "wrenches": self.wrenches, "bracket": self.bracket.to_json(),

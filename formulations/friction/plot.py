@@ -25,11 +25,11 @@ def hull_points(result) -> tuple[np.ndarray, str, float]:
     ex = result.extras
     w = np.asarray(ex.wrenches, dtype=float)
     if ex.quality != "linf":
-        return w, "conv{ω}: the primitive wrenches of the friction cones' edges", float(ex.torque_weight)
+        return w, "conv{ω}: the primitive wrenches of the friction cones' edges", float(ex.torque_weight.value)
     per = len(w) // ex.contacts
     options = [np.vstack([np.zeros(3), w[c * per:(c + 1) * per]]) for c in range(ex.contacts)]
     sums = np.array([sum(choice) for choice in product(*options)])
-    return sums, "Σ conv{0, ω+, ω−}: the Minkowski sum of the contacts' cones (L∞)", float(ex.torque_weight)
+    return sums, "Σ conv{0, ω+, ω−}: the Minkowski sum of the contacts' cones (L∞)", float(ex.torque_weight.value)
 
 
 def draw(ax, problem, result, panel) -> None:
@@ -56,7 +56,7 @@ def draw(ax, problem, result, panel) -> None:
     panel.notes.append(f"{ex.contacts} contacts with friction μ = {panel.fmt(ex.friction)}: each finger may push "
                        "in any direction inside its cone (dash-dot edges). Arrows: the inward normals.")
     if result.objective.value is not None:
-        text = (f"ε = {panel.fmt(result.objective.value)} ({quality}, λ = {panel.fmt(ex.torque_weight)}): the "
+        text = (f"ε = {panel.fmt(result.objective.value)} ({quality}, λ = {panel.fmt(ex.torque_weight.value)}): the "
                 "largest wrench ball the grip resists in every direction (right).")
         b = ex.bracket
         if b is not None:

@@ -32,6 +32,7 @@ from optigrip.formulations.search import SearchContext
 from optigrip.models.registry import objective_for
 from optigrip.models.result import Check, Finger, Objective, Result, SearchStats, SolverInfo
 from optigrip.models.spec import Problem
+from optigrip.models.wrench import TorqueWeight
 
 #: Relative optimality gap the bracket must reach (issue 12; the shared agreement definition's).
 GAP_TOL = BRACKET_RTOL
@@ -192,7 +193,8 @@ def solve(problem: Problem, settings) -> Result:
     st = setup(problem)
     name, sense = objective_for(problem.kind)
     k = st.edges.shape[1]
-    base_extra = FrictionExtras(st.mu, st.lam, st.quality, k, st.max_width)
+    lam = TorqueWeight.of(problem.spec.torque_weight, problem.polygon, problem.center, st.lam)
+    base_extra = FrictionExtras(st.mu, lam, st.quality, k, st.max_width)
     info0 = SolverInfo(settings.solver, "not solved", 0, 0.0, 0)
     if st.mu == 0 and k < 4:
         check = Check("wrench-count", 0.0, True, {"reason": f"at μ = 0, {k} contacts give {k} wrenches; fewer than "

@@ -45,4 +45,10 @@ def draw(ax, problem, result, panel) -> None:
         share = f"{100 * load / spec.weight:.0f} % of W" if load is not None and spec.weight else "—"
         panel.notes.append(f"  {k + 1} ({where}): N = {fmt(f.force)}, load {fmt(load)} ({share}), "
                            f"uses {fmt(None if use is None else 100 * use)} % of μN")
-    panel.notes.append(f"Total N = {fmt(result.objective.value)} (bound W/μ = {fmt(ex.bound_W_over_mu)}).")
+    forces = [f.force for f in result.fingers if f.force is not None]
+    total = fmt(sum(forces)) if forces else "—"
+    if result.objective.name == "max_force":  # objective: max — the value is the largest single force
+        panel.notes.append(f"Largest N = {fmt(result.objective.value)} (minimised; total N = {total}, its "
+                           f"bound W/μ = {fmt(ex.bound_W_over_mu)}).")
+    else:
+        panel.notes.append(f"Total N = {fmt(result.objective.value)} (bound W/μ = {fmt(ex.bound_W_over_mu)}).")

@@ -51,7 +51,8 @@ SPEC_KEYS = {
                                 "quadruples", "seconds_total"],
     "force-closure-hexagon": ["edges", "ranking", "torque_weight", "torque_weight_mode", "torque_weight_units",
                               "rho", "orientation", "wrenches"],
-    "friction-l-bracket-jaw": ["friction", "torque_weight", "quality", "contacts", "max_width", "edges",
+    "friction-l-bracket-jaw": ["friction", "torque_weight", "torque_weight_mode", "torque_weight_units", "rho",
+                               "quality", "contacts", "max_width", "edges",
                                "wrenches", "bracket", "ranking", "friction_required"],
 }
 COMMON = {"warnings", "outline", "search"}

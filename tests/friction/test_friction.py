@@ -42,7 +42,7 @@ def test_square_jaw_at_mid_edges_closed_form():
         want = lam * mu / np.sqrt(1 + lam ** 2 * (1 + mu ** 2))
         assert r.status == "optimal" and r.check.agrees
         assert r.objective.value == pytest.approx(want, rel=REL)
-        assert r.extras.torque_weight == pytest.approx(lam) and r.extras.friction == mu
+        assert r.extras.torque_weight.value == pytest.approx(lam) and r.extras.friction == mu
 
 
 def test_equilateral_three_midpoints_closed_form():

@@ -70,6 +70,11 @@ class Plugin:
     allowed
         The options a problem file, the API or the CLI may set (name -> rule of
         :mod:`.option_rules`); nothing else reaches the solver (:meth:`check_options`).
+    applies_to
+        The problem kinds the plugin is fit for (None: every kind); ``optigrip compare`` runs a plugin by
+        default only where it applies (:meth:`skip_reason`), a plugin named with ``--solvers`` always.
+    not_applicable
+        Why it does not apply outside :attr:`applies_to` (shown beside the skipped plugin).
     """
 
     name: str
@@ -80,6 +85,14 @@ class Plugin:
     stacks: bool = False
     package: str = "casadi"  #: the distribution that provides the plugin (its version is the plugin's)
     allowed: Mapping[str, Any] = field(default_factory=lambda: dict(option_rules.COMMON))
+    applies_to: frozenset[str] | None = None
+    not_applicable: str = ""
+
+    def skip_reason(self, kind: str) -> str | None:
+        """None when the plugin applies to problems of ``kind``, else why it is not run on them by default."""
+        if self.applies_to is not None and kind not in self.applies_to:
+            return self.not_applicable or f"{self.name} is not declared for {kind} problems"
+        return None
 
     def check_options(self, options: Mapping[str, Any], key: str = "solver.options") -> None:
         """Raise :class:`InputError` naming the option's key unless every option is in :attr:`allowed`
@@ -184,13 +197,19 @@ def _slsqp_factory(nlp, options):
 
 
 _ALLOW = option_rules.PLUGIN_OPTIONS
+#: The kinds blockSQP solves: on every other bundled demo (contact forces and regions, force closure, fourth
+#: finger, friction grasp and requirement) it stops with "Error in Function::call" at its first iterate
+#: (measured with ``optigrip compare problems/ --solvers blocksqp``, CasADi 3.7).
+_BLOCKSQP_KINDS = frozenset({"prehension", "semiclosure"})
 for _p in (
     Plugin("ipopt", {"print_time": False, "ipopt": {"print_level": 0, "sb": "yes"}}, _IPOPT_STATUS, stacks=True,
            allowed=_ALLOW["ipopt"]),
     Plugin("sqpmethod", _SQP_DEFAULTS, _SQP_STATUS, allowed=_ALLOW["sqpmethod"]),
     Plugin("feasiblesqpmethod", _SQP_DEFAULTS, _SQP_STATUS, allowed=_ALLOW["feasiblesqpmethod"]),
     Plugin("blocksqp", {"print_time": False, "print_header": False, "print_iteration": False, "qpsol": "qpoases",
-                        "error_on_fail": False}, allowed=_ALLOW["blocksqp"]),
+                        "error_on_fail": False}, allowed=_ALLOW["blocksqp"], applies_to=_BLOCKSQP_KINDS,
+           not_applicable="blockSQP stops with 'Error in Function::call' on this kind's NLPs (it solves "
+           "prehension and semiclosure)"),
     Plugin("sleqp", {"print_time": False}),
     Plugin("uno", {"print_time": False, "uno": {"logger": "SILENT"}}, allowed=_ALLOW["uno"]),
     # "auto" structure detection needs a per-problem 'equality' option and fails to build without it
@@ -203,7 +222,9 @@ for _p in (
     Plugin("snopt", {"print_time": False}),
     Plugin("worhp", {"print_time": False}),
     Plugin("madnlp", {"print_time": False}),
-    Plugin("scpgen", {"print_time": False, "print_header": False, "qpsol": "qrqp"}, allowed=_ALLOW["scpgen"]),
+    Plugin("scpgen", {"print_time": False, "print_header": False, "qpsol": "qrqp"}, allowed=_ALLOW["scpgen"],
+           applies_to=frozenset(), not_applicable="scpgen refuses the SX functions optigrip's NLPs are built "
+           "from (it errors at initialisation on every problem)"),
     Plugin("slsqp", {"maxiter": 200, "ftol": 1e-10},
            {"solve_succeeded": _T.OPTIMAL, "infeasible_problem_detected": _T.LOCALLY_INFEASIBLE},
            casadi=False, factory=_slsqp_factory, package="scipy", allowed=_ALLOW["slsqp"]),

@@ -301,18 +301,30 @@ def cmd_compare(args) -> int:
         _err(message)
     if bad:
         return 2
-    reports = compare(problems, solvers, repeat=args.repeat, timeout=args.timeout or None)
+    reports = compare(problems, solvers, repeat=args.repeat, timeout=args.timeout or None,
+                      only_applicable=not args.solvers)
+    failures = [(rep.name, row) for rep in reports for row in rep.failures]
 
     def render(out) -> None:
+        from optigrip.reporting.text import safe
+
         if not args.quiet:
             for table in rich_tables(reports):
                 out.print(table)
+        for rep in reports:
+            if rep.skipped:
+                out.print(f"{safe(rep.name)}: skipped " + "; ".join(f"{safe(s)} ({safe(why, 300)})"
+                                                                  for s, why in rep.skipped), highlight=False)
+        if failures:
+            what = "allowed by --allow-failures" if args.allow_failures else "exit 1; --allow-failures to accept"
+            out.print(f"[red]{len(failures)} solver run(s) failed where the reference succeeded[/red] ({what}): "
+                      + ", ".join(f"{safe(s.solver)} on {safe(name)}" for name, s in failures), highlight=False)
 
     _output(args, flat_rows(reports), render, tables_with_json=True)
     if args.out:
         written = write_reports(reports, args.out, args.repeat)
         Console(stderr=True).print("report: " + ", ".join(str(p) for p in written.values()), highlight=False)
-    return 0
+    return 1 if failures and not args.allow_failures else 0
 
 
 def cmd_compile(args) -> int:

@@ -23,7 +23,7 @@ from optigrip.models.spec import Problem
 from optigrip.reporting.comparison import ProblemReport, Row
 from optigrip.runner import Stopped, can_isolate, run_guarded
 
-__all__ = ["ProblemReport", "Row", "compare", "compare_problem", "run_cell", "summary", "why"]
+__all__ = ["ProblemReport", "Row", "applicable", "compare", "compare_problem", "run_cell", "summary", "why"]
 
 
 @dataclass(frozen=True)
@@ -166,10 +166,36 @@ def _reference(cells: dict[str, dict]) -> tuple[str | None, float | None, str | 
     return fallback
 
 
+def applicable(kind: str, solvers: Sequence[str]) -> tuple[list[str], list[tuple[str, str]]]:
+    """``(run, skipped)``: the solvers whose plugin applies to problems of ``kind``, and ``(solver, why)`` for
+    the others (:meth:`~optigrip.formulations.plugins.Plugin.skip_reason`, declared on each plugin)."""
+    from optigrip.formulations.plugins import plugins
+
+    known, run, skipped = plugins(), [], []
+    for s in solvers:
+        reason = known[s].skip_reason(kind) if s in known else None
+        if reason is None:
+            run.append(s)
+        else:
+            skipped.append((s, reason))
+    return run, skipped
+
+
 def compare_problem(problem: Problem, solvers: Sequence[str], repeat: int = 3, timeout: float | None = 120.0,
-                    on_cell=None) -> ProblemReport:
-    """Rows for one problem: the reference first, then one per solver (in the order given)."""
+                    on_cell=None, only_applicable: bool = False) -> ProblemReport:
+    """Rows for one problem: the reference first, then one per solver (in the order given).
+
+    ``only_applicable``: skip the solvers that do not apply to the problem's kind (:func:`applicable`);
+    the report lists them with why.
+    """
     from optigrip.batch import preload
+
+    skipped: list[tuple[str, str]] = []
+    if only_applicable:
+        solvers, skipped = applicable(problem.kind, solvers)
+        for _ in skipped:
+            if on_cell is not None:
+                on_cell(None)
 
     preload([problem.kind])  # the forked cells inherit the family instead of importing it (and cvxpy) each
     cells = {}
@@ -183,18 +209,20 @@ def compare_problem(problem: Problem, solvers: Sequence[str], repeat: int = 3, t
                 note="the family's independent cross-check")]
     rows += [_row(problem.name, problem.kind, s, cells[s], ref) for s in solvers]
     best = next((r for s in solvers for r, _ in cells[s].get("runs", [])[:1] if r.ok), rep)
-    return ProblemReport(problem.name, problem.kind, problem.source, method, ref, tuple(rows), best, problem)
+    return ProblemReport(problem.name, problem.kind, problem.source, method, ref, tuple(rows), best, problem,
+                         tuple(skipped))
 
 
 def compare(problems: Sequence[Problem], solvers: Sequence[str], repeat: int = 3, timeout: float | None = 120.0,
-            progress: bool | None = None) -> list[ProblemReport]:
-    """Comparison reports for all problems (a bar on stderr over the cells when it is a terminal)."""
+            progress: bool | None = None, only_applicable: bool = False) -> list[ProblemReport]:
+    """Comparison reports for all problems (a bar on stderr over the cells when it is a terminal);
+    ``only_applicable``: each problem with the solvers that apply to its kind (see :func:`compare_problem`)."""
     import sys
 
     total = len(problems) * len(solvers)
     show = (sys.stderr.isatty() if progress is None else progress) and total > 1
     if not show:
-        return [compare_problem(p, solvers, repeat, timeout) for p in problems]
+        return [compare_problem(p, solvers, repeat, timeout, only_applicable=only_applicable) for p in problems]
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
@@ -202,7 +230,8 @@ def compare(problems: Sequence[Problem], solvers: Sequence[str], repeat: int = 3
                    console=Console(stderr=True), transient=True)
     with bar:
         task = bar.add_task("comparing", total=total)
-        return [compare_problem(p, solvers, repeat, timeout, on_cell=lambda s: bar.advance(task)) for p in problems]
+        return [compare_problem(p, solvers, repeat, timeout, on_cell=lambda s: bar.advance(task),
+                                only_applicable=only_applicable) for p in problems]
 
 
 def summary(reports: Sequence[ProblemReport]) -> list[dict[str, Any]]:

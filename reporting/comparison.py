@@ -43,3 +43,11 @@ class ProblemReport:
     rows: tuple[Row, ...]
     result: Result | None = field(default=None, compare=False)
     problem: Problem | None = field(default=None, compare=False, repr=False)
+    skipped: tuple[tuple[str, str], ...] = ()  #: (plugin, why) not run because it does not apply to the kind
+
+    @property
+    def failures(self) -> tuple[Row, ...]:
+        """The solver rows that failed where the reference succeeded (none when the reference failed)."""
+        if not self.rows or not self.rows[0].success:
+            return ()
+        return tuple(r for r in self.rows[1:] if not r.success)

@@ -31,7 +31,8 @@ def comparison_report():
     out = Path(tempfile.mkdtemp(prefix="optigrip-report-"))
     solvers = ",".join(SOLVERS + [FAILING])
     proc = subprocess.run([sys.executable, str(ROOT / "solve.py"), "compare", str(CASE3), "--solvers", solvers,
-                           "--repeat", "2", "--out", str(out)], capture_output=True, text=True, timeout=300)
+                           "--repeat", "2", "--out", str(out), "--allow-failures"], capture_output=True, text=True,
+                          timeout=300)  # scpgen, named, fails: --allow-failures keeps the exit 0
     return proc, out
 
 

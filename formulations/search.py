@@ -302,9 +302,16 @@ def best_first(candidates: Iterable, solve: Callable[[list[Pick]], Sequence[Solv
         push(entry)
     total, done = n["cand"], 0
     report = ctx.progress if callable(ctx.progress) and total >= ctx.min_total else None
+
+    def tell(decided: int) -> None:  # candidates decided (solved or pruned by a bound) of all queued
+        best_value = None if not ranked else sign * ranked[0]
+        label = f"{ctx.label}: {len(solved) - seeded} solved, {n['nlps']} NLPs" + (
+            "" if best_value is None else f", best {best_value:.4g}")
+        report(min(decided, n["cand"]), n["cand"], label)
+
     while heap:
         if report:
-            report(done, total, ctx.label)
+            tell(done + n["pruned"])
         if cut(heap[0][0]):
             break
         if heap[0][2] == "family":
@@ -331,8 +338,6 @@ def best_first(candidates: Iterable, solve: Callable[[list[Pick]], Sequence[Solv
         for p, s in zip(picks, results):
             record(p, s)
         done += len(picks)
-    if report:
-        report(done, total, ctx.label)
     left = []
     for ob, idx, kind, data in heap:
         if kind == "family":
@@ -346,6 +351,8 @@ def best_first(candidates: Iterable, solve: Callable[[list[Pick]], Sequence[Solv
             rows = np.asarray(order[pos:])
             left.append(Left(blk, rows, base + rows))
             discard(float(b[rows[0]]), len(rows))
+    if report:  # the rest is pruned by the bound: every candidate is decided
+        tell(n["cand"])
     tops = sorted(best.values())[:top]
     stats = SearchStats(n["cand"], n["bounded"], n["pruned"], len(solved) - seeded, n["nlps"], n["failed"],
                         n["proved"], seeded, n["refined"], None if not worst else sign * worst[0],

@@ -177,7 +177,10 @@ def run_job(job: Job, on_problem: Callable[[Problem], None] | None = None) -> Ou
         return _broken(job, exc, problem)
     try:
         with _quiet(job.verbose):
-            return Outcome(job.path, result=solve_problem(problem, settings), problem=problem)
+            try:
+                return Outcome(job.path, result=solve_problem(problem, settings), problem=problem)
+            finally:
+                getattr(settings.progress, "close", lambda: None)()  # the bar's line ends before any output
     except InputError as err:
         return _input_error(job, err, problem)
     except Exception as exc:  # reported as a failed solve, never a traceback

@@ -178,6 +178,11 @@ def _audit_pruned(problem: Problem, out, settings, check: Check, summary: dict) 
                    details={**check.details, "search": {**summary, "audit": audit}})
 
 
+#: The progress label of the bounded search: its candidates are (multiset, orientation) pairs, not the
+#: multisets that ``search.candidates`` counts.
+SEARCH_LABEL = "force-closure pairs"
+
+
 def _run_search(problem: Problem, settings) -> tuple[search.SearchOutcome, dict, SearchStats]:
     """The pruned best-first search, or every candidate with ``settings.exhaustive``; counts for ``check``."""
     spec = problem.spec
@@ -194,7 +199,7 @@ def _run_search(problem: Problem, settings) -> tuple[search.SearchOutcome, dict,
         return out, summary, stats
     out = search.search_bounded(problem.polygon, problem.center, spec.margin, grip.torque_weight(problem),
                                 settings.solver, settings.options,
-                                SearchContext.from_settings(settings, label="force-closure search", min_total=0))
+                                SearchContext.from_settings(settings, label=SEARCH_LABEL, min_total=0))
     solved = sum(1 for a in out.ranked if a.status == "optimal")
     summary = {"candidates": out.candidates, "pruned_by_bound": out.pruned_by_bound,
                "of_which_by_directions": out.pruned_directions, "no_closure_by_lp": out.certified_no_closure,

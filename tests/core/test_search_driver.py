@@ -160,7 +160,11 @@ def test_progress_is_reported_as_it_goes_and_discarded_in_order():
     seen = []
     ctx = replace(SearchContext(top=3), progress=lambda d, t, label: seen.append((d, t, label)), label="synthetic")
     out = best_first([Block(np.arange(200), bounds)], _solver(vals), ctx)
-    assert len(seen) >= out.stats.solved and seen[0] == (0, 200, "synthetic") and seen[-1][0] == out.stats.solved
+    assert len(seen) >= out.stats.solved and seen[0] == (0, 200, "synthetic: 0 solved, 0 NLPs")
+    done = [d for d, _, _ in seen]
+    assert done == sorted(done) and seen[-1][:2] == (200, 200)  # every candidate decided: solved or pruned
+    assert all(t == 200 and label.startswith("synthetic: ") for _, t, label in seen)
+    assert seen[-1][2] == f"synthetic: {out.stats.solved} solved, {out.stats.nlps} NLPs, best {vals.max():.4g}"
     left = [p.bound for p in out.discarded("max")]
     assert len(left) == out.stats.pruned and left == sorted(left, reverse=True)
     assert left[0] == out.stats.best_discarded and beats(out.stats.kth, left[0])

@@ -2,12 +2,13 @@
 
 ``optigrip``                      solve the bundled demo problems and print a summary
 ``optigrip solve FILE…``          solve (files or directories; --json, --plot, --workers)
-``optigrip compare FILE…``        solver comparison report (--solvers, --repeat, --out)
+``optigrip compare FILE…``        solver comparison report (--solvers, --repeat, --out, --allow-failures)
 ``optigrip check DIR…``           regression run over YAML files with ``expect`` blocks
 ``optigrip compile FILE``         show the compiled NLP (--emit casadi|c --out DIR)
 
 Exit codes: see :data:`optigrip.parser.EXIT_CODES`.  Output conventions: results on stdout (``--json``: one JSON
-array and nothing else), input errors and logs on stderr, one line per input error.
+array and nothing else), input errors and logs on stderr, one line per input error; tables at the terminal's
+width, at their full width when piped or redirected, or at ``--width N``.
 """
 from __future__ import annotations
 

@@ -45,7 +45,7 @@ def _common(parser: argparse.ArgumentParser, top: bool) -> None:
     default = (lambda v: v) if top else (lambda v: argparse.SUPPRESS)
     group = parser.add_mutually_exclusive_group()
     group.add_argument("-v", "--verbose", action="store_true", default=default(False),
-                       help="solver logs (iterations, status) to stderr")
+                       help="solver logs (iterations, status) to stderr; the check's details in the text output")
     group.add_argument("-q", "--quiet", action="store_true", default=default(False),
                        help="only the summary (or the JSON) on stdout and errors on stderr; no progress bar")
     parser.add_argument("--no-progress", action="store_true", default=default(False),

@@ -104,7 +104,7 @@ def cells(row: Row) -> list[str]:
 
 def rich_tables(reports: Sequence[ProblemReport]) -> list[Table]:
     """One terminal table per problem."""
-    from optigrip.reporting.text import fit_table  # laid out to fit 80 columns, like every optigrip table
+    from optigrip.reporting.text import fit_table  # laid out at the width of the console it is printed on
 
     short = {"objective": "value", "time [s]": "solve s", "wall [s]": "wall s", "success": "ok", "worst case": "worst"}
     columns = [(escape(short.get(col, col)), "text" if col in ("solver", "status", "note") else "num")

@@ -12,6 +12,7 @@ from __future__ import annotations
 import io
 import os
 import sys
+import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager, redirect_stdout
 from dataclasses import dataclass, field, replace
@@ -160,7 +161,7 @@ def run_job(job: Job, on_problem: Callable[[Problem], None] | None = None) -> Ou
     from optigrip.formulations.backend import check_options
     from optigrip.reporting.progress import callback
 
-    problem = None
+    problem, started = None, time.perf_counter()
     try:
         problem = load_job(job)
         if on_problem is not None:
@@ -184,7 +185,10 @@ def run_job(job: Job, on_problem: Callable[[Problem], None] | None = None) -> Ou
     except InputError as err:
         return _input_error(job, err, problem)
     except Exception as exc:  # reported as a failed solve, never a traceback
-        return failed_outcome(job.path, f"{type(exc).__name__}: {exc}", problem, settings.solver)
+        out = failed_outcome(job.path, f"{type(exc).__name__}: {exc}", problem, settings.solver)
+        if out.result is None:
+            return out
+        return replace(out, result=replace(out.result, seconds=time.perf_counter() - started))
 
 
 def preload(kinds=None) -> None:

@@ -103,3 +103,17 @@ def test_units_go_to_the_finger_table_headers():
     text.print(finger_table(r))
     header = text.file.getvalue()
     assert "point [mm]" in header and "torque [N·mm]" in header and "force [N]" in header
+
+
+def test_a_solve_that_raises_still_has_its_wall_seconds(monkeypatch):
+    import optigrip.pipeline
+    from optigrip.batch import Job, run_job
+    from tests.conftest import PROBLEMS_DIR
+
+    def boom(problem, settings=None):
+        raise RuntimeError("plugin exploded")
+
+    monkeypatch.setattr(optigrip.pipeline, "solve_problem", boom)
+    out = run_job(Job(str(PROBLEMS_DIR / "prehension-triangle.yaml")))
+    assert out.result.status == "failed" and "plugin exploded" in out.result.error
+    assert out.result.seconds is not None and out.result.seconds > 0 and out.result.to_json()["seconds"] > 0

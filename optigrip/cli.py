@@ -307,19 +307,13 @@ def cmd_compare(args) -> int:
     failures = [(rep.name, row) for rep in reports for row in rep.failures]
 
     def render(out) -> None:
-        from optigrip.reporting.text import safe
+        from optigrip.reporting.text import compare_notes
 
         if not args.quiet:
             for table in rich_tables(reports):
                 out.print(table)
-        for rep in reports:
-            if rep.skipped:
-                out.print(f"{safe(rep.name)}: skipped " + "; ".join(f"{safe(s)} ({safe(why, 300)})"
-                                                                  for s, why in rep.skipped), highlight=False)
-        if failures:
-            what = "allowed by --allow-failures" if args.allow_failures else "exit 1; --allow-failures to accept"
-            out.print(f"[red]{len(failures)} solver run(s) failed where the reference succeeded[/red] ({what}): "
-                      + ", ".join(f"{safe(s.solver)} on {safe(name)}" for name, s in failures), highlight=False)
+        for line in compare_notes(reports, failures, args.allow_failures):
+            out.print(line, highlight=False)
 
     _output(args, flat_rows(reports), render, tables_with_json=True)
     if args.out:

@@ -306,3 +306,15 @@ def check_table(results: Sequence[Result], errors: Sequence[tuple[str, str]] = (
         rows.append([safe(Path(source).name), "error", "—", "[red]input error[/red]"])
     return fit_table(safe(title, 200), [("file", "text"), ("value", "num"), ("expected", "text"),
                                      ("verdict", "text", 16)], rows)
+
+
+def compare_notes(reports, failures, allowed: bool) -> list[str]:
+    """``compare``'s lines under its tables: the plugins each problem skipped (and why), and the solver
+    runs that failed where the reference succeeded (``failures``: (problem name, row) pairs)."""
+    lines = [f"{safe(rep.name)}: skipped " + "; ".join(f"{safe(s)} ({safe(why, 300)})" for s, why in rep.skipped)
+             for rep in reports if rep.skipped]
+    if failures:
+        what = "allowed by --allow-failures" if allowed else "exit 1; --allow-failures to accept"
+        lines.append(f"[red]{len(failures)} solver run(s) failed where the reference succeeded[/red] ({what}): "
+                     + ", ".join(f"{safe(row.solver)} on {safe(name)}" for name, row in failures))
+    return lines

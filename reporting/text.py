@@ -164,7 +164,8 @@ def _method(text: str) -> str:
 def summary_table(results: Sequence[Result], errors: Sequence[tuple[str, str]] = (), title: str = "optigrip"
                   ) -> FitTable:
     """One row per problem: kind, objective value, whether the independent check agrees, the wall time of
-    the whole problem (:attr:`Result.seconds`: search, NLPs and checks), and the status (red, with the reasons — solver failed, check disagrees, expect missed — unless all
+    the whole problem (:attr:`Result.seconds`: search, NLPs and checks), and the status (red, with the
+    reasons — solver failed, check disagrees, expect missed — unless all
     is well).
 
     Input errors are rows too; their messages are on stderr, whole.

@@ -165,7 +165,8 @@ def solve(problem, settings) -> Result:
                                failed=stats.failed, seconds=time.perf_counter() - t0, bound_gap=stats.gap,
                                exhaustive=stats.exhaustive)
     lam = _lambda(problem)
-    base = ContactRegionsExtras(float(spec.friction), _lambda_record(problem, lam), given if rule == "at_least" else float("nan"), rule,
+    base = ContactRegionsExtras(float(spec.friction), _lambda_record(problem, lam),
+                                given if rule == "at_least" else float("nan"), rule,
                                 given if rule == "fraction" else None, None, None)
     info0 = SolverInfo(settings.solver, "not solved", 0, 0.0, 0)
     if not out.top:

@@ -62,8 +62,8 @@ def _result(problem, contacts, req, sol, extras_kw, method_extra="", search=None
     lam = torque_weight(problem)
     mu_top = float(problem.spec.friction)
     ex = RequirementExtras(
-        friction=mu_top, torque_weight=TorqueWeight.of(problem.spec.torque_weight, problem.polygon, problem.center, lam),
-        contacts=contacts.k, friction_required=req.mu if finite else None,
+        torque_weight=TorqueWeight.of(problem.spec.torque_weight, problem.polygon, problem.center, lam),
+        friction=mu_top, contacts=contacts.k, friction_required=req.mu if finite else None,
         holds=bool(finite and req.mu < mu_top), bracket=(req.lower, req.upper), closed_form=req.closed_form,
         certificate=req.certificate, epsilon_curve=epsilon_curve(contacts, req.mu, mu_top, lam), **extras_kw)
     if finite:  # the value is the certified μ* of the reported grip (closure holds there), the NLP's beside it

@@ -25,11 +25,11 @@ def hull_points(result) -> tuple[np.ndarray, str, float]:
     ex = result.extras
     w = np.asarray(ex.wrenches, dtype=float)
     if ex.quality != "linf":
-        return w, "conv{ω}: the primitive wrenches of the friction cones' edges", float(ex.torque_weight.value)
+        return w, "conv{ω}: the primitive wrenches of the friction cones' edges", float(ex.torque_weight)
     per = len(w) // ex.contacts
     options = [np.vstack([np.zeros(3), w[c * per:(c + 1) * per]]) for c in range(ex.contacts)]
     sums = np.array([sum(choice) for choice in product(*options)])
-    return sums, "Σ conv{0, ω+, ω−}: the Minkowski sum of the contacts' cones (L∞)", float(ex.torque_weight.value)
+    return sums, "Σ conv{0, ω+, ω−}: the Minkowski sum of the contacts' cones (L∞)", float(ex.torque_weight)
 
 
 def draw(ax, problem, result, panel) -> None:

@@ -70,7 +70,14 @@ class Extras:
     """
 
     def to_json(self) -> dict:
-        return jsonable({f.name: _plain(getattr(self, f.name)) for f in fields(self)})
+        out = {}
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if hasattr(value, "json_keys"):  # a record written as top-level keys (e.g. the torque weight)
+                out.update(value.json_keys())
+            else:
+                out[f.name] = _plain(value)
+        return jsonable(out)
 
     def __getitem__(self, key: str):
         """The JSON view by key, for code written against format 2's dicts; new code reads attributes."""
@@ -204,6 +211,26 @@ class SearchStats:
 
 
 @dataclass(frozen=True)
+class Units:
+    """The units a result's numbers are in: ``length`` from ``object.units``, ``force`` from the unit of
+    ``weight`` when one is given; None where the problem names none (then numbers are in the input's own
+    unit).  Torques are force × length; the torque weight λ is 1/length."""
+
+    length: str | None = None
+    force: str | None = None
+
+    @property
+    def torque(self) -> str | None:
+        """The unit of a torque: force·length (``force`` standing for the forces' own unit when unnamed)."""
+        if self.length is None and self.force is None:
+            return None
+        return f"{self.force or 'force'}·{self.length or 'length'}"
+
+    def to_json(self) -> dict:
+        return {"length": self.length, "force": self.force, "torque": self.torque}
+
+
+@dataclass(frozen=True)
 class Expectation:
     """Outcome of a problem's ``expect`` block."""
 
@@ -293,6 +320,8 @@ class Result:
     warnings: tuple[str, ...] = ()  #: e.g. a finger on a corner, with the margin that avoids it
     outline: Mapping[str, Any] | None = None  #: how the part's outline was read (format, unit, counts)
     robustness: Robustness | None = None  #: the worst case under placement error (models/robustness.py)
+    seconds: float | None = None  #: wall time of the whole problem (search, NLPs, checks), set by the pipeline
+    units: Units | None = None  #: the units of lengths, forces and torques (set by the pipeline)
 
     def __post_init__(self):
         if type(self.status) is not Status:
@@ -345,13 +374,13 @@ class Result:
         return replace(self, expect=exp)
 
     def to_json(self, indent: int | None = 2) -> str:
-        """The JSON document (SPEC §4) as text, the same bytes the CLI's ``--json`` writes for one result."""
+        """The JSON document (docs/theory.md §4) as text, the same bytes the CLI's ``--json`` writes for one result."""
         import json
 
         return json.dumps(self.to_dict(), indent=indent, allow_nan=False)
 
     def to_dict(self) -> dict:
-        """The JSON document (SPEC §4) as plain data: dicts, lists, strings, finite floats and ``None``."""
+        """The JSON document (docs/theory.md §4) as plain data: dicts, lists, strings, finite floats and ``None``."""
         from optigrip import __version__
 
         out = {"optigrip_version": __version__, "format_version": FORMAT_VERSION,
@@ -373,6 +402,10 @@ class Result:
             out["search"] = self.search.to_json()
         if self.expect is not None:
             out["expect"] = self.expect.to_json()
+        if self.seconds is not None:
+            out["seconds"] = self.seconds
+        if self.units is not None:
+            out["units"] = self.units.to_json()
         if self.source is not None:
             out["file"] = self.source
         if self.error is not None:

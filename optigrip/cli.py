@@ -2,13 +2,14 @@
 
 ``optigrip``                      solve the bundled demo problems and print a summary
 ``optigrip solve FILE…``          solve (files or directories; --json, --plot, --workers)
-``optigrip compare FILE…``        solver comparison report (--solvers, --repeat, --out)
+``optigrip compare FILE…``        solver comparison report (--solvers, --repeat, --out, --allow-failures)
 ``optigrip check DIR…``           regression run over YAML files with ``expect`` blocks
 ``optigrip compile FILE``         show the compiled NLP (--emit casadi|c --out DIR)
 ``optigrip demos DIR``            copy the bundled demo problems (and their outline files) into DIR
 
 Exit codes: see :data:`optigrip.parser.EXIT_CODES`.  Output conventions: results on stdout (``--json``: one JSON
-array and nothing else), input errors and logs on stderr, one line per input error.
+array and nothing else), input errors and logs on stderr, one line per input error; tables at the terminal's
+width, at their full width when piped or redirected, or at ``--width N``.
 """
 from __future__ import annotations
 
@@ -87,10 +88,18 @@ class _Console(Console):
         raise BrokenPipeError
 
 
-def console(stderr: bool = False, width: int = 80) -> Console:
-    """A rich console: a terminal's own width, else ``width`` columns (optigrip's tables fit 80)."""
+#: The page of piped or redirected output: wide enough that no table has to wrap (lines are as long as
+#: their content; nothing is padded to this width).
+UNWRAPPED = 10_000
+
+
+def console(stderr: bool = False, width: int | None = None) -> Console:
+    """A rich console: ``width`` columns when given (``--width``), else a terminal's own width, else (piped
+    or redirected) :data:`UNWRAPPED`, so tables keep each row on one line."""
+    if width is not None:
+        return _Console(stderr=stderr, width=width)
     c = _Console(stderr=stderr)
-    return c if c.is_terminal else _Console(stderr=stderr, width=width)
+    return c if c.is_terminal else _Console(stderr=stderr, width=UNWRAPPED)
 
 
 def _err(message: str, label: str = "input error") -> None:
@@ -122,12 +131,13 @@ def _output(args, data, render, outcomes=(), tables_with_json: bool = False) -> 
             _err(o.error)
         elif o.failure is not None:
             _err(f"{o.path}: {o.failure}", label="failed")
+    width = getattr(args, "width", None)
     if args.json:
         if tables_with_json:
-            render(console(stderr=True))
+            render(console(stderr=True, width=width))
         write_json(data)
     else:
-        render(console())
+        render(console(width=width))
 
 
 def _errors(outcomes) -> list[tuple[str, str]]:
@@ -220,7 +230,7 @@ def cmd_solve(args) -> int:
 
         if not args.quiet:
             for r in results:
-                print_detail(out, r)
+                print_detail(out, r, verbose=args.verbose)
         if len(outcomes) > 1 or args.quiet:
             out.print(summary_table(results, _errors(outcomes)))
 
@@ -296,18 +306,24 @@ def cmd_compare(args) -> int:
         _err(message)
     if bad:
         return 2
-    reports = compare(problems, solvers, repeat=args.repeat, timeout=args.timeout or None)
+    reports = compare(problems, solvers, repeat=args.repeat, timeout=args.timeout or None,
+                      only_applicable=not args.solvers)
+    failures = [(rep.name, row) for rep in reports for row in rep.failures]
 
     def render(out) -> None:
+        from optigrip.reporting.text import compare_notes
+
         if not args.quiet:
             for table in rich_tables(reports):
                 out.print(table)
+        for line in compare_notes(reports, failures, args.allow_failures):
+            out.print(line, highlight=False)
 
     _output(args, flat_rows(reports), render, tables_with_json=True)
     if args.out:
         written = write_reports(reports, args.out, args.repeat)
         Console(stderr=True).print("report: " + ", ".join(str(p) for p in written.values()), highlight=False)
-    return 0
+    return 1 if failures and not args.allow_failures else 0
 
 
 def cmd_compile(args) -> int:
@@ -331,7 +347,7 @@ def cmd_compile(args) -> int:
             _err(str(err))
             return 2
     nlps = family_module(problem.kind).nlps(problem)
-    out = console()
+    out = console(width=getattr(args, "width", None))
     out.print(f"[bold]{problem.name}[/bold] ({problem.kind}): {len(nlps)} compiled structure(s)")
     for i, (nlp, inst) in enumerate(nlps):
         print_structure(out, nlp, inst, i)
@@ -363,7 +379,8 @@ def cmd_demo(args) -> int:
     jobs = [Job(p, verbose=args.verbose, progress=_progress(args)) for p in expand_paths([str(demo_dir())])]
     outcomes = solve_many(jobs, progress=_progress(args))
     results = [o.result for o in outcomes if o.result is not None]
-    console().print(summary_table(results, _errors(outcomes), title="optigrip: the bundled demo problems"))
+    console(width=getattr(args, "width", None)).print(
+        summary_table(results, _errors(outcomes), title="optigrip: the bundled demo problems"))
     return exit_code(outcomes)
 
 

@@ -56,7 +56,7 @@ def draw(ax, problem, result, panel) -> None:
     panel.notes.append(f"{ex.contacts} contacts with friction μ = {panel.fmt(ex.friction)}: each finger may push "
                        "in any direction inside its cone (dash-dot edges). Arrows: the inward normals.")
     if result.objective.value is not None:
-        text = (f"ε = {panel.fmt(result.objective.value)} ({quality}, λ = {panel.fmt(ex.torque_weight)}): the "
+        text = (f"ε = {panel.fmt(result.objective.value)} ({quality}, λ = {panel.fmt(ex.torque_weight.value)}): the "
                 "largest wrench ball the grip resists in every direction (right).")
         b = ex.bracket
         if b is not None:

@@ -66,17 +66,28 @@ def _box_rows(k: int, lo, hi, extra: int):
     return np.vstack([-eye, eye]), np.r_[-np.asarray(lo, float), np.asarray(hi, float)]
 
 
-def level_feasible(faces: AffineFaces, s: int, t: float, lo, hi) -> np.ndarray | None:
-    """Fractions with ε ≥ t in orientation ``s`` (strictly inside closure at ``t = 0``), or None."""
+def largest_slack(faces: AffineFaces, s: int, t: float, lo, hi, shifts=None) -> tuple[np.ndarray, float] | None:
+    """``max r ≤ 1`` over fractions ``x`` in ``[lo, hi]`` s.t. ``t‖n_m(x + d)‖ + r ≤ s·D_m(x + d)`` for every
+    shift ``d`` in ``shifts`` (default: the point itself) and face m; ``(x, r)`` or None (solver failed).
+    With shifts ``±h`` it scores both corners of the box ``x ± h`` at once."""
     k = len(lo)
     G, h = _box_rows(k, lo, hi, 1)
     G = np.vstack([G, np.r_[np.zeros(k), 1.0]])  # r ≤ 1
     h = np.r_[h, 1.0]
     C = np.hstack([np.eye(k), np.zeros((k, 1))])
-    sol = _solve(faces, s, t, [(C, np.zeros(k))], np.r_[np.zeros(k), -1.0], G, h, slack=k)
-    if sol.x is None or sol.x[k] < (1e-9 if t == 0.0 else 0.0):
+    shifts = [np.zeros(k)] if shifts is None else [np.asarray(d, float) for d in shifts]
+    sol = _solve(faces, s, t, [(C, d) for d in shifts], np.r_[np.zeros(k), -1.0], G, h, slack=k)
+    if sol.x is None:
         return None
-    return np.clip(sol.x[:k], lo, hi)
+    return np.clip(sol.x[:k], lo, hi), float(sol.x[k])
+
+
+def level_feasible(faces: AffineFaces, s: int, t: float, lo, hi) -> np.ndarray | None:
+    """Fractions with ε ≥ t in orientation ``s`` (strictly inside closure at ``t = 0``), or None."""
+    out = largest_slack(faces, s, t, lo, hi)
+    if out is None or out[1] < (1e-9 if t == 0.0 else 0.0):
+        return None
+    return out[0]
 
 
 @dataclass(frozen=True)

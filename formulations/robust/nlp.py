@@ -36,3 +36,29 @@ def build(k: int) -> SymbolicNLP:
     names = [f"{n}[{i}]" for i in range(N_WRENCHES) for n in ("dx", "dy", "z0", "z1")]
     return lift(f"robust/{k}-fingers", x, p, pieces, sense="max", x_names=[f"x[{c}]" for c in range(k)],
                 p_names=names + [f"h[{c}]" for c in range(k)] + ["orientation"], t_name="worst_epsilon")
+
+
+#: Smoothing of ‖(n_m)_xy‖ so that its derivative exists at 0 (the wrenches' force parts are unit vectors).
+NORM_EPS = 1e-9
+
+
+@lru_cache(maxsize=None)
+def build_semiclosure() -> SymbolicNLP:
+    """The robust semiclosure NLP (four frictionless fingers): minimise the worst total force F over the
+    box ``±h``, i.e. ``max`` over both corners and the four faces of ``‖(n_m)_xy‖ / (s·D_m)`` (SPEC §3's
+    strict-closure formula at each corner), lifted with ``sense="min"``.  Same variables and parameters
+    as :func:`build` with ``k = 4``.  A corner out of closure (``s·D_m ≤ 0``) violates its epigraph row."""
+    k = N_WRENCHES
+    x = ca.SX.sym("x", k)
+    p = ca.SX.sym("p", 4 * N_WRENCHES + k + 1)
+    h = p[4 * N_WRENCHES:4 * N_WRENCHES + k]
+    s = p[4 * N_WRENCHES + k]
+
+    def wrenches(at):
+        return [ca.vertcat(p[4 * i], p[4 * i + 1], p[4 * i + 2] + p[4 * i + 3] * at[i]) for i in range(k)]
+
+    pieces = [Ratio(num=ca.sqrt(f.normal[0] ** 2 + f.normal[1] ** 2 + NORM_EPS ** 2), den=s * f.signed_det)
+              for corner in (x - h, x + h) for f in faces(wrenches(corner))]
+    names = [f"{n}[{i}]" for i in range(N_WRENCHES) for n in ("dx", "dy", "z0", "z1")]
+    return lift("robust/semiclosure-total", x, p, pieces, sense="min", x_names=[f"x[{c}]" for c in range(k)],
+                p_names=names + [f"h[{c}]" for c in range(k)] + ["orientation"], t_name="worst_total_force")

@@ -1,6 +1,7 @@
 """``objective: robust`` (SPEC §5): the grip whose worst ε over the box ``±δ`` around every free finger is
 largest, for any kind whose family declares ``placement`` (force-closure, fourth-finger, friction-grasp),
-with four primitive wrenches (four frictionless fingers, or two with friction).
+with four primitive wrenches (four frictionless fingers, or two with friction); semiclosure's robust
+optimum (smallest worst F) is :mod:`.semiclosure`'s.
 
 Per edge assignment the certificate (:func:`.optimum.robust_optimum`: bisection on the level over the
 contact-region SOCP with regions of length 2δ) brackets the robust optimum globally; the assignments are
@@ -37,6 +38,8 @@ def _declaration(problem):
     if getattr(problem.spec, "max_width", None) is not None:
         raise InputError("objective: robust does not model a jaw's opening limit yet; drop max_width or use the "
                          "nominal objective", key="max_width")
+    if decl.quality == "total" and decl.friction == 0 and decl.contacts == 4:
+        return decl  # semiclosure: :mod:`.semiclosure`
     four = decl.quality == "l1" and ((decl.friction == 0 and decl.contacts == 4) or
                                      (decl.friction > 0 and decl.contacts == 2))
     if not four:
@@ -63,6 +66,10 @@ def solve(problem, settings) -> Result:
     decl = _declaration(problem)
     poly, G = problem.polygon, problem.center
     delta = resolve_tolerance(decl.tolerance, poly.radius_about(G))
+    if decl.quality == "total":
+        from optigrip.formulations.robust import semiclosure
+
+        return semiclosure.solve(problem, settings, decl, delta)
     name, sense = objective_for(problem.kind, "robust")
     edges_list = [e for e in assignments(problem, decl)
                   if all(poly.edge_length(x) > 2 * (decl.margin + delta) for x in e)]

@@ -24,7 +24,7 @@ class SemiclosureSpec(BaseProblemSpec):
 
     problem: Literal["semiclosure"]
     object: ObjectSpec | None = None
-    objective: Literal["total", "max"] = "total"
+    objective: Literal["total", "max", "robust"] = "total"
     edges: tuple[Int, ...] | None = None
     margin: Num = 0.0
     placement_tolerance: Tolerance = "auto"
@@ -55,16 +55,21 @@ def search_limit(data: dict) -> int | None:
 
 
 def placement(problem) -> Placement:
-    """Placement error (SPEC §5): the worst-case force F (its objective), every finger moved."""
+    """Placement error (SPEC §5): the worst-case force F (its objective; ``robust``: the total force),
+    every finger moved."""
     lam = 1.0 / problem.polygon.radius_about(problem.center)  # F does not depend on λ; this keeps |λτ| ≤ 1
-    return Placement(problem.spec.objective, 0.0, lam, problem.spec.placement_tolerance)
+    spec = problem.spec
+    quality = "total" if spec.objective == "robust" else spec.objective
+    edges = None if spec.edges is None else tuple(int(e) for e in spec.edges)
+    return Placement(quality, 0.0, lam, spec.placement_tolerance, edges=edges, margin=float(spec.margin))
 
 
 FAMILY = register(Family(
     name="semiclosure",
     kinds={"semiclosure": SemiclosureSpec},
     objectives={("semiclosure", "total"): ("worst_case_total_force", "min"),
-                ("semiclosure", "max"): ("worst_case_max_force", "min")},
+                ("semiclosure", "max"): ("worst_case_max_force", "min"),
+                ("semiclosure", "robust"): ("robust_worst_case_total_force", "min")},
     module="optigrip.formulations.semiclosure.solver",
     extras=extras.TYPES,
     plot="optigrip.formulations.semiclosure.plot",

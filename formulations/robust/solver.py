@@ -40,6 +40,12 @@ def _declaration(problem):
                          "nominal objective", key="max_width")
     if decl.quality == "total" and decl.friction == 0 and decl.contacts == 4:
         return decl  # semiclosure: :mod:`.semiclosure`
+    if decl.quality == "l1" and decl.friction > 0 and decl.contacts in (3, 4):
+        if decl.edges is None or (decl.fixed is not None and any(f is not None for f in decl.fixed)):
+            raise InputError(f"objective: robust with {decl.contacts} frictional contacts is bracketed by a branch "
+                             f"and bound for fixed edges only: give every contact's edge in fingers (no at)",
+                             key="fingers")
+        return decl  # more than four wrenches: :mod:`.many`
     four = decl.quality == "l1" and ((decl.friction == 0 and decl.contacts == 4) or
                                      (decl.friction > 0 and decl.contacts == 2))
     if not four:
@@ -70,6 +76,10 @@ def solve(problem, settings) -> Result:
         from optigrip.formulations.robust import semiclosure
 
         return semiclosure.solve(problem, settings, decl, delta)
+    if decl.friction > 0 and decl.contacts > 2:
+        from optigrip.formulations.robust import many
+
+        return many.solve(problem, settings, decl, delta)
     name, sense = objective_for(problem.kind, "robust")
     edges_list = [e for e in assignments(problem, decl)
                   if all(poly.edge_length(x) > 2 * (decl.margin + delta) for x in e)]

@@ -17,6 +17,9 @@ Table 1, for four frictionless fingers (the bundled hexagon) and parallel jaws w
 Table 2: contact regions (the bundled rectangle) against a grid search of intervals (centres on a grid,
 the length by bisection, every candidate box scored exactly at its two corners).
 
+Table 3 (:func:`growth_rows`): the same comparison on the growth-table outlines, whole-polygon searches,
+for four frictionless fingers, parallel jaws and semiclosure.
+
 Times are wall seconds on a shared machine (noisy).  ``rows()`` returns both tables' rows as one list of dicts.
 """
 from __future__ import annotations
@@ -27,8 +30,9 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
+for _p in (ROOT, ROOT / "benchmarks"):
+    if str(_p) not in sys.path:
+        sys.path.insert(0, str(_p))
 
 import numpy as np  # noqa: E402
 
@@ -128,9 +132,66 @@ def regions_rows(quick: bool = False):
              "grid length": best, "grid centres": n * n, "solve s": t_sol, "grid s": t_grid}]
 
 
+GROWTH_KINDS = (("4 frictionless", "force-closure", {}, 0.0, "l1"),
+                ("jaw μ=0.5", "friction-grasp", {"contacts": 2, "friction": 0.5}, 0.5, "l1"),
+                ("semiclosure F", "semiclosure", {}, 0.0, "total"))
+
+
+def _corner_gap(problem, edges, at, delta):
+    """The closest finger's distance to its edge's ends, in δ."""
+    poly = problem.polygon
+    return min(min(c, 1 - c) * poly.edge_length(e) for c, e in zip(at, edges)) / delta
+
+
+def growth_rows(quick: bool = False) -> list[dict]:
+    """Table 3, on the growth-table outlines (:func:`bench_scale.polygon`: regular, random, elongated 3:1
+    n-gons), whole-polygon searches at δ = auto (0.01ρ): per kind the nominal optimum's ε (F) and worst
+    case (box clipped to the edge; ``inf``: semiclosure lost), the worst case of the nominal grip moved δ
+    inside the edges' ends, the robust optimum's worst case (``objective: robust``, searched over every
+    edge assignment), its own nominal quality and what it costs against the nominal optimum, how far each
+    grip's closest finger is from an edge's end (in δ), the Dex-Net-style sampler's best worst case at
+    the robust solve's time (ε kinds only; sampled on the robust optimum's edges, which favours it), and
+    both times."""
+    from bench_scale import SHAPES, polygon
+
+    out, rng = [], np.random.default_rng(1)
+    for shape in SHAPES:
+        for n in ((6,) if quick else (6, 8)):
+            V = polygon(shape, n).tolist()
+            for label, kind, keys, mu, quality in GROWTH_KINDS:
+                data = {"problem": kind, "name": f"{shape}-{n}", "object": {"vertices": V}, **keys}
+                problem = optigrip.from_dict(data)
+                t0 = time.perf_counter()
+                nominal = optigrip.solve(problem)
+                t_nom = time.perf_counter() - t0
+                t0 = time.perf_counter()
+                robust = optigrip.solve(optigrip.from_dict({**data, "objective": "robust"}))
+                t_rob = time.perf_counter() - t0
+                rb, rr = nominal.robustness, robust.robustness
+                delta = rb.tolerance
+                edges, at = [f.edge for f in nominal.fingers], np.array([f.at for f in nominal.fingers])
+                lam = 1.0 / problem.polygon.radius_about(problem.center)
+                inner = np.array([delta / problem.polygon.edge_length(e) for e in edges])
+                moved = box_worst_case(placement_box(problem, edges, np.clip(at, inner, 1 - inner), delta, quality,
+                                                     mu, lam)).value
+                redges, rat = [f.edge for f in robust.fingers], np.array([f.at for f in robust.fingers])
+                dex = dexnet_best(problem, redges, mu, lam, delta, t_rob, rng)[0] if quality == "l1" else None
+                worst_nom = np.inf if rb.worst_case is None else rb.worst_case
+                cost = (1 - rr.nominal / nominal.objective.value if quality == "l1"
+                        else rr.nominal / nominal.objective.value - 1)
+                out.append({"outline": f"{shape}-{n}", "kind": label, "nominal": nominal.objective.value,
+                            "nominal worst": worst_nom, "nominal moved δ in, worst": moved,
+                            "robust worst": robust.objective.value, "robust agrees": robust.check.agrees,
+                            "dexnet worst": "—" if dex is None else dex, "robust's nominal": rr.nominal,
+                            "nominal cost": cost, "nominal gap/δ": _corner_gap(problem, edges, at, delta),
+                            "robust gap/δ": _corner_gap(problem, redges, rat, delta),
+                            "nominal s": t_nom, "robust s": t_rob})
+    return out
+
+
 def rows(quick: bool = False) -> list[dict]:
-    """Both tables' rows in one list (``benchmarks/run.py`` prints a family's rows as one table)."""
-    return robust_rows(quick) + regions_rows(quick)
+    """The tables' rows in one list (``benchmarks/run.py`` prints a family's rows as one table)."""
+    return robust_rows(quick) + regions_rows(quick) + growth_rows(quick)
 
 
 def _print(table):
@@ -145,6 +206,6 @@ if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args()
-    for table in (robust_rows(args.quick), regions_rows(args.quick)):
+    for table in (robust_rows(args.quick), regions_rows(args.quick), growth_rows(args.quick)):
         _print(table)
         print()

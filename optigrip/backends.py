@@ -44,6 +44,10 @@ __all__ = ["STACK_K", "Instance", "Solution", "SymbolicNLP", "available_solvers"
 def nlps(problem) -> list[tuple[SymbolicNLP, Instance]]:
     """The compiled structures a problem uses, each with one representative instance (its family's
     ``nlps``; what ``optigrip compile`` shows)."""
+    if getattr(problem.spec, "objective", None) == "robust" and registry.family_for(problem.kind).placement:
+        from optigrip.formulations.robust.solver import nlps as robust_nlps
+
+        return list(robust_nlps(problem))
     return list(registry.family_for(problem.kind).solver_module().nlps(problem))
 
 

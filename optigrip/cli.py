@@ -308,7 +308,6 @@ def cmd_compare(args) -> int:
 
 def cmd_compile(args) -> int:
     from optigrip.batch import Job, load_job
-    from optigrip.pipeline import family_module
     from optigrip.reporting.compile_view import emit, print_structure
 
     try:
@@ -326,7 +325,9 @@ def cmd_compile(args) -> int:
         except InputError as err:
             _err(str(err))
             return 2
-    nlps = family_module(problem.kind).nlps(problem)
+    from optigrip.backends import nlps as compiled
+
+    nlps = compiled(problem)  # the robust objective's own NLP for objective: robust
     out = console()
     out.print(f"[bold]{problem.name}[/bold] ({problem.kind}): {len(nlps)} compiled structure(s)")
     for i, (nlp, inst) in enumerate(nlps):

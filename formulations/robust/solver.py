@@ -149,3 +149,31 @@ def solve(problem, settings) -> Result:
     check = Check("robust SOCP certificate + corners (candidate normals, qhull)", ro.upper, agrees, details)
     return Result(problem.name, problem.kind, "optimal" if sol is not None else "failed",
                   Objective(name, sense, value, bound=ro.upper), tuple(fingers), check, info, search=stats)
+
+
+def nlps(problem):
+    """The robust epigraph NLP's structure and one instance (what ``optigrip compile`` shows for
+    ``objective: robust``): the two-corner NLP of the first edge assignment, started at its centre
+    interval's middle; none for more than four wrenches (a branch and bound, no NLP)."""
+    decl = _declaration(problem)
+    poly, G = problem.polygon, problem.center
+    delta = resolve_tolerance(decl.tolerance, poly.radius_about(G))
+    if decl.friction > 0 and decl.contacts > 2:
+        return []
+    if decl.quality == "total":
+        from optigrip.formulations.robust import semiclosure
+
+        edges = (semiclosure.assignments(poly, decl, delta) or [None])[0]
+        structure, fixed = nlp.build_semiclosure(), (None,) * 4
+    else:
+        edges = ([e for e in assignments(problem, decl) if all(poly.edge_length(x) > 2 * (decl.margin + delta)
+                                                                for x in e)] or [None])[0]
+        structure, fixed = nlp.build(decl.contacts), decl.fixed or (None,) * decl.contacts
+    if edges is None:
+        return []
+    grip = make_grip([contact(poly, e, decl.margin, at) for e, at in zip(edges, fixed)], decl.friction,
+                     decl.torque_weight, G)
+    h = np.array([0.0 if f is not None else delta / poly.edge_length(e) for e, f in zip(edges, fixed)])
+    lbx, ubx = grip.lo + h, np.maximum(grip.hi - h, grip.lo + h)
+    p = np.r_[np.column_stack([grip.D, grip.Z0, grip.Z1]).reshape(-1), h, 1.0]
+    return [(structure, Instance(p, np.r_[0.5 * (lbx + ubx), 1.0], np.r_[lbx, -np.inf], np.r_[ubx, np.inf]))]

@@ -96,3 +96,13 @@ def test_robust_semiclosure_search_is_not_below_the_nominal_search():
     r = solve_problem(make_problem("semiclosure", HEX, objective="robust", placement_tolerance=DELTA))
     assert r.ok and r.check.agrees
     assert r.objective.value >= n.objective.value * (1 - 1e-9)
+
+
+def test_compile_shows_the_robust_two_corner_nlp():
+    """``optigrip compile`` of a robust problem shows the robust NLP, not the nominal one (it used to fail
+    for semiclosure: the nominal NLP has no 'robust' objective)."""
+    from optigrip.backends import nlps
+
+    (structure, inst), = nlps(semi(objective="robust", placement_tolerance=DELTA))
+    assert structure.key == "robust/semiclosure-total" and len(inst.x0) == 5
+    assert np.all(inst.lbx[:4] <= inst.x0[:4]) and np.all(inst.x0[:4] <= inst.ubx[:4])

@@ -10,10 +10,13 @@ import json
 import sys
 import time
 from pathlib import Path
+
 root = Path(sys.argv[1]).resolve()
 sys.path.insert(0, str(root))
 import numpy as np
+
 import optigrip
+
 
 def reg(n, s=1.0):
     a = 0.1 + 2 * np.pi * np.arange(n) / n

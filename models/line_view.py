@@ -20,6 +20,7 @@ from pydantic import BaseModel
 from optigrip.models.lines import EdgeMap
 from optigrip.models.polygon import Polygon
 
+
 @dataclass(frozen=True, eq=False)
 class LineView:
     """A problem on the polygon of corners, and what :meth:`restore` needs to map an answer back.

@@ -18,8 +18,6 @@ from dataclasses import dataclass, field, fields, replace
 from enum import StrEnum
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
 from optigrip.models.jsonable import jsonable
 
 if TYPE_CHECKING:

@@ -157,8 +157,8 @@ def run_job(job: Job, on_problem: Callable[[Problem], None] | None = None) -> Ou
     ``on_problem(problem)`` is called once the problem is parsed (the guarded runner sends it to the
     parent, so a timeout's failed row has it).  ``job.verbose``: the plugin prints its log to stderr.
     """
-    from optigrip.pipeline import Settings, solve_problem
     from optigrip.formulations.backend import check_options
+    from optigrip.pipeline import Settings, solve_problem
     from optigrip.reporting.progress import callback
 
     problem, started = None, time.perf_counter()

@@ -328,7 +328,6 @@ def cmd_compare(args) -> int:
 
 def cmd_compile(args) -> int:
     from optigrip.batch import Job, load_job
-    from optigrip.pipeline import family_module
     from optigrip.reporting.compile_view import emit, print_structure
 
     try:
@@ -346,7 +345,9 @@ def cmd_compile(args) -> int:
         except InputError as err:
             _err(str(err))
             return 2
-    nlps = family_module(problem.kind).nlps(problem)
+    from optigrip.backends import nlps as compiled
+
+    nlps = compiled(problem)  # the robust objective's own NLP for objective: robust
     out = console(width=getattr(args, "width", None))
     out.print(f"[bold]{problem.name}[/bold] ({problem.kind}): {len(nlps)} compiled structure(s)")
     for i, (nlp, inst) in enumerate(nlps):
@@ -372,9 +373,8 @@ def cmd_schema(args) -> int:
 
 
 def cmd_demo(args) -> int:
-    from optigrip.reporting.text import summary_table
-
     from optigrip.batch import Job, solve_many
+    from optigrip.reporting.text import summary_table
 
     jobs = [Job(p, verbose=args.verbose, progress=_progress(args)) for p in expand_paths([str(demo_dir())])]
     outcomes = solve_many(jobs, progress=_progress(args))

@@ -81,9 +81,9 @@ def edge_contacts_optimum(vertices, center, friction: float) -> float:
     edges, or a pair with an anti-parallel partner) through the fixed-contact route, not the search."""
     from itertools import combinations_with_replacement
 
-    from optigrip.pipeline import solve_problem
     from optigrip.models.errors import InputError
     from optigrip.models.spec import parse_problem
+    from optigrip.pipeline import solve_problem
 
     best = math.inf
     for edges in combinations_with_replacement(range(len(vertices)), 3):

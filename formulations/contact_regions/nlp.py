@@ -11,7 +11,7 @@ Parameters, in order: the four wrenches' force parts ``dx, dy`` and weighted tor
 """
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 import casadi as ca
 
@@ -26,7 +26,7 @@ def param_names(k: int) -> tuple[str, ...]:
     return per + tuple(f"L[{c}]" for c in range(k)) + ("level", "orientation")
 
 
-@lru_cache(maxsize=None)
+@cache
 def build(k: int, objective: str) -> SymbolicNLP:
     """The structure for ``k`` contacts (2: frictional, two wrenches each; 4: frictionless) and objective."""
     per = N_WRENCHES // k

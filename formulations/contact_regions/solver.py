@@ -17,7 +17,8 @@ from itertools import combinations
 import numpy as np
 
 from optigrip.formulations.agreement import RTOL, agree
-from optigrip.formulations.backend import Instance, solve as solve_nlp
+from optigrip.formulations.backend import Instance
+from optigrip.formulations.backend import solve as solve_nlp
 from optigrip.formulations.contact_regions import certificate, nlp
 from optigrip.formulations.contact_regions.extras import ContactRegionsExtras, RankedAssignment, Region
 from optigrip.formulations.contact_regions.faces import AffineFaces, affine_faces

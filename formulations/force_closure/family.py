@@ -11,7 +11,6 @@ from optigrip.formulations.robust.model import Placement, Tolerance
 from optigrip.models.errors import InputError
 from optigrip.models.polygon import Polygon
 from optigrip.models.registry import Family, register
-from optigrip.models.wrench import resolve_torque_weight
 from optigrip.models.spec import (
     BaseProblemSpec,
     Geometry,
@@ -23,6 +22,7 @@ from optigrip.models.spec import (
     check_index,
     require_object,
 )
+from optigrip.models.wrench import resolve_torque_weight
 
 
 class FingerSpec(SpecModel):

@@ -18,7 +18,6 @@ from optigrip.formulations.agreement import RTOL, above, agree, within
 from optigrip.formulations.backend import Instance
 from optigrip.formulations.edges import EdgeArrays
 from optigrip.formulations.epigraph import SymbolicNLP
-from optigrip.formulations.search import SearchContext
 from optigrip.formulations.force_closure import grip, search
 from optigrip.formulations.force_closure.certificate import certify
 from optigrip.formulations.force_closure.extras import (
@@ -31,6 +30,7 @@ from optigrip.formulations.force_closure.extras import (
 from optigrip.formulations.force_closure.nlp import epsilon_nlp
 from optigrip.formulations.force_closure.proposition3 import enumerate_case
 from optigrip.formulations.force_closure.verify import epsilon_qhull
+from optigrip.formulations.search import SearchContext
 from optigrip.models.closure import directions_can_close, multisets
 from optigrip.models.registry import objective_for
 from optigrip.models.result import Check, Finger, Objective, Result, SearchStats, SolverInfo

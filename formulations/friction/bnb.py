@@ -28,7 +28,6 @@ from optigrip.formulations.friction.geometry import (
     epsilon_from,
     normals,
     segment_distance_min,
-    support,
     support_ratio,
 )
 from optigrip.formulations.friction.second_order import AffineRows, affine_rows, box_bound

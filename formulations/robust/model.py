@@ -15,6 +15,7 @@ from pydantic_core import PydanticCustomError
 
 from optigrip.models.spec import Num
 
+
 def _non_negative(value):
     if value != "auto" and not value >= 0:
         raise PydanticCustomError("placement_tolerance", "must be a length ≥ 0 (0 switches it off) or 'auto' "

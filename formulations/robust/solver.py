@@ -1,6 +1,7 @@
 """``objective: robust`` (docs/theory.md §5): the grip whose worst ε over the box ``±δ`` around every free finger is
 largest, for any kind whose family declares ``placement`` (force-closure, fourth-finger, friction-grasp),
-with four primitive wrenches (four frictionless fingers, or two with friction).
+with four primitive wrenches (four frictionless fingers, or two with friction); semiclosure's robust
+optimum (smallest worst F) is :mod:`.semiclosure`'s.
 
 Per edge assignment the certificate (:func:`.optimum.robust_optimum`: bisection on the level over the
 contact-region SOCP with regions of length 2δ) brackets the robust optimum globally; the assignments are
@@ -16,7 +17,8 @@ from itertools import combinations
 import numpy as np
 
 from optigrip.formulations.agreement import BRACKET_RTOL, EPSILON_UNIT, RTOL, agree, within
-from optigrip.formulations.backend import Instance, solve as solve_nlp
+from optigrip.formulations.backend import Instance
+from optigrip.formulations.backend import solve as solve_nlp
 from optigrip.formulations.force_closure.verify import epsilon_qhull
 from optigrip.formulations.friction.geometry import contact, make_grip
 from optigrip.formulations.robust import corners, nlp
@@ -37,6 +39,14 @@ def _declaration(problem):
     if getattr(problem.spec, "max_width", None) is not None:
         raise InputError("objective: robust does not model a jaw's opening limit yet; drop max_width or use the "
                          "nominal objective", key="max_width")
+    if decl.quality == "total" and decl.friction == 0 and decl.contacts == 4:
+        return decl  # semiclosure: :mod:`.semiclosure`
+    if decl.quality == "l1" and decl.friction > 0 and decl.contacts in (3, 4):
+        if decl.edges is None or (decl.fixed is not None and any(f is not None for f in decl.fixed)):
+            raise InputError(f"objective: robust with {decl.contacts} frictional contacts is bracketed by a branch "
+                             f"and bound for fixed edges only: give every contact's edge in fingers (no at)",
+                             key="fingers")
+        return decl  # more than four wrenches: :mod:`.many`
     four = decl.quality == "l1" and ((decl.friction == 0 and decl.contacts == 4) or
                                      (decl.friction > 0 and decl.contacts == 2))
     if not four:
@@ -63,6 +73,14 @@ def solve(problem, settings) -> Result:
     decl = _declaration(problem)
     poly, G = problem.polygon, problem.center
     delta = resolve_tolerance(decl.tolerance, poly.radius_about(G))
+    if decl.quality == "total":
+        from optigrip.formulations.robust import semiclosure
+
+        return semiclosure.solve(problem, settings, decl, delta)
+    if decl.friction > 0 and decl.contacts > 2:
+        from optigrip.formulations.robust import many
+
+        return many.solve(problem, settings, decl, delta)
     name, sense = objective_for(problem.kind, "robust")
     edges_list = [e for e in assignments(problem, decl)
                   if all(poly.edge_length(x) > 2 * (decl.margin + delta) for x in e)]
@@ -132,3 +150,31 @@ def solve(problem, settings) -> Result:
     check = Check("robust SOCP certificate + corners (candidate normals, qhull)", ro.upper, agrees, details)
     return Result(problem.name, problem.kind, "optimal" if sol is not None else "failed",
                   Objective(name, sense, value, bound=ro.upper), tuple(fingers), check, info, search=stats)
+
+
+def nlps(problem):
+    """The robust epigraph NLP's structure and one instance (what ``optigrip compile`` shows for
+    ``objective: robust``): the two-corner NLP of the first edge assignment, started at its centre
+    interval's middle; none for more than four wrenches (a branch and bound, no NLP)."""
+    decl = _declaration(problem)
+    poly, G = problem.polygon, problem.center
+    delta = resolve_tolerance(decl.tolerance, poly.radius_about(G))
+    if decl.friction > 0 and decl.contacts > 2:
+        return []
+    if decl.quality == "total":
+        from optigrip.formulations.robust import semiclosure
+
+        edges = (semiclosure.assignments(poly, decl, delta) or [None])[0]
+        structure, fixed = nlp.build_semiclosure(), (None,) * 4
+    else:
+        edges = ([e for e in assignments(problem, decl) if all(poly.edge_length(x) > 2 * (decl.margin + delta)
+                                                                for x in e)] or [None])[0]
+        structure, fixed = nlp.build(decl.contacts), decl.fixed or (None,) * decl.contacts
+    if edges is None:
+        return []
+    grip = make_grip([contact(poly, e, decl.margin, at) for e, at in zip(edges, fixed)], decl.friction,
+                     decl.torque_weight, G)
+    h = np.array([0.0 if f is not None else delta / poly.edge_length(e) for e, f in zip(edges, fixed)])
+    lbx, ubx = grip.lo + h, np.maximum(grip.hi - h, grip.lo + h)
+    p = np.r_[np.column_stack([grip.D, grip.Z0, grip.Z1]).reshape(-1), h, 1.0]
+    return [(structure, Instance(p, np.r_[0.5 * (lbx + ubx), 1.0], np.r_[lbx, -np.inf], np.r_[ubx, np.inf]))]

@@ -30,8 +30,9 @@ class SemiclosureSpec(BaseProblemSpec):
     object: ObjectSpec | None = Field(None, description=(
         "The part: its outline (`vertices`, `wkt`, `geojson` or `file`), holes, units and centre of mass."
     ))
-    objective: Literal["total", "max"] = Field("total", description=(
-        "total: least worst-case total force (L1, default); max: least worst-case largest force (L∞)."
+    objective: Literal["total", "max", "robust"] = Field("total", description=(
+        "total: least worst-case total force (L1, default); max: least worst-case largest force (L∞); "
+        "robust: least worst-case total force over ±placement_tolerance (docs/theory.md §5)."
     ))
     edges: tuple[Int, ...] | None = Field(None, description=(
         "Optional: the four fingers' edges [i, j, k, l] (an edge may repeat); default: search every "
@@ -69,16 +70,21 @@ def search_limit(data: dict) -> int | None:
 
 
 def placement(problem) -> Placement:
-    """Placement error (docs/theory.md §5): the worst-case force F (its objective), every finger moved."""
+    """Placement error (docs/theory.md §5): the worst-case force F (its objective; ``robust``: the total force),
+    every finger moved."""
     lam = 1.0 / problem.polygon.radius_about(problem.center)  # F does not depend on λ; this keeps |λτ| ≤ 1
-    return Placement(problem.spec.objective, 0.0, lam, problem.spec.placement_tolerance)
+    spec = problem.spec
+    quality = "total" if spec.objective == "robust" else spec.objective
+    edges = None if spec.edges is None else tuple(int(e) for e in spec.edges)
+    return Placement(quality, 0.0, lam, spec.placement_tolerance, edges=edges, margin=float(spec.margin))
 
 
 FAMILY = register(Family(
     name="semiclosure",
     kinds={"semiclosure": SemiclosureSpec},
     objectives={("semiclosure", "total"): ("worst_case_total_force", "min"),
-                ("semiclosure", "max"): ("worst_case_max_force", "min")},
+                ("semiclosure", "max"): ("worst_case_max_force", "min"),
+                ("semiclosure", "robust"): ("robust_worst_case_total_force", "min")},
     module="optigrip.formulations.semiclosure.solver",
     extras=extras.TYPES,
     plot="optigrip.formulations.semiclosure.plot",

@@ -10,10 +10,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from optigrip.pipeline import solve_problem
 from optigrip.formulations.agreement import agree
 from optigrip.models.lines import EdgeMap, collinear_tolerance
 from optigrip.models.polygon import Polygon
+from optigrip.pipeline import solve_problem
 from tests.conftest import make_problem
 
 TRAPEZOID = [[0, 0], [8, 0], [5, 2], [3, 2]]

@@ -9,8 +9,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from optigrip.pipeline import solve_problem
 from optigrip.formulations.agreement import agree
+from optigrip.pipeline import solve_problem
 from tests.conftest import make_problem, regular_polygon
 
 TRAPEZOID = np.array([[0, 0], [8, 0], [5, 2], [3, 2]], float)

@@ -21,7 +21,6 @@ import pytest
 from optigrip.formulations import cache_guard, native
 from tests.conftest import ROOT
 
-
 #: ``tiny(name)``: a one-variable NLP whose structure key is ``name`` (each name: its own library).  Kept
 #: as source so the loading subprocesses define the same NLP without importing pytest and this module.
 TINY = """

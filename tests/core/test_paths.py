@@ -81,7 +81,7 @@ def test_a_problem_without_a_folder_resolves_against_the_working_folder(layout, 
     assert parse_problem(dict(data), "<stdin>").polygon.n == 4
     away = {**data, "object": {"file": "../outside/part.wkt"}}
     for call in (lambda **kw: optigrip.from_dict(away, **kw),
-                 lambda **kw: optigrip.loads(f"problem: semiclosure\nedges: [0, 1, 2, 3]\n"
+                 lambda **kw: optigrip.loads("problem: semiclosure\nedges: [0, 1, 2, 3]\n"
                                              "object: {file: ../outside/part.wkt}\n", **kw),
                  lambda **kw: parse_problem(dict(away), "<stdin>", **kw)):
         with pytest.raises(InputError, match="outside"):

@@ -171,8 +171,8 @@ def test_progress_is_reported_as_it_goes_and_discarded_in_order():
 
 
 def test_context_from_settings_keeps_the_default_knobs(monkeypatch):
-    from optigrip.formulations.settings import Settings
     from optigrip.formulations import search
+    from optigrip.formulations.settings import Settings
 
     monkeypatch.setattr(search, "DEFAULT", replace(search.DEFAULT, stack_k=8))
     ctx = SearchContext.from_settings(Settings(top=2, exhaustive=True))

@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from optigrip.formulations.agreement import agree
 from optigrip.formulations.settings import Settings
 from optigrip.pipeline import solve_problem
-from optigrip.formulations.agreement import agree
 from tests.conftest import make_problem, random_convex_polygon, regular_polygon
 
 #: Issue 20 §3: a pentagon whose default semiclosure ranking listed rank 2 = 3.4309.

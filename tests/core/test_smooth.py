@@ -12,8 +12,8 @@ import math
 import numpy as np
 import pytest
 
-from optigrip.pipeline import solve_problem
 from optigrip.models.spec import parse_problem
+from optigrip.pipeline import solve_problem
 from tests.conftest import PROBLEMS_DIR
 
 SRC = str(PROBLEMS_DIR / "x.yaml")

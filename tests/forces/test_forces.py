@@ -12,11 +12,11 @@ import pytest
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull
 
-from optigrip.pipeline import Settings, solve_problem
 from optigrip.formulations.forces.contacts import Contacts
 from optigrip.formulations.forces.lp import solve_lp
 from optigrip.formulations.forces.requirement import requirement
 from optigrip.models.errors import InputError
+from optigrip.pipeline import Settings, solve_problem
 from tests.conftest import make_problem
 
 SQUARE = [[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]]

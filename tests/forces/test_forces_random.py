@@ -10,9 +10,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from optigrip.pipeline import Settings, solve_problem
 from optigrip.formulations.forces.contacts import from_fingers
 from optigrip.formulations.forces.requirement import requirement
+from optigrip.pipeline import Settings, solve_problem
 from tests.conftest import make_problem, random_convex_polygon
 from tests.forces.test_forces import linprog_reference, primitive, qhull_closes
 

@@ -9,8 +9,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from optigrip.pipeline import solve_problem
 from optigrip.formulations.agreement import BRACKET_RTOL, agree
+from optigrip.pipeline import solve_problem
 from tests.conftest import make_problem
 
 QUAD = np.array([[0, 0], [1, 0], [1.2, 0.8], [0.1, 1.0]])

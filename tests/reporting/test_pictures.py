@@ -10,8 +10,8 @@ import subprocess
 import numpy as np
 import pytest
 
-from optigrip.reporting.plots.grip import LABEL_EDGE, labelled_edges
 from optigrip.models.result import Check, Objective, Result, SolverInfo
+from optigrip.reporting.plots.grip import LABEL_EDGE, labelled_edges
 from tests.conftest import write_yaml
 
 

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from scipy.spatial import ConvexHull, QhullError
 
-from optigrip.pipeline import solve_problem
 from optigrip.models.errors import InputError
+from optigrip.pipeline import solve_problem
 from tests.conftest import make_problem
 
 RECT = [[0, 0], [4, 0], [4, 1], [0, 1]]  # w = 4, h = 1

@@ -14,11 +14,11 @@ import pytest
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, QhullError
 
-from optigrip.pipeline import solve_problem
 from optigrip.formulations.robust import corners
 from optigrip.models.errors import InputError
 from optigrip.models.polygon import Polygon
 from optigrip.models.result_schema import result_schema
+from optigrip.pipeline import solve_problem
 from tests.conftest import HEXAGON, make_problem, random_convex_polygon, regular_polygon
 
 

@@ -8,8 +8,8 @@ import itertools
 import numpy as np
 import pytest
 
-from optigrip.pipeline import solve_problem
 from optigrip.models.errors import InputError
+from optigrip.pipeline import solve_problem
 from tests.conftest import make_problem
 from tests.robust.test_robust_corners import ref_epsilon, ref_wrenches
 

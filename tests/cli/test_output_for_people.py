@@ -116,4 +116,4 @@ def test_a_solve_that_raises_still_has_its_wall_seconds(monkeypatch):
     monkeypatch.setattr(optigrip.pipeline, "solve_problem", boom)
     out = run_job(Job(str(PROBLEMS_DIR / "prehension-triangle.yaml")))
     assert out.result.status == "failed" and "plugin exploded" in out.result.error
-    assert out.result.seconds is not None and out.result.seconds > 0 and out.result.to_json()["seconds"] > 0
+    assert out.result.seconds is not None and out.result.seconds > 0 and out.result.to_dict()["seconds"] > 0

@@ -24,7 +24,7 @@ def _solved(**object_keys):
 def test_wall_seconds_cover_the_whole_problem_and_reach_the_json():
     r = _solved()
     assert r.seconds is not None and r.seconds > r.solver.seconds  # NLP time is a part of the whole
-    doc = r.to_json()
+    doc = r.to_dict()
     assert doc["seconds"] == r.seconds
     jsonschema.validate(doc, result_schema())
 
@@ -32,8 +32,8 @@ def test_wall_seconds_cover_the_whole_problem_and_reach_the_json():
 def test_object_units_reach_the_result_and_its_json():
     r = _solved(units="mm")
     assert r.units.length == "mm" and r.units.force is None
-    assert r.to_json()["units"] == {"length": "mm", "force": None, "torque": "force·mm"}
-    jsonschema.validate(r.to_json(), result_schema())
+    assert r.to_dict()["units"] == {"length": "mm", "force": None, "torque": "force·mm"}
+    jsonschema.validate(r.to_dict(), result_schema())
     assert _solved().units.length is None
 
 

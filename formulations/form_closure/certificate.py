@@ -1,0 +1,149 @@
+"""Global certificate for one edge quadruple of general form closure: one bisection over all load points.
+
+A unit force at point ``v`` is, with torques about ``v``, a semiclosure problem with the finger torques
+``tau_i - c_vi`` (``c_vi = cross(v - G, d_i)``): a shear of wrench space, which leaves every determinant
+``D_m`` unchanged and is affine in the torques (SPEC §6).  On the cone of rays through the torque box
+(``kappa lo <= tau <= kappa hi``, normalised by ``sum_m s D_m(tau) = 1``) the shifted torques are
+``tau - kappa c_v``, still linear, so "``F_v <= t`` for every ``v``" is one intersection of second-order
+cones ``||N_k (tau - kappa c_v)|| + r <= t * (s A tau)_l(k)``.  The SOCP ``max r`` at a trial ``t`` decides
+the level for all load points at once: ``r* < 0`` proves ``t < F*``; ``r* >= 0`` gives a grip whose exact
+value (numpy, :func:`value`) bounds ``F*`` above.  Flat grips lie outside the normalised cone; they do not
+count for form closure (a force off G needs torque).  Clarabel is called directly.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from optigrip.formulations.bisection import Probe, bisect
+from optigrip.formulations.semiclosure.certificate import game_value, linear_maps
+
+#: ``r*`` below ``-R_TOL * t`` proves ``t < F*`` (rows are O(1) after normalising the torques).
+R_TOL = 1e-7
+#: Valid lower bounds of the value: a unit force needs ``sum x >= 1``, ``max x >= sum x / 4``.
+T_LOWER = {"total": 1.0, "max": 0.25}
+_STATUS = {"Solved": "optimal", "AlmostSolved": "optimal_inaccurate", "PrimalInfeasible": "infeasible",
+           "AlmostPrimalInfeasible": "infeasible"}
+
+
+def shifts(directions, center, points) -> np.ndarray:
+    """``(V, 4)``: ``c_vi = cross(v - G, d_i)``, what finger i's torque about G loses about point ``v``."""
+    d = np.asarray(directions, dtype=float)
+    r = np.asarray(points, dtype=float).reshape(-1, 2) - np.asarray(center, dtype=float)
+    return r[:, :1] * d[None, :, 1] - r[:, 1:] * d[None, :, 0]
+
+
+def values(directions, torques, shift, orientation: int, objective: str = "total") -> np.ndarray:
+    """``F_v`` per load point (closed form of SPEC §3 with torques about ``v``); ``inf`` outside closure."""
+    tau = np.asarray(torques, dtype=float)
+    return np.array([game_value(directions, tau - c, orientation, objective) for c in np.atleast_2d(shift)])
+
+
+def value(directions, torques, shift, orientation: int, objective: str = "total") -> float:
+    """``max_v F_v``: the grip's worst case over the load points."""
+    return float(np.max(values(directions, torques, shift, orientation, objective)))
+
+
+@dataclass(frozen=True)
+class Program:
+    """Clarabel's ``min c.x`` s.t. ``M x + s = b`` at ``t = 1``, ``x = (tau_1..4, kappa, r)``; ``t_rows``
+    hold ``-A_l`` in the torque columns (multiplied by ``t`` when solved)."""
+
+    base: np.ndarray
+    t_rows: np.ndarray
+    b: np.ndarray
+    n_soc: int
+
+
+def program(directions, lo, hi, shift, orientation: int, objective: str) -> Program:
+    """The rows of ``max r`` (module docstring) for torque box ``[lo, hi]`` and shifts ``shift`` (same units)."""
+    N, L, A = linear_maps(directions, objective)
+    A = orientation * A
+    rows = [np.r_[A.sum(axis=0), 0.0, 0.0]]
+    for i in range(4):
+        e = np.eye(4)[i]
+        rows.append(np.r_[-e, lo[i], 0.0])
+        rows.append(np.r_[e, -hi[i], 0.0])
+    rows.append(np.r_[np.zeros(4), -1.0, 0.0])
+    t_rows = []
+    for c in np.atleast_2d(shift):
+        for Nq, l in zip(N, L):
+            t_rows.append(len(rows))
+            rows.append(np.r_[-A[l], 0.0, 1.0])
+            rows.extend(np.c_[-Nq, Nq @ c, np.zeros(2)])
+    b = np.zeros(len(rows))
+    b[0] = 1.0
+    return Program(np.array(rows), np.array(t_rows), b, len(t_rows))
+
+
+@dataclass(frozen=True)
+class Level:
+    """The SOCP at one level: solver status, the slack ``r`` and the ray ``(tau, kappa)``."""
+
+    status: str
+    r: float
+    tau: np.ndarray
+    kappa: float
+
+
+def solve_level(prog: Program, t: float) -> Level:
+    """Clarabel on ``prog`` at level ``t`` (default tolerances)."""
+    import clarabel
+    from scipy import sparse
+
+    M = prog.base.copy()
+    M[prog.t_rows, :4] *= t
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    cones = [clarabel.ZeroConeT(1), clarabel.NonnegativeConeT(9)] + [clarabel.SecondOrderConeT(3)] * prog.n_soc
+    sol = clarabel.DefaultSolver(sparse.csc_matrix((6, 6)), np.r_[np.zeros(5), -1.0], sparse.csc_matrix(M),
+                                 prog.b, cones, settings).solve()
+    status = _STATUS.get(str(sol.status), "failed")
+    x = np.asarray(sol.x, dtype=float)
+    if status in ("infeasible", "failed") or not np.all(np.isfinite(x)):
+        return Level(status if status == "infeasible" else "failed", np.nan, np.full(4, np.nan), np.nan)
+    return Level(status, float(x[5]), x[:4], float(x[4]))
+
+
+@dataclass(frozen=True)
+class Certificate:
+    """Bracket ``[lower, upper]`` of the best worst case of one quadruple and orientation; ``torques``
+    (user's torque units) attain ``upper``; ``status`` converged | infeasible | stalled | proved (no grip
+    of value at most ``beat``, decided by one SOCP)."""
+
+    lower: float
+    upper: float
+    torques: np.ndarray | None
+    steps: int
+    status: str
+
+
+def certify(directions, torque_lo, torque_hi, shift, orientation: int, objective: str = "total",
+            beat: float | None = None, rtol: float = 1e-7, max_steps: int = 80) -> Certificate:
+    """Bisection for ``min_tau max_v F_v`` over the torque box in closure orientation ``orientation``;
+    with ``beat`` one SOCP first tries to prove that no grip has a value at most ``beat``."""
+    lo, hi = np.minimum(torque_lo, torque_hi), np.maximum(torque_lo, torque_hi)
+    shift = np.atleast_2d(np.asarray(shift, dtype=float))
+    scale = max(float(np.abs(np.r_[lo, hi]).max()), float(np.abs(shift).max(initial=0.0)), 1e-300)
+    prog = program(directions, lo / scale, hi / scale, shift / scale, orientation, objective)
+    first = T_LOWER[objective]
+    if beat is not None and np.isfinite(beat) and beat > first:
+        lev = solve_level(prog, float(beat))
+        if lev.status == "infeasible" or (lev.status == "optimal" and lev.r < -R_TOL * beat):
+            return Certificate(float(beat), np.inf, None, 1, "proved")
+
+    def probe(trial: float) -> Probe:
+        lev = solve_level(prog, trial)
+        if lev.status not in ("optimal", "optimal_inaccurate"):
+            return Probe(False, stop=True)
+        if not lev.kappa > 0:
+            return Probe(False)
+        tau = lev.tau / lev.kappa * scale
+        v = value(directions, tau, shift, orientation, objective)
+        attained = lev.r >= -1e-9 * trial and v < trial * (1 + 1e-9)
+        return Probe(attained, v if np.isfinite(v) else None, tau)
+
+    br = bisect(probe, first, np.inf, sense="min", rtol=rtol, max_steps=max_steps)
+    status = {"converged": "converged", "empty": "infeasible"}.get(br.status, "stalled")
+    return Certificate(br.lower, br.upper, br.witness, br.steps, status)

@@ -35,9 +35,22 @@ def shifts(directions, center, points) -> np.ndarray:
 
 
 def values(directions, torques, shift, orientation: int, objective: str = "total") -> np.ndarray:
-    """``F_v`` per load point (closed form of SPEC §3 with torques about ``v``); ``inf`` outside closure."""
+    """``F_v`` per load point (the SPEC §3 formula with torques about ``v``, through the linear maps of
+    :func:`~optigrip.formulations.semiclosure.certificate.linear_maps`, vectorised over the points);
+    ``inf`` outside closure."""
+    return values_by_maps(*maps(directions, orientation, objective), torques, shift)
+
+
+def values_by_maps(N, L, A, torques, shift) -> np.ndarray:
+    """``F_v`` from the stacked numerator maps ``N`` (K, 2, 4), their determinant rows ``L`` and the signed
+    determinant map ``A`` (orientation applied)."""
     tau = np.asarray(torques, dtype=float)
-    return np.array([game_value(directions, tau - c, orientation, objective) for c in np.atleast_2d(shift)])
+    den = A @ tau
+    if np.min(den) <= 0:
+        return np.full(np.atleast_2d(shift).shape[0], np.inf)
+    rel = tau[None, :] - np.atleast_2d(shift)  # (V, 4)
+    num = np.linalg.norm(np.einsum("kij,vj->vki", N, rel), axis=2)  # (V, K)
+    return np.max(num / den[L][None, :], axis=1)
 
 
 def value(directions, torques, shift, orientation: int, objective: str = "total") -> float:
@@ -47,34 +60,41 @@ def value(directions, torques, shift, orientation: int, objective: str = "total"
 
 @dataclass(frozen=True)
 class Program:
-    """Clarabel's ``min c.x`` s.t. ``M x + s = b`` at ``t = 1``, ``x = (tau_1..4, kappa, r)``; ``t_rows``
-    hold ``-A_l`` in the torque columns (multiplied by ``t`` when solved)."""
+    """Clarabel's ``min c.x`` s.t. ``M x + s = b`` at ``t = 1``, ``x = (tau_1..4, kappa, r)``, ``M`` stored
+    sparse; ``t_entries`` mark the entries ``-A_l`` of the cone tops (multiplied by ``t`` when solved)."""
 
-    base: np.ndarray
-    t_rows: np.ndarray
+    matrix: object  # scipy.sparse.csc_matrix
+    t_entries: np.ndarray
     b: np.ndarray
     n_soc: int
 
 
-def program(directions, lo, hi, shift, orientation: int, objective: str) -> Program:
-    """The rows of ``max r`` (module docstring) for torque box ``[lo, hi]`` and shifts ``shift`` (same units)."""
-    N, L, A = linear_maps(directions, objective)
-    A = orientation * A
-    rows = [np.r_[A.sum(axis=0), 0.0, 0.0]]
-    for i in range(4):
-        e = np.eye(4)[i]
-        rows.append(np.r_[-e, lo[i], 0.0])
-        rows.append(np.r_[e, -hi[i], 0.0])
-    rows.append(np.r_[np.zeros(4), -1.0, 0.0])
-    t_rows = []
-    for c in np.atleast_2d(shift):
-        for Nq, l in zip(N, L):
-            t_rows.append(len(rows))
-            rows.append(np.r_[-A[l], 0.0, 1.0])
-            rows.extend(np.c_[-Nq, Nq @ c, np.zeros(2)])
-    b = np.zeros(len(rows))
+def program(maps, lo, hi, shift) -> Program:
+    """The rows of ``max r`` (module docstring) for the maps ``(N (K,2,4), L, s A)``, the torque box
+    ``[lo, hi]`` and the shifts ``shift`` (same units)."""
+    from scipy import sparse
+
+    N, L, A = maps
+    shift = np.atleast_2d(shift)
+    head = np.zeros((10, 6))
+    head[0, :4] = A.sum(axis=0)
+    for i in range(4):  # tau_i - kappa lo_i >= 0, kappa hi_i - tau_i >= 0
+        head[1 + 2 * i, i], head[1 + 2 * i, 4] = -1.0, lo[i]
+        head[2 + 2 * i, i], head[2 + 2 * i, 4] = 1.0, -hi[i]
+    head[9, 4] = -1.0
+    K, V = len(L), shift.shape[0]
+    cone = np.zeros((V, K, 3, 6))
+    cone[:, :, 0, :4] = -A[L][None]
+    cone[:, :, 0, 5] = 1.0
+    cone[:, :, 1:, :4] = -N[None]
+    cone[:, :, 1:, 4] = np.einsum("kij,vj->vki", N, shift)
+    M = sparse.csc_matrix(np.vstack([head, cone.reshape(-1, 6)]))
+    cols = np.repeat(np.arange(M.shape[1]), np.diff(M.indptr))  # column of every stored entry
+    t_rows = 10 + 3 * np.arange(V * K)
+    t_entries = np.flatnonzero(np.isin(M.indices, t_rows) & (cols < 4))
+    b = np.zeros(M.shape[0])
     b[0] = 1.0
-    return Program(np.array(rows), np.array(t_rows), b, len(t_rows))
+    return Program(M, t_entries, b, V * K)
 
 
 @dataclass(frozen=True)
@@ -92,18 +112,24 @@ def solve_level(prog: Program, t: float) -> Level:
     import clarabel
     from scipy import sparse
 
-    M = prog.base.copy()
-    M[prog.t_rows, :4] *= t
+    M = prog.matrix.copy()
+    M.data[prog.t_entries] *= t
     settings = clarabel.DefaultSettings()
     settings.verbose = False
     cones = [clarabel.ZeroConeT(1), clarabel.NonnegativeConeT(9)] + [clarabel.SecondOrderConeT(3)] * prog.n_soc
-    sol = clarabel.DefaultSolver(sparse.csc_matrix((6, 6)), np.r_[np.zeros(5), -1.0], sparse.csc_matrix(M),
-                                 prog.b, cones, settings).solve()
+    sol = clarabel.DefaultSolver(sparse.csc_matrix((6, 6)), np.r_[np.zeros(5), -1.0], M, prog.b, cones,
+                                 settings).solve()
     status = _STATUS.get(str(sol.status), "failed")
     x = np.asarray(sol.x, dtype=float)
     if status in ("infeasible", "failed") or not np.all(np.isfinite(x)):
         return Level(status if status == "infeasible" else "failed", np.nan, np.full(4, np.nan), np.nan)
     return Level(status, float(x[5]), x[:4], float(x[4]))
+
+
+def maps(directions, orientation: int, objective: str):
+    """``(N (K, 2, 4), L (K,), s A (4, 4))``: the numerator and signed-determinant maps of the torques."""
+    N, L, A = linear_maps(directions, objective)
+    return np.array(N), np.asarray(L), orientation * A
 
 
 @dataclass(frozen=True)
@@ -126,7 +152,8 @@ def certify(directions, torque_lo, torque_hi, shift, orientation: int, objective
     lo, hi = np.minimum(torque_lo, torque_hi), np.maximum(torque_lo, torque_hi)
     shift = np.atleast_2d(np.asarray(shift, dtype=float))
     scale = max(float(np.abs(np.r_[lo, hi]).max()), float(np.abs(shift).max(initial=0.0)), 1e-300)
-    prog = program(directions, lo / scale, hi / scale, shift / scale, orientation, objective)
+    N, L, A = maps(directions, orientation, objective)
+    prog = program((N, L, A), lo / scale, hi / scale, shift / scale)
     first = T_LOWER[objective]
     if beat is not None and np.isfinite(beat) and beat > first:
         lev = solve_level(prog, float(beat))
@@ -140,7 +167,7 @@ def certify(directions, torque_lo, torque_hi, shift, orientation: int, objective
         if not lev.kappa > 0:
             return Probe(False)
         tau = lev.tau / lev.kappa * scale
-        v = value(directions, tau, shift, orientation, objective)
+        v = float(np.max(values_by_maps(N, L, A, tau, shift)))
         attained = lev.r >= -1e-9 * trial and v < trial * (1 + 1e-9)
         return Probe(attained, v if np.isfinite(v) else None, tau)
 

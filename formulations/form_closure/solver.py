@@ -22,7 +22,7 @@ from optigrip.formulations.form_closure import certificate
 from optigrip.formulations.form_closure import nlp as formulation
 from optigrip.formulations.form_closure.extras import FormClosureExtras, LoadPointValue, RankedGrip
 from optigrip.formulations.search import Block, SearchContext, Solved, best_first
-from optigrip.formulations.semiclosure import bounds, primal
+from optigrip.formulations.semiclosure import bounds, primal, through_g
 from optigrip.formulations.semiclosure.search import Quadruple, admissible, edge_sets, quadruple
 from optigrip.models.registry import objective_for
 from optigrip.models.result import Check, Finger, Objective, Result, SearchStats, SolverInfo
@@ -50,6 +50,18 @@ class Candidate:
     lo: np.ndarray
     hi: np.ndarray
     orientations: tuple[int, ...]  # closure possible in the box (sign test at the box corners)
+    flat: tuple[float, tuple[int, ...]] | None = None  # best flat grip, only when every load point is G
+
+    @property
+    def possible(self) -> bool:
+        return bool(self.orientations) or self.flat is not None
+
+
+def at_center(problem, points) -> bool:
+    """Every load point is G (within round-off of the part's size): then the problem is semiclosure and its
+    flat grips (fingers pushing through G) count; any other point needs torque."""
+    r = np.linalg.norm(np.asarray(points, float) - np.asarray(problem.center, float), axis=1)
+    return bool(np.all(r <= 1e-12 * problem.polygon.size))
 
 
 def candidate(problem, edges, points) -> Candidate:
@@ -59,7 +71,10 @@ def candidate(problem, edges, points) -> Candidate:
     lo, hi = np.minimum(a, b), np.maximum(a, b)
     shift = certificate.shifts(quad.directions, np.asarray(G) - poly.origin, points - poly.origin)
     ok = bounds.closure_possible(np.array([quad.directions]), lo[None] / quad.scale, hi[None] / quad.scale)[0]
-    return Candidate(quad, shift, lo, hi, tuple(s for s, k in zip((1, -1), ok) if k))
+    flats = through_g.candidates(quad.directions, lo, hi, problem.spec.objective) if at_center(problem, points) \
+        else []
+    return Candidate(quad, shift, lo, hi, tuple(s for s, k in zip((1, -1), ok) if k),
+                     (float(flats[0][0]), tuple(flats[0][1])) if flats else None)
 
 
 def lower_bounds(cands, with_center: bool, objective: str) -> np.ndarray:
@@ -76,7 +91,8 @@ def lower_bounds(cands, with_center: bool, objective: str) -> np.ndarray:
     hi = np.array([c.hi for c in cands]) / sc
     for c in rows:
         out = np.maximum(out, bounds.box_bound(d, lo - c / sc, hi - c / sc, objective)[0])
-    return out
+    flat = np.array([np.inf if c.flat is None else c.flat[0] for c in cands])
+    return np.minimum(out, flat)  # flat grips (load points at G only) are priced by their closed form
 
 
 @dataclass(frozen=True)
@@ -89,9 +105,31 @@ class Decided:
     orientation: int = 0
 
     @property
-    def value(self) -> float | None:
+    def strict(self) -> float | None:
+        """The certified best strict-closure value (None: none)."""
         ok = self.cert is not None and self.cert.torques is not None
         return float(self.cert.upper) if ok else None
+
+    @property
+    def is_flat(self) -> bool:
+        f = self.cand.flat
+        return f is not None and (self.strict is None or f[0] < self.cert.lower)
+
+    @property
+    def value(self) -> float | None:
+        return self.cand.flat[0] if self.is_flat else self.strict
+
+    @property
+    def lower(self) -> float:
+        return self.cand.flat[0] if self.is_flat else float(self.cert.lower)
+
+    @property
+    def torques(self) -> np.ndarray:
+        """The grip's torques (user's units): a flat grip's fingers at torque 0, the others mid-box."""
+        if not self.is_flat:
+            return self.cert.torques
+        mid = 0.5 * (self.cand.lo + self.cand.hi)
+        return np.array([0.0 if k in self.cand.flat[1] else mid[k] for k in range(4)])
 
 
 def decide(c: Candidate, objective: str, beat: float | None = None) -> Decided:
@@ -99,7 +137,7 @@ def decide(c: Candidate, objective: str, beat: float | None = None) -> Decided:
     out = Decided(c, None)
     for s in c.orientations:
         cert = certificate.certify(c.quad.directions, c.lo, c.hi, c.shift, s, objective, beat=beat)
-        if cert.torques is not None and (out.value is None or cert.upper < out.value):
+        if cert.torques is not None and (out.strict is None or cert.upper < out.strict):
             out = Decided(c, cert, s)
         elif out.cert is None:
             out = Decided(c, cert, s)
@@ -116,6 +154,9 @@ def polish(d: Decided, objective: str, solver: str, options) -> tuple[float, np.
     """Ipopt on the epigraph NLP started at the certificate's grip: ``(exact value, fractions, solution)``
     of the grip it returns (the certificate's grip when the NLP does not improve on it)."""
     c = d.cand
+    if d.is_flat:  # no NLP: the flat grip's closed form, priced at the grip by the primal game
+        at = fractions(c.quad, d.torques)
+        return float(primal.game(c.quad.directions, c.quad.torques(at), objective).value), at, None
     nlp = formulation.build(objective, c.shift.shape[0])
     fn = compiled(nlp, solver, options)
     p = formulation.parameters(c.quad.directions, c.lo, c.hi, d.orientation, c.shift)
@@ -140,7 +181,7 @@ def search(problem, settings, points):
     objective = spec.objective
     sets = edge_sets(problem.polygon, spec.edges, spec.margin)
     cands = [candidate(problem, es, points) for es in sets]
-    closing = [c for c in cands if c.orientations]
+    closing = [c for c in cands if c.possible]
     lbs = lower_bounds(closing, spec.load_points is None, objective)
 
     def solve(picks):
@@ -222,28 +263,33 @@ def solve(problem, settings) -> Result:
     primal_value = float(games[worst].value)
     agrees = agree(value, primal_value)
     cert = best.cert
-    details = {"certificate": cert.upper, "certificate_lower": cert.lower, "certificate_steps": cert.steps,
-               "certificate_status": cert.status, "nlp": value, "nlp_status": sol.raw_status,
-               "primal_lp_worst": primal_value, "primal_lps": sum(g.lps for g in games),
-               "load_points": len(points)}
-    agrees = agrees and cert.status == "converged" and not below(value, cert.lower, RTOL) \
-        and agree(value, cert.upper)
-    inner, n_inner = interior_check(c.quad.directions, torques, local_g, local_pts, best.orientation, objective,
-                                    primal_value)
+    details = {"primal_lp_worst": primal_value, "primal_lps": sum(g.lps for g in games),
+               "load_points": len(points), "nlp": value, "nlp_status": "none" if sol is None else sol.raw_status}
+    if cert is not None:
+        details.update({"certificate": cert.upper, "certificate_lower": cert.lower,
+                        "certificate_steps": cert.steps, "certificate_status": cert.status})
+    if best.is_flat:  # every load point is G: semiclosure's flat grip, priced in closed form
+        details["flat_grip"] = {"value": best.cand.flat[0], "fingers_through_G": list(best.cand.flat[1])}
+        agrees = agrees and agree(value, best.cand.flat[0])
+        n_inner, inner = 0, -np.inf
+    else:
+        agrees = agrees and cert.status == "converged" and not below(value, cert.lower, RTOL) \
+            and agree(value, cert.upper)
+        inner, n_inner = interior_check(c.quad.directions, torques, local_g, local_pts, best.orientation,
+                                        objective, primal_value)
     details.update({"interior_samples": n_inner, "interior_max": inner})
     agrees = agrees and not below(primal_value, inner, RTOL)  # an inner point beating the worst vertex
     ranking = []
     for rank, (_, s) in enumerate(outcome.top[: max(settings.top, 1)], start=1):
         d: Decided = s.payload
-        ranking.append(RankedGrip(rank, tuple(d.cand.quad.edges), float(d.cert.upper), float(d.cert.lower),
-                                  d.orientation, tuple(float(a) for a in fractions(d.cand.quad, d.cert.torques))))
+        ranking.append(RankedGrip(rank, tuple(d.cand.quad.edges), float(d.value), float(d.lower), d.orientation,
+                                  tuple(float(a) for a in fractions(d.cand.quad, d.torques))))
     details["search"] = {"candidates": n_cand, "no_closure": no_closure, "pruned_by_bound": st.pruned,
                          "decided_by_certificate": st.solved, "proved_by_socp": st.proved,
                          "best_discarded_bound": st.best_discarded, "certified": st.certified}
     agrees = agrees and st.certified and not st.failed
-    lower = float(min(cert.lower, np.inf if st.best_discarded is None else st.best_discarded))
-    worst_games = [primal.game(c.quad.directions, torques - c.shift[worst], objective)]
-    forces = worst_games[0].forces
+    lower = float(min(best.lower, np.inf if st.best_discarded is None else st.best_discarded))
+    forces = games[worst].forces
     fingers = tuple(
         Finger(edge=e, vertex=None, at=float(a), point=tuple(float(x) for x in poly.point(e, a)),
                direction=tuple(float(x) for x in dd), torque=float(t), force=None if forces is None else float(f))
@@ -252,9 +298,10 @@ def solve(problem, settings) -> Result:
     extra = FormClosureExtras(n_cand, no_closure, tuple(c.quad.edges), best.orientation, per_point[worst].point,
                               per_point[worst].direction, per_point, tuple(ranking[: settings.top]),
                               spec.load_points is not None)
-    info = SolverInfo(settings.solver, sol.raw_status, sol.iterations, sol.seconds, 1)
+    info = SolverInfo(settings.solver, sol.raw_status, sol.iterations, sol.seconds, 1) if sol is not None \
+        else SolverInfo("closed-form", "flat grip (fingers through G)", 0, 0.0, 0)
     stats = SearchStats(candidates=n_cand, pruned_by_bound=st.pruned, solved=st.solved, failed=st.failed,
                         seconds=time.perf_counter() - t0, bound_gap=st.gap, exhaustive=st.exhaustive)
     return Result(problem.name, "form-closure", "optimal", Objective(name, sense, value), fingers,
-                  Check("certificate+primal-lp-per-point+interior-samples", cert.upper, bool(agrees), details,
+                  Check("certificate+primal-lp-per-point+interior-samples", best.value, bool(agrees), details,
                         lower=lower, upper=value), info, extra, search=stats)

@@ -88,7 +88,7 @@ def program(maps, lo, hi, shift) -> Program:
     cone[:, :, 0, 5] = 1.0
     cone[:, :, 1:, :4] = -N[None]
     cone[:, :, 1:, 4] = np.einsum("kij,vj->vki", N, shift)
-    M = sparse.csc_matrix(np.vstack([head, cone.reshape(-1, 6)]))
+    M = sparse.csc_array(np.vstack([head, cone.reshape(-1, 6)]))
     cols = np.repeat(np.arange(M.shape[1]), np.diff(M.indptr))  # column of every stored entry
     t_rows = 10 + 3 * np.arange(V * K)
     t_entries = np.flatnonzero(np.isin(M.indices, t_rows) & (cols < 4))
@@ -107,18 +107,25 @@ class Level:
     kappa: float
 
 
+_P = None  # the zero quadratic term, built once (scipy is imported on first use)
+_Q = np.r_[np.zeros(5), -1.0]
+
+
 def solve_level(prog: Program, t: float) -> Level:
     """Clarabel on ``prog`` at level ``t`` (default tolerances)."""
     import clarabel
-    from scipy import sparse
 
+    global _P
+    if _P is None:
+        from scipy import sparse
+
+        _P = sparse.csc_matrix((6, 6))
     M = prog.matrix.copy()
     M.data[prog.t_entries] *= t
     settings = clarabel.DefaultSettings()
     settings.verbose = False
     cones = [clarabel.ZeroConeT(1), clarabel.NonnegativeConeT(9)] + [clarabel.SecondOrderConeT(3)] * prog.n_soc
-    sol = clarabel.DefaultSolver(sparse.csc_matrix((6, 6)), np.r_[np.zeros(5), -1.0], M, prog.b, cones,
-                                 settings).solve()
+    sol = clarabel.DefaultSolver(_P, _Q, M, prog.b, cones, settings).solve()
     status = _STATUS.get(str(sol.status), "failed")
     x = np.asarray(sol.x, dtype=float)
     if status in ("infeasible", "failed") or not np.all(np.isfinite(x)):
@@ -127,9 +134,25 @@ def solve_level(prog: Program, t: float) -> Level:
 
 
 def maps(directions, orientation: int, objective: str):
-    """``(N (K, 2, 4), L (K,), s A (4, 4))``: the numerator and signed-determinant maps of the torques."""
-    N, L, A = linear_maps(directions, objective)
-    return np.array(N), np.asarray(L), orientation * A
+    """``(N (K, 2, 4), L (K,), s A (4, 4))``: the numerator and signed-determinant maps of the torques
+    (``total`` in closed form here, tested against semiclosure's ``linear_maps``; ``max`` through it)."""
+    if objective != "total":
+        N, L, A = linear_maps(directions, objective)
+        return np.array(N), np.asarray(L), orientation * A
+    d = np.asarray(directions, dtype=float)
+    N, A = np.zeros((4, 2, 4)), np.zeros((4, 4))
+    for m in range(4):
+        ia, ib, ic = (k for k in range(4) if k != m)
+        u, w = d[ib] - d[ia], d[ic] - d[ia]  # xy of b - a and c - a; their torque rows are tau_b - tau_a, ...
+        N[m, 0, [ia, ib, ic]] = [w[1] - u[1], -w[1], u[1]]
+        N[m, 1, [ia, ib, ic]] = [u[0] - w[0], w[0], -u[0]]
+        A[m, [ia, ib, ic]] = (-1) ** m * np.array([_cross2(d[ib], d[ic]), -_cross2(d[ia], d[ic]),
+                                                   _cross2(d[ia], d[ib])])
+    return N, np.arange(4), orientation * A
+
+
+def _cross2(a, b) -> float:
+    return float(a[0] * b[1] - a[1] * b[0])
 
 
 @dataclass(frozen=True)

@@ -78,7 +78,8 @@ def candidate(problem, edges, points) -> Candidate:
 
 
 def lower_bounds(cands, with_center: bool, objective: str) -> np.ndarray:
-    """Per candidate ``max_v`` of the semiclosure box bound with the box shifted to ``v`` (and G's own)."""
+    """Per candidate ``max_v`` of the semiclosure box bound with the box shifted to ``v`` (and G's own), and
+    F0 (the force rows alone: a relaxation of every ``F_v``, attained only by flat grips at G)."""
     if not cands:
         return np.zeros(0)
     d = np.array([c.quad.directions for c in cands])
@@ -91,6 +92,7 @@ def lower_bounds(cands, with_center: bool, objective: str) -> np.ndarray:
     hi = np.array([c.hi for c in cands]) / sc
     for c in rows:
         out = np.maximum(out, bounds.box_bound(d, lo - c / sc, hi - c / sc, objective)[0])
+    out = np.maximum(out, bounds.f0(d, objective)[0])  # the torque row dropped: a relaxation at any point
     flat = np.array([np.inf if c.flat is None else c.flat[0] for c in cands])
     return np.minimum(out, flat)  # flat grips (load points at G only) are priced by their closed form
 

@@ -132,3 +132,18 @@ def test_search_equals_exhaustive_and_invariant_under_frame():
     moved = 2.5 * verts @ np.array([[c, s], [-s, c]]) + [100.0, -40.0]
     m = solved("form-closure", moved, margin=0.125)
     assert m.objective.value == pytest.approx(a.objective.value, rel=1e-6)
+
+
+def test_closed_form_maps_match_semiclosures_linear_maps():
+    """The torque maps of the L1 value written out here equal semiclosure's (read off at unit torques)."""
+    from optigrip.formulations.form_closure.certificate import maps
+    from optigrip.formulations.semiclosure.certificate import linear_maps
+
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        a = rng.uniform(0, 2 * np.pi, 4)
+        d = np.c_[np.cos(a), np.sin(a)]
+        N, L, A = linear_maps(d, "total")
+        N2, L2, A2 = maps(d, -1, "total")
+        assert np.allclose(np.array(N), N2, atol=1e-14) and np.allclose(-A, A2, atol=1e-14)
+        assert list(L) == list(L2)

@@ -21,9 +21,13 @@ def draw(ax, problem, result, panel) -> None:
         return
     pts = np.array([p.point for p in ex.load_points])
     vals = np.array([p.value for p in ex.load_points])
-    sc = ax.scatter(pts[:, 0], pts[:, 1], c=vals, cmap="viridis", s=36, zorder=5, edgecolors="black",
-                    linewidths=0.5, gid="load-points")
-    ax.figure.colorbar(sc, ax=ax, shrink=0.6, label="worst-case force at the load point")
+    lo = float(np.min(vals))
+    hi = max(float(np.max(vals)), lo * 1.01)  # an optimum often equalises several points: keep a readable scale
+    sc = ax.scatter(pts[:, 0], pts[:, 1], c=vals, cmap="viridis", vmin=lo, vmax=hi, s=36, zorder=5,
+                    edgecolors="black", linewidths=0.5, gid="load-points")
+    cb = ax.figure.colorbar(sc, ax=ax, shrink=0.6, label="worst-case force at the load point")
+    cb.formatter.set_useOffset(False)
+    cb.update_ticks()
     w, u = np.asarray(ex.worst_point, float), np.asarray(ex.worst_direction, float)
     u = u / (np.linalg.norm(u) or 1.0)
     fmax = max([f.force for f in result.fingers if f.force is not None] + [1.0])

@@ -9,3 +9,6 @@ margin: 0.1
 load_points: [[1.5, 0.5], [-1.0, -0.8]]
 object:
   vertices: [[-2, -1], [2, -1], [2, 1], [-2, 1]]
+# 3.390437 (both load points equal at the optimum); the LP over 3600 force directions at the grip,
+# written apart from the solver (tests/form_closure), gives 3.3904370 at both points.
+expect: {value: 3.390437, tolerance: 1.0e-5}

@@ -46,7 +46,8 @@ def search_limit(data: dict) -> int | None:
 FAMILY = register(Family(
     name="form_closure",
     kinds={"form-closure": FormClosureSpec},
-    objectives={("form-closure", "total"): ("worst_case_total_force_anywhere", "min"),
+    objectives={("form-closure", None): ("worst_case_total_force_anywhere", "min"),  # the default objective
+                ("form-closure", "total"): ("worst_case_total_force_anywhere", "min"),
                 ("form-closure", "max"): ("worst_case_max_force_anywhere", "min")},
     module="optigrip.formulations.form_closure.solver",
     extras=extras.TYPES,

@@ -90,11 +90,11 @@ def test_bad_load_point_names_the_key():
 
 @pytest.mark.slow
 def test_demo_plate():
-    """The bundled demo: certified search, the worst of the two given load points, the table per point."""
+    """The bundled demo: certified search, the worst of the four corners, the table per point."""
     problem, r = solve_file("form-closure-plate.yaml")
     assert r.status == "optimal" and r.check.agrees
     ex = r.extras
-    assert len(ex.load_points) == 2 and ex.given_points
+    assert len(ex.load_points) == 4 and not ex.given_points
     assert max(p.value for p in ex.load_points) == pytest.approx(r.objective.value, rel=1e-6)
     assert ex.worst_point in [p.point for p in ex.load_points]
     assert r.check.lower <= r.objective.value <= r.check.lower * (1 + 1e-6)

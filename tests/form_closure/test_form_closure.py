@@ -91,7 +91,7 @@ def test_bad_load_point_names_the_key():
 @pytest.mark.slow
 def test_demo_plate():
     """The bundled demo: certified search, the worst of the four corners, the table per point."""
-    problem, r = solve_file("form-closure-plate.yaml")
+    problem, r = solve_file("general-form-closure-plate.yaml")
     assert r.status == "optimal" and r.check.agrees
     ex = r.extras
     assert len(ex.load_points) == 4 and not ex.given_points

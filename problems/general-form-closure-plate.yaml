@@ -2,7 +2,7 @@
 # (5 % of each edge kept free at the corners), against a unit push in any direction anywhere on the part
 # (the worst point is a corner); the whole search over edge assignments, every candidate decided by
 # the bisection certificate.
-name: form-closure-plate
+name: general-form-closure-plate
 problem: form-closure
 objective: total
 margin: 0.1

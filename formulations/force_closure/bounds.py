@@ -40,8 +40,6 @@ The affine maps are taken numerically (evaluation at the box origin and unit off
 from __future__ import annotations
 
 from dataclasses import dataclass
-from itertools import combinations
-
 import numpy as np
 
 from optigrip.formulations.edges import EdgeArrays
@@ -156,23 +154,26 @@ class TripleTable:
     """Face bounds of every sorted rank triple (rows of :func:`triples`), per sign ``σ`` and per cell.
 
     ``ed`` is a search's :class:`EdgeArrays` in rank order (:meth:`EdgeArrays.take`), so every face of a
-    rank-sorted quadruple is a rank-sorted triple and a row of the table.  ``expanded[σ][m]`` holds, per
-    row, face ``m``'s bound in each of the quadruple's ``grid⁴`` cells, rounded up to float32.
+    rank-sorted quadruple is a rank-sorted triple and a row of the table.  ``table`` (T, 2, grid³) holds the
+    bounds rounded up to float32 (valid, and half the memory); ``index`` maps a sorted rank triple to its row;
+    ``expanded`` spreads them over the quadruple cells (:func:`quadruple_bounds`).
     """
 
     def __init__(self, ed: EdgeArrays, grid: int = 2, chunk: int = 20_000):
         self.ed, self.grid = ed, grid
         m = len(ed)
         tri, _ = _triples(m)
-        self.index = np.full((m, m, m), -1, dtype=np.int64)
-        self.index[tri[:, 0], tri[:, 1], tri[:, 2]] = np.arange(len(tri))
-        tab = np.concatenate([self._compute(tri[i:i + chunk]) for i in range(0, max(len(tri), 1), chunk)]) \
-            if len(tri) else np.zeros((0, 2, grid ** 3))
+        self.index = np.full((m, m, m), -1, dtype=np.int32)
+        self.index[tri[:, 0], tri[:, 1], tri[:, 2]] = np.arange(len(tri), dtype=np.int32)
+        tab = np.empty((len(tri), 2, grid ** 3), dtype=np.float32)
+        for i in range(0, len(tri), chunk):
+            exact = self._compute(tri[i:i + chunk])
+            t32 = exact.astype(np.float32)
+            tab[i:i + chunk] = np.where(t32 < exact, np.nextafter(t32, np.float32(np.inf)), t32)
         self.table = tab
-        t32 = tab.astype(np.float32)
-        t32 = np.where(t32 < tab, np.nextafter(t32, np.float32(np.inf)), t32)
         maps = _cell_maps(grid)
-        self.expanded = [[np.ascontiguousarray(t32[:, sig][:, maps[f]]) for f in range(4)] for sig in range(2)]
+        #: ``expanded[σ][m]``: per row, face ``m``'s bound in each of the quadruple's ``grid⁴`` cells
+        self.expanded = [[np.ascontiguousarray(tab[:, sig][:, maps[f]]) for f in range(4)] for sig in range(2)]
 
     def ids(self, triples: np.ndarray) -> np.ndarray:
         return self.index[triples[:, 0], triples[:, 1], triples[:, 2]]
@@ -187,20 +188,12 @@ class TripleTable:
         return fb.transpose(0, 2, 1)
 
 
-def _cell_maps(grid: int) -> list[np.ndarray]:
-    """For face ``m`` (finger m left out), the triple cell of every quadruple cell."""
-    q = np.array([(a, b, c, d) for a in range(grid) for b in range(grid) for c in range(grid)
-                  for d in range(grid)])
-    maps = []
-    for m in range(4):
-        keep = q[:, [k for k in range(4) if k != m]]
-        maps.append((keep[:, 0] * grid + keep[:, 1]) * grid + keep[:, 2])
-    return maps
-
-
-def quadruple_bounds(table: TripleTable, quads: np.ndarray, chunk: int = 200_000
+def quadruple_bounds(table: TripleTable, quads: np.ndarray, chunk: int = 100_000
                      ) -> tuple[np.ndarray, np.ndarray]:
-    """Bounds (Q, 2) per orientation ``s = +1, −1`` of rank-sorted quadruples, and the best cell (Q, 2)."""
+    """Bounds (Q, 2) per orientation ``s = +1, −1`` of rank-sorted quadruples, and the best cell (Q, 2).
+
+    Face ``m``'s bounds come from :attr:`TripleTable.expanded` (its row spread over the ``grid⁴`` quadruple
+    cells: finger ``m``'s cell does not change it)."""
     bounds = np.empty((len(quads), 2))
     best = np.empty((len(quads), 2), dtype=np.int64)
     faces = [[k for k in range(4) if k != m] for m in range(4)]
@@ -211,11 +204,47 @@ def quadruple_bounds(table: TripleTable, quads: np.ndarray, chunk: int = 200_000
             acc = None
             for m in range(4):
                 v = table.expanded[0 if s * (-1) ** m > 0 else 1][m][ids[m]]
-                acc = v if acc is None else np.minimum(acc, v)
+                acc = v if acc is None else np.minimum(acc, v, out=acc)
             cell = acc.argmax(axis=1)
             best[start:start + len(q), si] = cell
             bounds[start:start + len(q), si] = acc[np.arange(len(acc)), cell]
     return bounds, best
+
+
+@dataclass(frozen=True)
+class Bounded:
+    """The (quadruple, orientation) candidates with a positive bound, compact: ``row`` of the quadruple
+    array, ``sign`` (0: ``s = +1``, 1: ``s = −1``), best ``cell`` and ``bound`` (float32, as the table)."""
+
+    row: np.ndarray
+    sign: np.ndarray
+    cell: np.ndarray
+    bound: np.ndarray
+
+
+def positive_bounds(table: TripleTable, quads: np.ndarray, chunk: int = 100_000) -> Bounded:
+    """:func:`quadruple_bounds` chunk by chunk, keeping only the candidates whose bound is positive (the
+    others are proved to admit no closure), so no (Q, 2) array of all bounds is ever held."""
+    parts = []
+    for start in range(0, len(quads), chunk):
+        qb, cell = quadruple_bounds(table, quads[start:start + chunk], chunk)
+        r, s = np.nonzero(qb > 0)
+        parts.append(((r + start).astype(np.int64), s.astype(np.int8), cell[r, s].astype(np.int8),
+                      qb[r, s].astype(np.float32)))
+    if not parts:
+        return Bounded(np.zeros(0, np.int64), np.zeros(0, np.int8), np.zeros(0, np.int8), np.zeros(0, np.float32))
+    return Bounded(*(np.concatenate(x) for x in zip(*parts)))
+
+
+def _cell_maps(grid: int) -> list[np.ndarray]:
+    """For face ``m`` (finger m left out), the triple cell of every quadruple cell."""
+    q = np.array([(a, b, c, d) for a in range(grid) for b in range(grid) for c in range(grid)
+                  for d in range(grid)])
+    maps = []
+    for m in range(4):
+        keep = q[:, [k for k in range(4) if k != m]]
+        maps.append((keep[:, 0] * grid + keep[:, 1]) * grid + keep[:, 2])
+    return maps
 
 
 #: Offsets of the four fingers from their cell centres (fractions of a cell): two fingers on one edge in
@@ -231,11 +260,13 @@ def cell_centre(ed: EdgeArrays, quads: np.ndarray, cell: np.ndarray, grid: int) 
 
 
 def _triples(m: int) -> tuple[np.ndarray, np.ndarray]:
-    """Sorted rank triples of ``range(m)`` with at most one repeat, and whether each has a repeat."""
+    """Sorted rank triples of ``range(m)`` with at most one repeat (distinct ones first, in lexicographic
+    order, then the pairs repeating their first, then their second rank), and whether each has a repeat."""
     if m < 2:
         return np.empty((0, 3), dtype=np.int64), np.empty(0, dtype=bool)
-    tri = np.fromiter((x for c in combinations(range(m), 3) for x in c), dtype=np.int64).reshape(-1, 3)
-    pair = np.fromiter((x for c in combinations(range(m), 2) for x in c), dtype=np.int64).reshape(-1, 2)
+    r = np.arange(m)
+    tri = np.argwhere((r[:, None, None] < r[None, :, None]) & (r[None, :, None] < r[None, None, :]))
+    pair = np.argwhere(r[:, None] < r[None, :])
     rep = np.concatenate([pair[:, [0, 0, 1]], pair[:, [0, 1, 1]]])
     return np.concatenate([tri, rep]), np.r_[np.zeros(len(tri), bool), np.ones(len(rep), bool)]
 
@@ -267,7 +298,9 @@ def candidate_quadruples(ed: EdgeArrays, tol: float = 1e-12) -> tuple[np.ndarray
     count = np.maximum(0, hi3 - lo3)
     rows = np.repeat(np.arange(len(tri)), count)
     offs = np.arange(len(rows)) - np.repeat(np.cumsum(count) - count, count)
-    r = np.column_stack([tri[rows], lo3[rows] + offs])
+    r = np.empty((len(rows), 4), dtype=np.int16 if len(ranked) < 2 ** 15 else np.int64)
+    r[:, :3] = tri[rows]
+    r[:, 3] = lo3[rows] + offs
     return r, ranked, total
 
 

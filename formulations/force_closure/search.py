@@ -15,7 +15,7 @@ from optigrip.formulations.edges import EdgeArrays
 from optigrip.formulations.force_closure import bounds, grip
 from optigrip.formulations.force_closure.nlp import epsilon_nlp
 from optigrip.formulations.progress import track
-from optigrip.formulations.search import Block, SearchContext, Solved, best_first
+from optigrip.formulations.search import Block, Family, SearchContext, Solved, best_first
 from optigrip.formulations.search import SearchStats as DriverStats
 from optigrip.models.closure import FingerLine, closure_lp, directions_can_close, multisets
 
@@ -143,6 +143,24 @@ class BoundedOutcome(SearchOutcome):
     stats: DriverStats | None = None  # the driver's counts and proof (best discarded bound vs K-th value)
 
 
+#: Candidates handed to the driver sorted at once; the rest wait in a :class:`Family` under their best bound.
+TIER = 4096
+
+
+def tiers(bound: np.ndarray, idx: np.ndarray, size: int = TIER):
+    """The candidates ``idx`` (bounds ``bound[idx]``) as driver blocks, best first and lazily: the ``size``
+    best as a :class:`Block`, the rest as one :class:`Family` under their largest bound (valid for all of
+    them), expanded the same way only if that bound reaches the top of the queue — so the millions of
+    candidates a K-th value prunes are never sorted (``sense="max"``)."""
+    if len(idx) <= 2 * size:
+        yield Block(idx, bound[idx])
+        return
+    part = np.argpartition(-bound[idx], size)
+    top, rest = idx[part[:size]], idx[part[size:]]
+    yield Block(top, bound[top])
+    yield Family(float(bound[rest].max()), lambda: tiers(bound, rest, 2 * size), len(rest))
+
+
 def _fingers(ed: EdgeArrays, rows, edge_ids) -> grip.Fingers:
     """All four fingers free on edges ``edge_ids``, built from the search's per-edge arrays (rows ``rows``
     of ``ed``) instead of recomputing the polygon's normals and torque lines per candidate."""
@@ -189,15 +207,15 @@ def search_bounded(poly, center, margin: float, torque_weight: float, solver: st
     ed = EdgeArrays.from_polygon(poly, center, margin, torque_weight)
     quads, ranked, total = bounds.candidate_quadruples(ed)
     er = ed.take(ranked)
-    qb, qcell = bounds.quadruple_bounds(bounds.TripleTable(er, grid), quads)
-    qi, si = np.nonzero(qb > 0)
+    cand = bounds.positive_bounds(bounds.TripleTable(er, grid), quads)
+    qi, si = cand.row, cand.sign
     nlp = epsilon_nlp()
     k_stack = ctx.stack_k or backend.STACK_K
 
     def solve(picks):
         ks = np.array([p.item for p in picks])
         q, sg = quads[qi[ks]], np.where(si[ks] == 0, 1, -1)
-        at0 = bounds.cell_centre(er, q, qcell[qi[ks], si[ks]], grid)
+        at0 = bounds.cell_centre(er, q, cand.cell[ks].astype(np.int64), grid)
         t0 = bounds.epsilon(er, q, at0, orientation=sg)
         t0 = np.where(np.isfinite(t0), t0, -1.0)  # a flat face at the start: any finite t is feasible
         fingers = [_fingers(er, row, ranked[row]) for row in q]
@@ -226,7 +244,7 @@ def search_bounded(poly, center, margin: float, torque_weight: float, solver: st
                               payload=(s, np.clip(sol.x[:4], *fg.box()), sol, solves)))
         return out
 
-    found = best_first([Block(np.arange(len(qi)), qb[qi, si])], solve, ctx, sense="max", stack=k_stack)
+    found = best_first(tiers(cand.bound, np.arange(len(qi))), solve, ctx, sense="max", stack=k_stack)
     results: dict[int, list] = {}
     failed_names, fail_rows = [], []
     for _pick, res in found.solved:

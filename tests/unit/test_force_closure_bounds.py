@@ -132,3 +132,41 @@ def test_sign_test_lp_matches_scipy_linprog():
             if ok:
                 assert delta == pytest.approx(-ref.fun, rel=1e-9, abs=1e-12)
                 assert np.all(s * (A @ at + b) >= delta - 1e-9) and np.all((lo - 1e-12 <= at) & (at <= hi + 1e-12))
+
+
+@pytest.mark.parametrize("m", [0, 1, 2, 3, 9])
+def test_triples_are_the_multisets_with_one_repeat_at_most(m):
+    """The vectorised rank triples against itertools: distinct triples in lexicographic order, then the
+    pairs repeating their first rank, then those repeating their second."""
+    from itertools import combinations
+
+    tri, rep = B._triples(m) if m >= 2 else (np.zeros((0, 3), int), np.zeros(0, bool))
+    want = list(combinations(range(m), 3)) + [(a, a, b) for a, b in combinations(range(m), 2)] + \
+        [(a, b, b) for a, b in combinations(range(m), 2)]
+    assert [tuple(r) for r in tri] == want
+    assert rep.tolist() == [len(set(t)) < 3 for t in want]
+
+
+def test_float32_table_rounds_bounds_up():
+    """The table keeps float32 bounds, each at or above the float64 bound it was computed from."""
+    poly = Polygon.from_vertices(random_convex_polygon(np.random.default_rng(3), 9))
+    ed = EdgeArrays.from_polygon(poly, poly.centroid, 0.0, 1.0 / poly.diameter)
+    _, ranked, _ = B.candidate_quadruples(ed)
+    table = B.TripleTable(ed.take(ranked), chunk=17)
+    exact = table._compute(B._triples(len(ranked))[0])
+    assert table.table.dtype == np.float32 and np.all(table.table >= exact)
+    assert np.all(table.table <= np.nextafter(exact.astype(np.float32), np.float32(np.inf)))
+
+
+@pytest.mark.parametrize("name,poly", _polygons())
+def test_positive_bounds_keep_every_closure_candidate(name, poly):
+    """Streamed in small chunks, the kept candidates are exactly the (quadruple, orientation) pairs with a
+    positive bound, with that bound and its best cell."""
+    ed = EdgeArrays.from_polygon(poly, poly.centroid, 0.0, 1.0 / poly.diameter)
+    quads, ranked, _ = B.candidate_quadruples(ed)
+    table = B.TripleTable(ed.take(ranked))
+    qb, cell = B.quadruple_bounds(table, quads)
+    got = B.positive_bounds(table, quads, chunk=5)
+    r, s = np.nonzero(qb > 0)
+    assert len(r) and np.array_equal(got.row, r) and np.array_equal(got.sign, s)
+    assert np.array_equal(got.bound, qb[r, s]) and np.array_equal(got.cell, cell[r, s])

@@ -236,6 +236,25 @@ def positive_bounds(table: TripleTable, quads: np.ndarray, chunk: int = 100_000)
     return Bounded(*(np.concatenate(x) for x in zip(*parts)))
 
 
+def sharper_bounds(ed: EdgeArrays, quads: np.ndarray, sign: np.ndarray, grid: int = 4) -> np.ndarray:
+    """Bounds (Q,) of rank-sorted quadruples ``quads`` in orientation ``sign`` (0: ``s = +1``, 1: ``s = −1``)
+    on a finer ``grid`` (the module docstring's proof with ``G = grid``), computed per quadruple — for the
+    few candidates a search is about to solve, not for all of them."""
+    maps = _cell_maps(grid)
+    s = np.where(np.asarray(sign) == 0, 1, -1)
+    acc = None
+    for m in range(4):
+        tri = quads[:, [k for k in range(4) if k != m]]
+        af = affine_faces(ed, tri)
+        blo, bhi = cell_boxes(ed.lo[tri], ed.hi[tri], grid)
+        cells = blo.shape[1]
+        rep = AffineFaces(*(np.repeat(x, cells, axis=0) for x in (af.D0, af.D1, af.N0, af.N1)))
+        fb = face_bounds(rep, blo.reshape(-1, 3), bhi.reshape(-1, 3)).reshape(len(tri), cells, 2)
+        v = fb[np.arange(len(tri)), :, np.where(s * (-1) ** m > 0, 0, 1)][:, maps[m]]
+        acc = v if acc is None else np.minimum(acc, v)
+    return acc.max(axis=1) if acc is not None else np.zeros(0)
+
+
 def _cell_maps(grid: int) -> list[np.ndarray]:
     """For face ``m`` (finger m left out), the triple cell of every quadruple cell."""
     q = np.array([(a, b, c, d) for a in range(grid) for b in range(grid) for c in range(grid)

@@ -143,22 +143,30 @@ class BoundedOutcome(SearchOutcome):
     stats: DriverStats | None = None  # the driver's counts and proof (best discarded bound vs K-th value)
 
 
+#: The finer cell grid of the bounds of candidates handed to the driver (0: the table's bounds alone).
+SHARP_GRID = 3
+
 #: Candidates handed to the driver sorted at once; the rest wait in a :class:`Family` under their best bound.
-TIER = 4096
+TIER = 1024
 
 
-def tiers(bound: np.ndarray, idx: np.ndarray, size: int = TIER):
+def tiers(bound: np.ndarray, idx: np.ndarray, size: int = TIER, sharpen=None):
     """The candidates ``idx`` (bounds ``bound[idx]``) as driver blocks, best first and lazily: the ``size``
     best as a :class:`Block`, the rest as one :class:`Family` under their largest bound (valid for all of
     them), expanded the same way only if that bound reaches the top of the queue — so the millions of
-    candidates a K-th value prunes are never sorted (``sense="max"``)."""
+    candidates a K-th value prunes are never sorted (``sense="max"``).  ``sharpen(rows)``, if given, is a
+    tighter valid bound of a block's candidates, computed only for the blocks handed out."""
+    def block(rows):
+        b = bound[rows]
+        return Block(rows, b if sharpen is None else np.minimum(b, sharpen(rows)))
+
     if len(idx) <= 2 * size:
-        yield Block(idx, bound[idx])
+        yield block(idx)
         return
     part = np.argpartition(-bound[idx], size)
     top, rest = idx[part[:size]], idx[part[size:]]
-    yield Block(top, bound[top])
-    yield Family(float(bound[rest].max()), lambda: tiers(bound, rest, 2 * size), len(rest))
+    yield block(top)
+    yield Family(float(bound[rest].max()), lambda: tiers(bound, rest, 2 * size, sharpen), len(rest))
 
 
 def _fingers(ed: EdgeArrays, rows, edge_ids) -> grip.Fingers:
@@ -244,7 +252,11 @@ def search_bounded(poly, center, margin: float, torque_weight: float, solver: st
                               payload=(s, np.clip(sol.x[:4], *fg.box()), sol, solves)))
         return out
 
-    found = best_first(tiers(cand.bound, np.arange(len(qi))), solve, ctx, sense="max", stack=k_stack)
+    def sharpen(rows):
+        return bounds.sharper_bounds(er, quads[qi[rows]], si[rows], SHARP_GRID)
+
+    found = best_first(tiers(cand.bound, np.arange(len(qi)), sharpen=sharpen if SHARP_GRID else None), solve, ctx,
+                       sense="max", stack=k_stack)
     results: dict[int, list] = {}
     failed_names, fail_rows = [], []
     for _pick, res in found.solved:

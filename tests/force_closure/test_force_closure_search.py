@@ -270,6 +270,9 @@ def test_audit_flags_a_wrong_bound(monkeypatch):
     monkeypatch.setattr(driver, "DEFAULT", replace(driver.DEFAULT, stack_k=8))
     monkeypatch.setattr(bounds, "candidate_quadruples", record)
     monkeypatch.setattr(bounds, "quadruple_bounds", halved)
+    from optigrip.formulations.force_closure import search as fc_search
+
+    monkeypatch.setattr(fc_search, "SHARP_GRID", 0)  # the table's bounds alone: the order this test is built on
     bad = solve_problem(make_problem("force-closure", v), Settings(progress=False, top=1))
     assert bad.objective.value < good.objective.value * (1 - 1e-6)  # the wrong pruning lost the optimum
     assert not bad.check.agrees and not bad.ok

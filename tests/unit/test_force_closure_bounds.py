@@ -170,3 +170,24 @@ def test_positive_bounds_keep_every_closure_candidate(name, poly):
     r, s = np.nonzero(qb > 0)
     assert len(r) and np.array_equal(got.row, r) and np.array_equal(got.sign, s)
     assert np.array_equal(got.bound, qb[r, s]) and np.array_equal(got.cell, cell[r, s])
+
+
+@pytest.mark.parametrize("name,poly", _polygons()[2:])
+def test_sharper_bounds_above_dense_sampling(name, poly):
+    """The finer-grid bound of the candidates a search solves is valid too (every sampled ε below it) and
+    tightens the 2×2×2 table's bound (the search keeps the smaller of the two)."""
+    rng = np.random.default_rng(11)
+    lam = 1.0 / (0.5 * poly.diameter)
+    ed = EdgeArrays.from_polygon(poly, poly.centroid, 0.02 * poly.diameter, lam)
+    quads, ranked, _ = B.candidate_quadruples(ed)
+    er = ed.take(ranked)
+    qb, _ = B.quadruple_bounds(B.TripleTable(er), quads)
+    u = rng.uniform(0, 1, (300, 4))
+    at = er.lo[quads][:, None, :] + u[None] * (er.hi - er.lo)[quads][:, None, :]
+    edges = np.broadcast_to(quads[:, None, :], at.shape)
+    for si, s in enumerate((1, -1)):
+        sharp = B.sharper_bounds(er, quads, np.full(len(quads), si), grid=3)
+        sampled = B.epsilon(er, edges, at, orientation=s).max(axis=1)
+        assert np.all(sampled <= sharp + 1e-12 * (1 + np.abs(sampled))), name
+        pos = qb[:, si] > 0  # the search keeps the smaller of the two: it must tighten some
+        assert np.minimum(sharp, qb[:, si])[pos].sum() < qb[pos, si].sum()

@@ -74,6 +74,8 @@ def search_cases() -> list[tuple[str, str, np.ndarray, dict, float]]:
     for n, target in ((24, 0.5), (48, 3.0), (96, 15.0)):
         for shape, v in (("regular", regular(n)), ("random", random_convex(n))):
             out.append(("9", f"force closure {n}-gon {shape}", v, {"problem": fc}, target))
+    for shape, v in (("regular", regular(128)), ("random", random_convex(128))):  # issue 25: at the search limit
+        out.append(("25", f"force closure 128-gon {shape}", v, {"problem": fc}, 4.0))
     import bench_semiclosure  # the growth table's outlines: the figures are rows of it
 
     shapes = bench_semiclosure.SHAPES

@@ -132,3 +132,62 @@ def test_sign_test_lp_matches_scipy_linprog():
             if ok:
                 assert delta == pytest.approx(-ref.fun, rel=1e-9, abs=1e-12)
                 assert np.all(s * (A @ at + b) >= delta - 1e-9) and np.all((lo - 1e-12 <= at) & (at <= hi + 1e-12))
+
+
+@pytest.mark.parametrize("m", [0, 1, 2, 3, 9])
+def test_triples_are_the_multisets_with_one_repeat_at_most(m):
+    """The vectorised rank triples against itertools: distinct triples in lexicographic order, then the
+    pairs repeating their first rank, then those repeating their second."""
+    from itertools import combinations
+
+    tri, rep = B._triples(m) if m >= 2 else (np.zeros((0, 3), int), np.zeros(0, bool))
+    want = list(combinations(range(m), 3)) + [(a, a, b) for a, b in combinations(range(m), 2)] + \
+        [(a, b, b) for a, b in combinations(range(m), 2)]
+    assert [tuple(r) for r in tri] == want
+    assert rep.tolist() == [len(set(t)) < 3 for t in want]
+
+
+def test_float32_table_rounds_bounds_up():
+    """The table keeps float32 bounds, each at or above the float64 bound it was computed from."""
+    poly = Polygon.from_vertices(random_convex_polygon(np.random.default_rng(3), 9))
+    ed = EdgeArrays.from_polygon(poly, poly.centroid, 0.0, 1.0 / poly.diameter)
+    _, ranked, _ = B.candidate_quadruples(ed)
+    table = B.TripleTable(ed.take(ranked), chunk=17)
+    exact = table._compute(B._triples(len(ranked))[0])
+    assert table.table.dtype == np.float32 and np.all(table.table >= exact)
+    assert np.all(table.table <= np.nextafter(exact.astype(np.float32), np.float32(np.inf)))
+
+
+@pytest.mark.parametrize("name,poly", _polygons())
+def test_positive_bounds_keep_every_closure_candidate(name, poly):
+    """Streamed in small chunks, the kept candidates are exactly the (quadruple, orientation) pairs with a
+    positive bound, with that bound and its best cell."""
+    ed = EdgeArrays.from_polygon(poly, poly.centroid, 0.0, 1.0 / poly.diameter)
+    quads, ranked, _ = B.candidate_quadruples(ed)
+    table = B.TripleTable(ed.take(ranked))
+    qb, cell = B.quadruple_bounds(table, quads)
+    got = B.positive_bounds(table, quads, chunk=5)
+    r, s = np.nonzero(qb > 0)
+    assert len(r) and np.array_equal(got.row, r) and np.array_equal(got.sign, s)
+    assert np.array_equal(got.bound, qb[r, s]) and np.array_equal(got.cell, cell[r, s])
+
+
+@pytest.mark.parametrize("name,poly", _polygons()[2:])
+def test_sharper_bounds_above_dense_sampling(name, poly):
+    """The finer-grid bound of the candidates a search solves is valid too (every sampled ε below it) and
+    tightens the 2×2×2 table's bound (the search keeps the smaller of the two)."""
+    rng = np.random.default_rng(11)
+    lam = 1.0 / (0.5 * poly.diameter)
+    ed = EdgeArrays.from_polygon(poly, poly.centroid, 0.02 * poly.diameter, lam)
+    quads, ranked, _ = B.candidate_quadruples(ed)
+    er = ed.take(ranked)
+    qb, _ = B.quadruple_bounds(B.TripleTable(er), quads)
+    u = rng.uniform(0, 1, (300, 4))
+    at = er.lo[quads][:, None, :] + u[None] * (er.hi - er.lo)[quads][:, None, :]
+    edges = np.broadcast_to(quads[:, None, :], at.shape)
+    for si, s in enumerate((1, -1)):
+        sharp = B.sharper_bounds(er, quads, np.full(len(quads), si), grid=3)
+        sampled = B.epsilon(er, edges, at, orientation=s).max(axis=1)
+        assert np.all(sampled <= sharp + 1e-12 * (1 + np.abs(sampled))), name
+        pos = qb[:, si] > 0  # the search keeps the smaller of the two: it must tighten some
+        assert np.minimum(sharp, qb[:, si])[pos].sum() < qb[pos, si].sum()

@@ -1,5 +1,5 @@
 """General form closure growth: the certified best-first search over edge quadruples, every candidate
-decided by the bisection certificate over all hull vertices at once (SPEC §6).
+decided by the bisection certificate over all hull vertices at once (docs/theory.md §9).
 
 ``python benchmarks/bench_form_closure.py [--quick] [--sizes 8,12,...] [--budget 120]`` prints a Markdown
 table; ``rows()`` returns it as a list of dicts.  Per polygon (regular, random round, elongated 3:1,

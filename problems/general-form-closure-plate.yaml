@@ -1,4 +1,4 @@
-# General form closure (paper 000's open problem, SPEC §6): a 4 x 2 plate, four frictionless fingers
+# General form closure (paper 000's open problem, docs/theory.md §9): a 4 x 2 plate, four frictionless fingers
 # (5 % of each edge kept free at the corners), against a unit push in any direction anywhere on the part
 # (the worst point is a corner); the whole search over edge assignments, every candidate decided by
 # the bisection certificate.

@@ -2,7 +2,7 @@
 
 A unit force at point ``v`` is, with torques about ``v``, a semiclosure problem with the finger torques
 ``tau_i - c_vi`` (``c_vi = cross(v - G, d_i)``): a shear of wrench space, which leaves every determinant
-``D_m`` unchanged and is affine in the torques (SPEC §6).  On the cone of rays through the torque box
+``D_m`` unchanged and is affine in the torques (docs/theory.md §9).  On the cone of rays through the torque box
 (``kappa lo <= tau <= kappa hi``, normalised by ``sum_m s D_m(tau) = 1``) the shifted torques are
 ``tau - kappa c_v``, still linear, so "``F_v <= t`` for every ``v``" is one intersection of second-order
 cones ``||N_k (tau - kappa c_v)|| + r <= t * (s A tau)_l(k)``.  The SOCP ``max r`` at a trial ``t`` decides
@@ -35,7 +35,7 @@ def shifts(directions, center, points) -> np.ndarray:
 
 
 def values(directions, torques, shift, orientation: int, objective: str = "total") -> np.ndarray:
-    """``F_v`` per load point (the SPEC §3 formula with torques about ``v``, through the linear maps of
+    """``F_v`` per load point (the docs/theory.md §3 formula with torques about ``v``, through the linear maps of
     :func:`~optigrip.formulations.semiclosure.certificate.linear_maps`, vectorised over the points);
     ``inf`` outside closure."""
     return values_by_maps(*maps(directions, orientation, objective), torques, shift)

@@ -13,7 +13,7 @@ from optigrip.models.spec import BaseProblemSpec, Geometry, Int, Num, ObjectSpec
 
 class FormClosureSpec(BaseProblemSpec):
     """Four frictionless fingers minimising the worst-case force against a unit push anywhere on the part
-    (or at ``load_points``), in any direction (SPEC §6)."""
+    (or at ``load_points``), in any direction (docs/theory.md §9)."""
 
     problem: Literal["form-closure"]
     object: ObjectSpec | None = None

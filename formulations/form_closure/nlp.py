@@ -1,5 +1,5 @@
 """The symbolic form-closure NLP: min over torques of max over load points v of the semiclosure ratios
-with torques about v (SPEC §6), for fixed edges.
+with torques about v (docs/theory.md §9), for fixed edges.
 
 As in :mod:`optigrip.formulations.semiclosure.nlp` the variables are a ray ``y`` through the torque box
 with its scale ``kappa`` (``kappa lo <= y <= kappa hi``) normalised by ``sum_m s D_m(y) = 1``; about load

@@ -1,4 +1,4 @@
-"""General form closure (SPEC §6): four frictionless fingers on edges minimising the worst case over the
+"""General form closure (docs/theory.md §9): four frictionless fingers on edges minimising the worst case over the
 load points (every hull vertex of the part, or the given ``load_points``) of the semiclosure value with
 torques about the point.
 

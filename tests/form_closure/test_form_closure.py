@@ -1,8 +1,8 @@
-"""General form closure (SPEC §6): the worst case over load points, its certificate and its cross-checks.
+"""General form closure (docs/theory.md §9): the worst case over load points, its certificate and its cross-checks.
 
 References are independent of the solver: the semiclosure family's own solve (a different family), the
 primal LP over dense force directions written here with ``scipy.optimize.linprog`` (not the solver's
-HiGHS path nor its dual ascent), and random grips of the torque box priced by the SPEC §3 closed form."""
+HiGHS path nor its dual ascent), and random grips of the torque box priced by the docs/theory.md §3 closed form."""
 from __future__ import annotations
 
 import numpy as np

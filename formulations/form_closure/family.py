@@ -3,6 +3,8 @@ from __future__ import annotations
 
 from typing import Literal
 
+from pydantic import Field
+
 from optigrip.formulations.form_closure import extras
 from optigrip.formulations.semiclosure.family import SEARCH_LIMIT
 from optigrip.formulations.semiclosure.family import validate as validate_edges
@@ -15,12 +17,24 @@ class FormClosureSpec(BaseProblemSpec):
     """Four frictionless fingers minimising the worst-case force against a unit push anywhere on the part
     (or at ``load_points``), in any direction (docs/theory.md §9)."""
 
-    problem: Literal["form-closure"]
-    object: ObjectSpec | None = None
-    objective: Literal["total", "max"] = "total"
-    edges: tuple[Int, ...] | None = None
-    margin: Num = 0.0
-    load_points: tuple[Point, ...] | None = None
+    problem: Literal["form-closure"] = Field(description=(
+        "form-closure: four frictionless fingers against a unit push anywhere on the part (docs/theory.md §9)."
+    ))
+    object: ObjectSpec | None = Field(None, description=(
+        "The part: its outline (`vertices`, `wkt`, `geojson` or `file`), holes, units and centre of mass."
+    ))
+    objective: Literal["total", "max"] = Field("total", description=(
+        "total: least worst-case total force over every load point (L1, default); max: least worst-case "
+        "largest force (L∞)."
+    ))
+    edges: tuple[Int, ...] | None = Field(None, description=(
+        "Optional: the four fingers' edges [i, j, k, l] (an edge may repeat); default: search the assignments."
+    ))
+    margin: Num = Field(0.0, description="A length kept free at both ends of every edge (>= 0; default 0).")
+    load_points: tuple[Point, ...] | None = Field(None, description=(
+        "Optional: the points [[x, y], ...] where the push may act (each on the part); default: anywhere on "
+        "the part (the convex hull's vertices decide it)."
+    ))
 
 
 def validate(spec: FormClosureSpec, data: dict, geometry: Geometry | None) -> Geometry:

@@ -44,6 +44,9 @@ class PrehensionSpec(BaseProblemSpec):
     weight: Num = Field(1.0, description=(
         "W > 0, the plate's weight, vertical at G (default 1); forces come out in its units."
     ))
+    weight_units: str | None = Field(None, max_length=20, description=(
+        "Optional: the unit of `weight` (e.g. N, kgf, lbf); the result's forces and torques carry it."
+    ))
     objective: Literal["total", "max"] = Field("total", description=(
         "total: least total finger force (default); max: least largest finger force."
     ))

@@ -80,14 +80,15 @@ def test_screenshot_is_a_real_picture(report, tmp_path):  # noqa: F811
 @pytest.mark.slow
 def test_report_of_every_bundled_problem_loads_clean(tmp_path):
     """The issue's own check: ``compare problems/ --out DIR`` (two plugins, one solve each) opens in
-    Chromium with every figure decoded and no console error."""
+    Chromium with every figure decoded and no console error (``--allow-failures``: a red cell is part of a
+    report that loads clean; compare's exit code for failures is tested in tests/cli)."""
     import sys
 
     from tests.conftest import PROBLEMS_DIR, ROOT
 
     out = tmp_path / "report"
     proc = subprocess.run([sys.executable, str(ROOT / "solve.py"), "compare", str(PROBLEMS_DIR), "--solvers",
-                           "ipopt,sqpmethod", "--repeat", "1", "--out", str(out)],
+                           "ipopt,sqpmethod", "--repeat", "1", "--out", str(out), "--allow-failures"],
                           capture_output=True, text=True, timeout=1800)
     assert proc.returncode == 0, proc.stderr[-2000:]
     page = (out / "report.html").read_text()

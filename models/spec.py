@@ -83,6 +83,26 @@ class SolverSpec(SpecModel):
     ))
 
 
+def object_field():
+    """The ``object`` key every kind with a part declares (one description in the schema)."""
+    return Field(None, description=(
+        "The part: its outline (`vertices`, `wkt`, `geojson` or `file`), holes, units and centre of mass."
+    ))
+
+
+def torque_weight_field():
+    """The ``torque_weight`` key (λ) of the kinds that weigh torque against force."""
+    return Field("auto", description=(
+        "λ, the weight of torque against force in a wrench: 'auto' (1/ρ, ρ the largest distance from G to "
+        "a vertex; the default) or a number > 0 (docs/theory.md §1)."
+    ))
+
+
+def margin_field():
+    """The ``margin`` key: a length kept free at both ends of every edge."""
+    return Field(0.0, description="A length kept free at both ends of every edge (>= 0; default 0).")
+
+
 class BaseProblemSpec(SpecModel):
     """The keys every problem kind takes. A family's spec model adds ``problem: Literal[kind]`` and its own
     keys; the user's problem is kept exactly as written (after type checks), with defaults filled in."""

@@ -18,7 +18,10 @@ from optigrip.models.spec import (
     SpecModel,
     check_edge_room,
     check_index,
+    margin_field,
+    object_field,
     require_object,
+    torque_weight_field,
 )
 
 KIND = "contact-regions"
@@ -42,9 +45,7 @@ class ContactRegionsSpec(BaseProblemSpec):
     problem: Literal["contact-regions"] = Field(description=(
         "contact-regions: one interval per finger on which every grip keeps ε >= t (docs/theory.md §5)."
     ))
-    object: ObjectSpec | None = Field(None, description=(
-        "The part: its outline (`vertices`, `wkt`, `geojson` or `file`), holes, units and centre of mass."
-    ))
+    object: ObjectSpec | None = object_field()
     contacts: Int = Field(2, description="Number of fingers, 2-4 (default 2; frictionless needs 4).")
     friction: Num = Field(0.5, description="Coulomb friction coefficient μ >= 0 (default 0.5; 0 needs four contacts).")
     edges: tuple[Int, ...] | None = Field(None, description=(
@@ -58,11 +59,8 @@ class ContactRegionsSpec(BaseProblemSpec):
         "min_length: maximise the common length of all intervals (default); sum_length: maximise the sum "
         "of their lengths."
     ))
-    torque_weight: Num | Literal["auto"] = Field("auto", description=(
-        "λ, the weight of torque against force in a wrench: 'auto' (1/ρ, ρ the largest distance from G to "
-        "a vertex; the default) or a number > 0 (docs/theory.md §1)."
-    ))
-    margin: Num = Field(0.0, description="A length kept free at both ends of every edge (>= 0; default 0).")
+    torque_weight: Num | Literal["auto"] = torque_weight_field()
+    margin: Num = margin_field()
 
     @property
     def level(self) -> tuple[str, float]:

@@ -40,6 +40,7 @@ The affine maps are taken numerically (evaluation at the box origin and unit off
 from __future__ import annotations
 
 from dataclasses import dataclass
+
 import numpy as np
 
 from optigrip.formulations.edges import EdgeArrays

@@ -7,7 +7,7 @@ from typing import Annotated, Literal
 from pydantic import Field
 
 from optigrip.formulations.force_closure import extras
-from optigrip.formulations.robust.model import Placement, Tolerance
+from optigrip.formulations.robust.model import Placement, Tolerance, tolerance_field
 from optigrip.models.errors import InputError
 from optigrip.models.polygon import Polygon
 from optigrip.models.registry import Family, register
@@ -20,7 +20,10 @@ from optigrip.models.spec import (
     SpecModel,
     check_edge_room,
     check_index,
+    margin_field,
+    object_field,
     require_object,
+    torque_weight_field,
 )
 from optigrip.models.wrench import resolve_torque_weight
 
@@ -50,22 +53,14 @@ class ForceClosureSpec(BaseProblemSpec):
     problem: Literal["force-closure"] = Field(description=(
         "force-closure: four frictionless fingers maximising ε (docs/theory.md §3.1)."
     ))
-    object: ObjectSpec | None = Field(None, description=(
-        "The part: its outline (`vertices`, `wkt`, `geojson` or `file`), holes, units and centre of mass."
-    ))
-    torque_weight: Num | Literal["auto"] = Field("auto", description=(
-        "λ, the weight of torque against force in a wrench: 'auto' (1/ρ, ρ the largest distance from G to "
-        "a vertex; the default) or a number > 0 (docs/theory.md §1)."
-    ))
+    object: ObjectSpec | None = object_field()
+    torque_weight: Num | Literal["auto"] = torque_weight_field()
     fingers: tuple[FingerSpec, ...] | None = Field(None, description=(
         "Four fingers, each {edge: i, at: fraction} (fixed) or {edge: i} (free on its edge); default: "
         "search every 4-multiset of edges."
     ))
-    margin: Num = Field(0.0, description="A length kept free at both ends of every edge (>= 0; default 0).")
-    placement_tolerance: Tolerance = Field("auto", description=(
-        "δ, how far (a length) a finger may land from where it was sent: 'auto' (0.01·ρ, the default), a "
-        "length, or 0 (off). The result's robustness is the worst quality over ±δ (docs/theory.md §5)."
-    ))
+    margin: Num = margin_field()
+    placement_tolerance: Tolerance = tolerance_field()
     objective: Literal["epsilon", "robust"] = Field("epsilon", description=(
         "epsilon: maximise the quality ε (default); robust: maximise the worst ε over "
         "±placement_tolerance."
@@ -78,21 +73,13 @@ class FourthFingerSpec(BaseProblemSpec):
     problem: Literal["fourth-finger"] = Field(description=(
         "fourth-finger: where to put a fourth frictionless finger given three (docs/theory.md §3.1)."
     ))
-    object: ObjectSpec | None = Field(None, description=(
-        "The part: its outline (`vertices`, `wkt`, `geojson` or `file`), holes, units and centre of mass."
-    ))
-    torque_weight: Num | Literal["auto"] = Field("auto", description=(
-        "λ, the weight of torque against force in a wrench: 'auto' (1/ρ, ρ the largest distance from G to "
-        "a vertex; the default) or a number > 0 (docs/theory.md §1)."
-    ))
+    object: ObjectSpec | None = object_field()
+    torque_weight: Num | Literal["auto"] = torque_weight_field()
     fingers: tuple[FingerSpec, ...] | None = Field(None, description=(
         "Three fixed fingers {edge: i, at: fraction} and one free {edge: i}."
     ))
-    margin: Num = Field(0.0, description="A length kept free at both ends of every edge (>= 0; default 0).")
-    placement_tolerance: Tolerance = Field("auto", description=(
-        "δ, how far (a length) a finger may land from where it was sent: 'auto' (0.01·ρ, the default), a "
-        "length, or 0 (off). The result's robustness is the worst quality over ±δ (docs/theory.md §5)."
-    ))
+    margin: Num = margin_field()
+    placement_tolerance: Tolerance = tolerance_field()
     objective: Literal["epsilon", "robust"] = Field("epsilon", description=(
         "epsilon: maximise the quality ε (default); robust: maximise the worst ε over "
         "±placement_tolerance."

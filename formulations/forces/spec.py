@@ -23,7 +23,10 @@ from optigrip.models.spec import (
     SpecModel,
     check_edge_room,
     check_index,
+    margin_field,
+    object_field,
     require_object,
+    torque_weight_field,
 )
 
 REQUIREMENT = "friction-requirement"
@@ -73,9 +76,7 @@ class FrictionRequirementSpec(BaseProblemSpec):
     problem: Literal["friction-requirement"] = Field(description=(
         "friction-requirement: the least friction coefficient for force closure (docs/theory.md §7)."
     ))
-    object: ObjectSpec | None = Field(None, description=(
-        "The part: its outline (`vertices`, `wkt`, `geojson` or `file`), holes, units and centre of mass."
-    ))
+    object: ObjectSpec | None = object_field()
     contacts: Int | None = Field(None, description=(
         "Number of contacts (2-4) to place when searching the placement that needs the least friction."
     ))
@@ -87,11 +88,8 @@ class FrictionRequirementSpec(BaseProblemSpec):
         "The friction μ >= 0 the hand has (default 0.5): the result says whether the least μ* is below it "
         "(`holds`) and gives ε up to it."
     ))
-    torque_weight: Num | Literal["auto"] = Field("auto", description=(
-        "λ, the weight of torque against force in a wrench: 'auto' (1/ρ, ρ the largest distance from G to "
-        "a vertex; the default) or a number > 0 (docs/theory.md §1)."
-    ))
-    margin: Num = Field(0.0, description="A length kept free at both ends of every edge (>= 0; default 0).")
+    torque_weight: Num | Literal["auto"] = torque_weight_field()
+    margin: Num = margin_field()
     max_width: Annotated[Num, Field(gt=0.0)] | None = Field(None, description=(
         "Two contacts: the jaw's largest opening (a length), the greatest distance between the contacts."
     ))
@@ -118,9 +116,7 @@ class ContactForcesSpec(BaseProblemSpec):
         "contact-forces: the least contact forces of a fixed grasp that balance a load (docs/theory.md "
         "§7)."
     ))
-    object: ObjectSpec | None = Field(None, description=(
-        "The part: its outline (`vertices`, `wkt`, `geojson` or `file`), holes, units and centre of mass."
-    ))
+    object: ObjectSpec | None = object_field()
     fingers: tuple[FingerSpec, ...] = Field(description=(
         "The fixed grasp: contacts {edge: i, at: fraction, friction: μ (optional, its own)}."
     ))

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from optigrip.formulations.bisection import Probe, bisect
-from optigrip.formulations.semiclosure.certificate import game_value, linear_maps
+from optigrip.formulations.semiclosure.certificate import linear_maps
 
 #: ``r*`` below ``-R_TOL * t`` proves ``t < F*`` (rows are O(1) after normalising the torques).
 R_TOL = 1e-7

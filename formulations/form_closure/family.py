@@ -10,7 +10,7 @@ from optigrip.formulations.semiclosure.family import SEARCH_LIMIT
 from optigrip.formulations.semiclosure.family import validate as validate_edges
 from optigrip.models.errors import InputError
 from optigrip.models.registry import Family, register
-from optigrip.models.spec import BaseProblemSpec, Geometry, Int, Num, ObjectSpec, Point
+from optigrip.models.spec import BaseProblemSpec, Geometry, Int, Num, ObjectSpec, Point, margin_field, object_field
 
 
 class FormClosureSpec(BaseProblemSpec):
@@ -20,9 +20,7 @@ class FormClosureSpec(BaseProblemSpec):
     problem: Literal["form-closure"] = Field(description=(
         "form-closure: four frictionless fingers against a unit push anywhere on the part (docs/theory.md §9)."
     ))
-    object: ObjectSpec | None = Field(None, description=(
-        "The part: its outline (`vertices`, `wkt`, `geojson` or `file`), holes, units and centre of mass."
-    ))
+    object: ObjectSpec | None = object_field()
     objective: Literal["total", "max"] = Field("total", description=(
         "total: least worst-case total force over every load point (L1, default); max: least worst-case "
         "largest force (L∞)."
@@ -30,7 +28,7 @@ class FormClosureSpec(BaseProblemSpec):
     edges: tuple[Int, ...] | None = Field(None, description=(
         "Optional: the four fingers' edges [i, j, k, l] (an edge may repeat); default: search the assignments."
     ))
-    margin: Num = Field(0.0, description="A length kept free at both ends of every edge (>= 0; default 0).")
+    margin: Num = margin_field()
     load_points: tuple[Point, ...] | None = Field(None, description=(
         "Optional: the points [[x, y], ...] where the push may act (each on the part); default: anywhere on "
         "the part (the convex hull's vertices decide it)."

@@ -12,7 +12,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field
 
-from optigrip.formulations.robust.model import Tolerance
+from optigrip.formulations.robust.model import Tolerance, tolerance_field
 from optigrip.models.errors import InputError
 from optigrip.models.polygon import Polygon
 from optigrip.models.spec import (
@@ -24,7 +24,10 @@ from optigrip.models.spec import (
     SpecModel,
     check_edge_room,
     check_index,
+    margin_field,
+    object_field,
     require_object,
+    torque_weight_field,
 )
 
 KIND = "friction-grasp"
@@ -45,9 +48,7 @@ class FrictionGraspSpec(BaseProblemSpec):
     problem: Literal["friction-grasp"] = Field(description=(
         "friction-grasp: 2, 3 or 4 contacts with Coulomb friction maximising ε (docs/theory.md §6)."
     ))
-    object: ObjectSpec | None = Field(None, description=(
-        "The part: its outline (`vertices`, `wkt`, `geojson` or `file`), holes, units and centre of mass."
-    ))
+    object: ObjectSpec | None = object_field()
     contacts: Int | None = Field(None, description=(
         "Number of contacts: 2 (a parallel jaw), 3 or 4; default: the number of `fingers`, else 2."
     ))
@@ -58,22 +59,16 @@ class FrictionGraspSpec(BaseProblemSpec):
         "l1: ε of the convex hull of the unit wrenches (default); linf: of their zonotope (each force <= "
         "1)."
     ))
-    torque_weight: Num | Literal["auto"] = Field("auto", description=(
-        "λ, the weight of torque against force in a wrench: 'auto' (1/ρ, ρ the largest distance from G to "
-        "a vertex; the default) or a number > 0 (docs/theory.md §1)."
-    ))
+    torque_weight: Num | Literal["auto"] = torque_weight_field()
     fingers: tuple[ContactSpec, ...] | None = Field(None, description=(
         "Optional contacts, each {edge: i, at: fraction} (fixed) or {edge: i} (free on its edge); "
         "default: search every edge tuple."
     ))
-    margin: Num = Field(0.0, description="A length kept free at both ends of every edge (>= 0; default 0).")
+    margin: Num = margin_field()
     max_width: Annotated[Num, Field(gt=0.0)] | None = Field(None, description=(
         "Two contacts: the jaw's largest opening (a length), the greatest distance between the contacts."
     ))
-    placement_tolerance: Tolerance = Field("auto", description=(
-        "δ, how far (a length) a finger may land from where it was sent: 'auto' (0.01·ρ, the default), a "
-        "length, or 0 (off). The result's robustness is the worst quality over ±δ (docs/theory.md §5)."
-    ))
+    placement_tolerance: Tolerance = tolerance_field()
     objective: Literal["epsilon", "robust"] = Field("epsilon", description=(
         "epsilon: maximise the quality ε (default); robust: maximise the worst ε over "
         "±placement_tolerance."

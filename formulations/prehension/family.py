@@ -20,6 +20,8 @@ from optigrip.models.spec import (
     check_edge_room,
     check_index,
     check_positive,
+    margin_field,
+    object_field,
     require_object,
 )
 
@@ -35,9 +37,7 @@ class PrehensionSpec(BaseProblemSpec):
     problem: Literal["prehension"] = Field(description=(
         "prehension: three fingers hold a plate by friction (docs/theory.md §2)."
     ))
-    object: ObjectSpec | None = Field(None, description=(
-        "The part: its outline (`vertices`, `wkt`, `geojson` or `file`), holes, units and centre of mass."
-    ))
+    object: ObjectSpec | None = object_field()
     friction: Num = Field(1.0, description=(
         "μ > 0, the fingertips' friction coefficient that carries the weight (default 1)."
     ))
@@ -54,7 +54,7 @@ class PrehensionSpec(BaseProblemSpec):
         "Optional: the three features, each {edge: i} or {vertex: k} (k a reflex vertex); an edge given "
         "twice is an anti-parallel pair. Default: search the whole polygon."
     ))
-    margin: Num = Field(0.0, description="A length kept free at both ends of every edge (>= 0; default 0).")
+    margin: Num = margin_field()
 
 
 def check_contacts(spec: PrehensionSpec, poly: Polygon) -> None:

@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Annotated, Literal
 
-from pydantic import AfterValidator
+from pydantic import AfterValidator, Field
 from pydantic_core import PydanticCustomError
 
 from optigrip.models.spec import Num
@@ -25,6 +25,14 @@ def _non_negative(value):
 
 #: The ``placement_tolerance`` key: a length ≥ 0 (0 switches the robustness report off) or ``auto``.
 Tolerance = Annotated[Num | Literal["auto"], AfterValidator(_non_negative)]
+
+
+def tolerance_field():
+    """The ``placement_tolerance`` key (δ) of the kinds that report their robustness."""
+    return Field("auto", description=(
+        "δ, how far (a length) a finger may land from where it was sent: 'auto' (0.01·ρ, the default), a "
+        "length, or 0 (off). The result's robustness is the worst quality over ±δ (docs/theory.md §5)."
+    ))
 
 #: ``auto`` is this fraction of ρ, the largest distance from G to a vertex (as ``torque_weight: auto``).
 AUTO_FRACTION = 0.01

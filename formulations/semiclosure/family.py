@@ -5,7 +5,7 @@ from typing import Literal
 
 from pydantic import Field
 
-from optigrip.formulations.robust.model import Placement, Tolerance
+from optigrip.formulations.robust.model import Placement, Tolerance, tolerance_field
 from optigrip.formulations.semiclosure import extras
 from optigrip.models.errors import InputError
 from optigrip.models.registry import Family, register
@@ -17,6 +17,8 @@ from optigrip.models.spec import (
     ObjectSpec,
     check_edge_room,
     check_index,
+    margin_field,
+    object_field,
     require_object,
 )
 
@@ -27,9 +29,7 @@ class SemiclosureSpec(BaseProblemSpec):
     problem: Literal["semiclosure"] = Field(description=(
         "semiclosure: four frictionless fingers against any push through G (docs/theory.md §3.2)."
     ))
-    object: ObjectSpec | None = Field(None, description=(
-        "The part: its outline (`vertices`, `wkt`, `geojson` or `file`), holes, units and centre of mass."
-    ))
+    object: ObjectSpec | None = object_field()
     objective: Literal["total", "max", "robust"] = Field("total", description=(
         "total: least worst-case total force (L1, default); max: least worst-case largest force (L∞); "
         "robust: least worst-case total force over ±placement_tolerance (docs/theory.md §5)."
@@ -38,11 +38,8 @@ class SemiclosureSpec(BaseProblemSpec):
         "Optional: the four fingers' edges [i, j, k, l] (an edge may repeat); default: search every "
         "4-multiset with at least 3 distinct edges."
     ))
-    margin: Num = Field(0.0, description="A length kept free at both ends of every edge (>= 0; default 0).")
-    placement_tolerance: Tolerance = Field("auto", description=(
-        "δ, how far (a length) a finger may land from where it was sent: 'auto' (0.01·ρ, the default), a "
-        "length, or 0 (off). The result's robustness is the worst quality over ±δ (docs/theory.md §5)."
-    ))
+    margin: Num = margin_field()
+    placement_tolerance: Tolerance = tolerance_field()
 
 
 def validate(spec: SemiclosureSpec, data: dict, geometry: Geometry | None) -> Geometry:

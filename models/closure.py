@@ -22,23 +22,28 @@ def highs_module():
     return highspy
 
 
+def new_quiet_highs():
+    """A new HiGHS instance with its output off: its banner goes to the C-level stdout at creation, so that
+    is silenced here (``--json`` output stays clean); needs :func:`highs_module`."""
+    highspy = highs_module()
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 1)
+            h = highspy.Highs()
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+    h.setOptionValue("output_flag", False)
+    return h
+
+
 def quiet_highs():
-    """One quiet HiGHS instance per process (its banner goes to the C-level stdout: silenced once here so
-    that ``--json`` output stays clean), reused for every LP; needs :func:`highs_module`."""
+    """One quiet HiGHS instance per process (:func:`new_quiet_highs`), reused for every LP."""
     global _HIGHS
     if _HIGHS is None:
-        highspy = highs_module()
-        sys.stdout.flush()
-        saved = os.dup(1)
-        try:
-            with open(os.devnull, "w") as null:
-                os.dup2(null.fileno(), 1)
-                h = highspy.Highs()
-        finally:
-            os.dup2(saved, 1)
-            os.close(saved)
-        h.setOptionValue("output_flag", False)
-        _HIGHS = h
+        _HIGHS = new_quiet_highs()
     return _HIGHS
 
 

@@ -7,8 +7,6 @@ reduced costs), ``y ≥ 0`` on a row at its lower side and ``≤ 0`` at its uppe
 """
 from __future__ import annotations
 
-import os
-import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,18 +22,9 @@ def _highs():
     """One quiet HiGHS instance of this package (its banner goes to the C-level stdout at creation)."""
     global _SOLVER
     if _SOLVER is None:
-        import highspy
+        from optigrip.models.closure import new_quiet_highs
 
-        sys.stdout.flush()
-        saved = os.dup(1)
-        try:
-            with open(os.devnull, "w") as null:
-                os.dup2(null.fileno(), 1)
-                h = highspy.Highs()
-        finally:
-            os.dup2(saved, 1)
-            os.close(saved)
-        h.setOptionValue("output_flag", False)
+        h = new_quiet_highs()
         h.setOptionValue("primal_feasibility_tolerance", LP_TOL)
         h.setOptionValue("dual_feasibility_tolerance", LP_TOL)
         _SOLVER = h
